@@ -1,0 +1,215 @@
+"""Controller blocks of Theorems 1 and 2.
+
+Both are static blocks with inputs ``x[0..n-1]`` (plant state), ``yr[0..n]``
+(reference and its derivatives) and ``alpha_hat`` (the adaptation state), and
+outputs
+
+* ``u``: the control law (7);
+* ``s``: ``B^T P E``;
+* ``phi_s_norm``: ``||phi(X) B^T P E||`` (Theorem 1) or
+  ``||phi_a(X) B^T P E||`` (Theorem 2), which the adaptation law integrates.
+
+With ``E = X - [yr, ..., yr^(n-1)]`` and ``M(X) = L(X) - yr^(n) + K^T E``,
+
+    u = -1/b(X) [ M^2 s / (|M s| + delta1 e^{-sigma1 t}) + u_a + u_r ]      (7)
+
+where Theorem 1 uses ``u_r = s/(2r)`` (8) and
+``u_a = alpha_hat^2 phi^T phi s / (||phi s|| alpha_hat + delta2 e^{-sigma2 t})`` (9),
+and Theorem 2 uses ``u_r = 0`` and the same ``u_a`` with the augmented
+regressor ``phi_a = [phi; 1]`` (19).
+"""
+
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+
+from ._naming import SimulationError, check_positive, param_keys, reference_names, state_names
+from .bounds import UncertaintyBounds
+from .design import _as_gain, _square, check_symmetric_positive_definite, closed_loop_matrix
+
+__all__ = ["TrackingController", "hinf_controller", "adaptive_controller"]
+
+
+class TrackingController(ct.NonlinearIOSystem):
+    """A controller block of Theorem 1 or 2.
+
+    Made by :func:`hinf_controller` or :func:`adaptive_controller`.
+
+    Attributes
+    ----------
+    theorem : int
+        1 or 2.
+    bounds : UncertaintyBounds
+        ``L``, ``phi`` and ``b``.
+    K : numpy.ndarray
+        Gain vector, shape (n,).
+    P : numpy.ndarray
+        The matrix P, n x n (as given: ``B^T P`` is its last row).
+    order : int
+        n.
+    """
+
+    def __init__(self, theorem, bounds, K, P, r, smoothing, *, name):
+        n = K.shape[0]
+        self.theorem = theorem
+        self.bounds = bounds
+        self.K = K
+        self.P = P
+        self.order = n
+        keys = param_keys(name, ["delta1", "sigma1", "delta2", "sigma2"]
+                          + (["r"] if theorem == 1 else []))
+        kd1, ks1, kd2, ks2 = (keys[k] for k in ("delta1", "sigma1", "delta2", "sigma2"))
+        kr = keys.get("r")
+        params = dict(zip((kd1, ks1, kd2, ks2), smoothing))
+        if theorem == 1:
+            params[kr] = r
+        BtP = np.ascontiguousarray(P[-1, :])
+        L, phi, b = bounds.L, bounds.phi, bounds.b
+        augmented = theorem == 2
+        exp, sqrt = math.exp, math.sqrt
+        n2 = 2 * n
+
+        def outfcn(t, x, u, params):
+            X = u[:n]
+            E = X - u[n:n2]
+            s = float(BtP @ E)
+            M = L(X) - u[n2] + float(K @ E)
+            Ms = M * s
+            term_m = M * Ms / (abs(Ms) + params[kd1] * exp(-params[ks1] * t))
+            ph = phi(X)
+            pp = float(np.dot(ph, ph)) + (1.0 if augmented else 0.0)
+            w = sqrt(pp) * abs(s)
+            a = u[n2 + 1]
+            u_a = a * a * pp * s / (w * a + params[kd2] * exp(-params[ks2] * t))
+            u_r = 0.0 if augmented else s / (2.0 * params[kr])
+            bX = b(X)
+            if not bX > 0:
+                raise SimulationError(
+                    f"b(X) = {bX!r} <= 0 at t = {t:.6g} s, X = {np.array2string(X)}: "
+                    "the control law (7) divides by b(X), which Assumption 1 "
+                    "requires positive")
+            return np.array([-(term_m + u_a + u_r) / bX, s, w])
+
+        super().__init__(None, outfcn,
+                         inputs=state_names(n) + reference_names(n) + ["alpha_hat"],
+                         outputs=["u", "s", "phi_s_norm"], 
+                         name=name, params=params)
+
+
+def _prepare(bounds, K, P, smoothing, validate):
+    if not isinstance(bounds, UncertaintyBounds):
+        raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
+    K = _as_gain(K)
+    n = K.shape[0]
+    P = _square(P, n, "P")
+    names = ("delta1", "sigma1", "delta2", "sigma2")
+    vals = tuple(check_positive(v, nm, allow_zero=nm.startswith("sigma"))
+                 for v, nm in zip(smoothing, names))
+    A = closed_loop_matrix(K)
+    if validate:
+        eig = np.linalg.eigvals(A)
+        if np.max(eig.real) >= 0:
+            raise ValueError(f"K = {K} does not make A = Lambda - B K^T Hurwitz "
+                             f"(eigenvalues {np.round(eig, 6)})")
+        check_symmetric_positive_definite(P, "P")
+    return K, P, vals
+
+
+def hinf_controller(bounds: UncertaintyBounds, K, P, *, r: float,
+                    delta1: float = 0.5, sigma1: float = 0.1,
+                    delta2: float = 0.5, sigma2: float = 0.1,
+                    validate: bool = True, name: str = "controller"
+                    ) -> TrackingController:
+    """Robust adaptive H-infinity controller of Theorem 1, (7)-(9).
+
+    Parameters
+    ----------
+    bounds : UncertaintyBounds
+        ``L(X)``, ``phi(X)`` and ``b(X)`` of Assumptions 1-2.
+    K : array_like
+        Gain vector (n,) making ``A = Lambda - B K^T`` Hurwitz.
+    P : array_like
+        Symmetric positive-definite n x n matrix satisfying (6); see
+        :func:`adaptive_hinf.design.check_riccati_inequality`.
+    r : float
+        H-infinity controller gain of (8), > 0.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^{-sigma_i t}``; ``delta_i > 0``,
+        ``sigma_i >= 0``.  Defaults 0.5 and 0.1 (the cart-pendulum values of
+        Sect. 4.1).
+    validate : bool, optional
+        Check that A is Hurwitz and P symmetric positive definite (default).
+    name : str, optional
+        Block name, default ``'controller'``.
+
+    Returns
+    -------
+    TrackingController
+        Inputs ``x[0..n-1]``, ``yr[0..n]``, ``alpha_hat``; outputs ``u``,
+        ``s``, ``phi_s_norm``; parameters ``'<name>.delta1'``,
+        ``'<name>.sigma1'``, ``'<name>.delta2'``, ``'<name>.sigma2'``,
+        ``'<name>.r'``.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ctrl = ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2],
+    ...                           P=[[20, 2], [2, 6]], r=0.09)
+    >>> ctrl.input_labels
+    ['x[0]', 'x[1]', 'yr[0]', 'yr[1]', 'yr[2]', 'alpha_hat']
+    >>> ctrl.output_labels
+    ['u', 's', 'phi_s_norm']
+    """
+    r = check_positive(r, "r")
+    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate)
+    return TrackingController(1, bounds, K, P, r, sm, name=name)
+
+
+def adaptive_controller(bounds: UncertaintyBounds, K, P, *,
+                        delta1: float = 0.5, sigma1: float = 0.1,
+                        delta2: float = 0.5, sigma2: float = 0.1,
+                        validate: bool = True, name: str = "controller"
+                        ) -> TrackingController:
+    """Adaptive controller of Theorem 2: (7) with ``u_r = 0`` and (19).
+
+    The disturbance is absorbed into the augmented parameter
+    ``theta_a = [theta; d]`` with regressor ``phi_a(X) = [phi(X); 1]`` (18).
+
+    Parameters
+    ----------
+    bounds : UncertaintyBounds
+        ``L(X)``, ``phi(X)`` and ``b(X)``.
+    K : array_like
+        Gain vector (n,) making ``A = Lambda - B K^T`` Hurwitz.
+    P : array_like
+        n x n, the solution of ``A^T P + P A = -W`` with ``W > 0``
+        (:func:`adaptive_hinf.design.solve_lyapunov`).
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms, as for :func:`hinf_controller`.
+    validate : bool, optional
+        Check that A is Hurwitz and P symmetric positive definite (default);
+        ``False`` builds the block with any P (``B^T P`` is P's last row).
+    name : str, optional
+        Block name, default ``'controller'``.
+
+    Returns
+    -------
+    TrackingController
+        As :func:`hinf_controller`, without the parameter ``r``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> K = [2, 2, 2]
+    >>> P = ah.design.solve_lyapunov(ah.design.closed_loop_matrix(K), np.eye(3))
+    >>> ctrl = ah.adaptive_controller(ah.genesio_tesi_bounds(), K, P,
+    ...                               delta1=2, delta2=2)
+    >>> ctrl.theorem
+    2
+    """
+    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate)
+    return TrackingController(2, bounds, K, P, None, sm, name=name)

@@ -1,0 +1,247 @@
+"""Plant blocks: control-affine systems ``y^(n) = f(X,t) + g(X,t) u + d``.
+
+Every plant is a chain of integrators (1) of the paper,
+
+    x1' = x2, ..., x_{n-1}' = x_n,   x_n' = f(X, t) + g(X, t) u + d,
+
+made into a :class:`control.NonlinearIOSystem` with inputs ``u`` and ``d``
+and the full state ``X`` as output (signals ``x[0]``, ..., ``x[n-1]``).
+The physical constants of a plant are fixed when the block is built; build
+another block to change them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import control as ct
+import numpy as np
+
+from ._naming import check_positive, state_names
+
+__all__ = ["ControlAffinePlant", "control_affine_plant", "cart_pendulum",
+           "genesio_tesi", "paper_cart_mass", "paper_pole_mass",
+           "paper_genesio_tesi_theta"]
+
+ScalarFn = Callable[[np.ndarray, float], float]
+
+
+class ControlAffinePlant(ct.NonlinearIOSystem):
+    """A control-affine plant ``x_n' = f(X,t) + g(X,t) u + d`` (1).
+
+    Made by :func:`control_affine_plant` and the named plants of this module.
+    Besides everything a :class:`control.NonlinearIOSystem` offers, it keeps
+    its model for audits and tests.
+
+    Attributes
+    ----------
+    f, g : callable
+        ``f(X, t)`` and ``g(X, t)``, each returning a float.
+    order : int
+        The order n of the plant (its number of states).
+    """
+
+    def __init__(self, f: ScalarFn, g: ScalarFn, n: int, *, name: str,
+                 states: list[str]):
+        self.f = f
+        self.g = g
+        self.order = n
+
+        def updfcn(t, x, u, params):
+            dx = np.empty(n)
+            dx[:-1] = x[1:]
+            dx[-1] = f(x, t) + g(x, t) * u[0] + u[1]
+            return dx
+
+        super().__init__(updfcn, None, inputs=["u", "d"], outputs=states,
+                         states=states, name=name)
+
+
+def control_affine_plant(f: ScalarFn, g: ScalarFn, n: int, *,
+                         name: str = "plant",
+                         states: list[str] | None = None) -> ControlAffinePlant:
+    """Build the control-affine plant (1) of order ``n`` as an I/O block.
+
+    Parameters
+    ----------
+    f, g : callable
+        ``f(X, t) -> float`` and ``g(X, t) -> float`` with ``X`` the state
+        vector (a 1-D array of length n) and ``t`` the time.  Assumption 1 of
+        the theorems asks ``g(X, t) >= b(X) > 0``.
+    n : int
+        Order of the plant, n >= 1.
+    name : str, optional
+        Block name (default ``'plant'``).
+    states : list of str, optional
+        State (and output) names; default ``['x[0]', ..., 'x[n-1]']``.
+
+    Returns
+    -------
+    ControlAffinePlant
+        Inputs ``u`` and ``d``; outputs and states ``x[0]``...``x[n-1]``.
+
+    Examples
+    --------
+    A damped pendulum ``x'' = -sin x1 - 0.1 x2 + 2 u + d``:
+
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.control_affine_plant(
+    ...     lambda X, t: -np.sin(X[0]) - 0.1 * X[1], lambda X, t: 2.0, n=2)
+    >>> plant.input_labels, plant.output_labels
+    (['u', 'd'], ['x[0]', 'x[1]'])
+    """
+    if not callable(f) or not callable(g):
+        raise ValueError("f and g must be callables f(X, t) and g(X, t)")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"plant order n must be an integer >= 1, got {n!r}")
+    n = int(n)
+    states = state_names(n) if states is None else list(states)
+    if len(states) != n:
+        raise ValueError(f"states must name {n} signals, got {len(states)}")
+    return ControlAffinePlant(f, g, n, name=name, states=states)
+
+
+def _as_function_of_time(value, what: str) -> Callable[[float], float]:
+    if callable(value):
+        return value
+    v = float(value)
+    if not np.isfinite(v):
+        raise ValueError(f"{what} must be finite or a function of t, got {value!r}")
+    return lambda t: v
+
+
+# --- Cart-pendulum, Sect. 4.1 -------------------------------------------
+
+def paper_cart_mass(t: float) -> float:
+    """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg)."""
+    return 1.0 + 0.1 * np.sin(2.0 * t)
+
+
+def paper_pole_mass(t: float) -> float:
+    """Pole mass of Sect. 4.1,
+    ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg)."""
+    return 0.15 + (t * t + 2.0 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3.0 * t + 1.0)
+
+
+def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
+                  cart_mass: Callable[[float], float] | float = paper_cart_mass,
+                  pole_mass: Callable[[float], float] | float = paper_pole_mass,
+                  name: str = "plant") -> ControlAffinePlant:
+    """Inverted pendulum on a cart with time-varying masses, (26).
+
+    ``x1`` is the pole angle (rad, ``|x1| < pi/2``), ``x2`` its rate (rad/s),
+    ``u`` the force on the cart (N) and ``d`` a disturbance (rad/s^2).  With
+    ``eta(t) = m_p/(m_c + m_p)``::
+
+        f(X,t) = (gravity sin x1 - eta l x2^2 sin x1 cos x1) / (l (4/3 - eta cos^2 x1))
+        g(X,t) = cos x1 / ((m_c + m_p) l (4/3 - eta cos^2 x1))
+
+    Parameters
+    ----------
+    length : float, optional
+        Half the pole length l (m), default 0.3.
+    gravity : float, optional
+        Gravitational acceleration (m/s^2), default 9.8.
+    cart_mass, pole_mass : callable or float, optional
+        ``m_c(t)`` and ``m_p(t)`` (kg); default the profiles of Sect. 4.1,
+        :func:`paper_cart_mass` and :func:`paper_pole_mass`.
+    name : str, optional
+        Block name, default ``'plant'``.
+
+    Returns
+    -------
+    ControlAffinePlant
+        Order 2; inputs ``u``, ``d``; outputs ``x[0]`` (angle), ``x[1]`` (rate).
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.cart_pendulum()
+    >>> round(plant.g([0.0, 0.0], 0.0), 4)   # 1/((1 + 0.25) 0.3 (4/3 - 0.2))
+    2.3529
+    """
+    l = check_positive(length, "length")
+    grav = check_positive(gravity, "gravity")
+    mc = _as_function_of_time(cart_mass, "cart_mass")
+    mp = _as_function_of_time(pole_mass, "pole_mass")
+
+    def f(X, t):
+        x1, x2 = X[0], X[1]
+        s, c = np.sin(x1), np.cos(x1)
+        m_p = mp(t)
+        eta = m_p / (mc(t) + m_p)
+        return (grav * s - eta * l * x2 * x2 * s * c) / (l * (4.0 / 3.0 - eta * c * c))
+
+    def g(X, t):
+        c = np.cos(X[0])
+        m_c, m_p = mc(t), mp(t)
+        eta = m_p / (m_c + m_p)
+        return c / ((m_c + m_p) * l * (4.0 / 3.0 - eta * c * c))
+
+    return ControlAffinePlant(f, g, 2, name=name, states=state_names(2))
+
+
+# --- Genesio-Tesi, Sect. 4.2 --------------------------------------------
+
+def paper_genesio_tesi_theta(t: float) -> np.ndarray:
+    """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Sect. 4.2."""
+    st = np.sin(t)
+    return np.array([6.0 * st, 2.0 * (1.0 + np.cos(t)), 1.2 - st])
+
+
+def genesio_tesi(*, a: Callable[[float], float] | float | None = None,
+                 b: Callable[[float], float] | float | None = None,
+                 c: Callable[[float], float] | float | None = None,
+                 name: str = "plant") -> ControlAffinePlant:
+    """Genesio-Tesi system as a plant: the response system (29).
+
+    ``y3' = -a(t) y1 - b(t) y2 - c(t) y3 + y1^2 + u + d`` with
+    ``y1' = y2, y2' = y3``.  By default ``a, b, c`` follow theta(t) of
+    Sect. 4.2 (:func:`paper_genesio_tesi_theta`); pass constants
+    ``a=6, b=2.92, c=1.2`` for the chaotic unforced system (28) with inputs.
+    For (28) used as the reference to synchronise with, see
+    :func:`adaptive_hinf.genesio_tesi_drive`.
+
+    Parameters
+    ----------
+    a, b, c : callable or float, optional
+        Coefficients, constants or functions of t.  Give all three or none.
+    name : str, optional
+        Block name, default ``'plant'``.
+
+    Returns
+    -------
+    ControlAffinePlant
+        Order 3; inputs ``u``, ``d``; outputs ``x[0]``, ``x[1]``, ``x[2]``
+        (the paper's y1, y2, y3).
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.genesio_tesi()
+    >>> float(plant.f([1.0, 0.0, 0.0], 0.0))   # -a(0)*1 + 1^2 with a(0) = 0
+    1.0
+    """
+    given = [v is not None for v in (a, b, c)]
+    if any(given) and not all(given):
+        raise ValueError("give all of a, b, c, or none (for theta(t) of Sect. 4.2)")
+    if not any(given):
+        def f(X, t):
+            st = np.sin(t)
+            x1 = X[0]
+            return (-6.0 * st * x1 - 2.0 * (1.0 + np.cos(t)) * X[1]
+                    - (1.2 - st) * X[2] + x1 * x1)
+    else:
+        fa = _as_function_of_time(a, "a")
+        fb = _as_function_of_time(b, "b")
+        fc = _as_function_of_time(c, "c")
+
+        def f(X, t):
+            x1 = X[0]
+            return -fa(t) * x1 - fb(t) * X[1] - fc(t) * X[2] + x1 * x1
+
+    def g(X, t):
+        return 1.0
+
+    return ControlAffinePlant(f, g, 3, name=name, states=state_names(3))

@@ -1,0 +1,98 @@
+"""Disturbance blocks: exogenous signals ``d(t)`` entering the plant's ``d`` input."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import control as ct
+import numpy as np
+
+from ._naming import check_positive, param_keys
+
+__all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance"]
+
+
+def sinusoid_disturbance(amplitude: float, frequency: float, *,
+                         decay: float = 0.0, name: str = "disturbance"
+                         ) -> ct.NonlinearIOSystem:
+    """``d(t) = amplitude e^{-decay t} sin(frequency t)``.
+
+    The paper's disturbances are all of this form: Case 1 of Sect. 4.1,
+    ``2 sin 5t`` (bounded, not L2); Case 2, ``2 e^{-0.5t} sin 5t`` (bounded
+    and L2); Sect. 4.2, ``0.5 sin 2t``.
+
+    Parameters
+    ----------
+    amplitude : float
+        Amplitude (units of ``x_n'``).
+    frequency : float
+        Angular frequency (rad/s), > 0.
+    decay : float, optional
+        Exponential decay rate (1/s), >= 0; default 0.
+    name : str, optional
+        Block name, default ``'disturbance'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No inputs or states; output ``d``; parameters ``'<name>.amplitude'``,
+        ``'<name>.frequency'``, ``'<name>.decay'``.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> dist = ah.sinusoid_disturbance(2.0, 5.0, decay=0.5)
+    >>> dist.output(1.0, [], []).round(4)    # 2 e^-0.5 sin 5
+    array([-1.1631])
+    """
+    A = float(amplitude)
+    if not np.isfinite(A):
+        raise ValueError(f"amplitude must be finite, got {amplitude!r}")
+    w = check_positive(frequency, "frequency")
+    lam = check_positive(decay, "decay", allow_zero=True)
+    keys = param_keys(name, ["amplitude", "frequency", "decay"])
+    kA, kw, kl = keys["amplitude"], keys["frequency"], keys["decay"]
+
+    def outfcn(t, x, u, params):
+        return np.array([params[kA] * np.exp(-params[kl] * t)
+                         * np.sin(params[kw] * t)])
+
+    return ct.nlsys(None, outfcn, inputs=[], outputs=["d"], 
+                    name=name, params={kA: A, kw: w, kl: lam})
+
+
+def function_disturbance(fun: Callable[[float], float], *,
+                         name: str = "disturbance") -> ct.NonlinearIOSystem:
+    """Disturbance given by a user function ``d = fun(t)``.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> step = ah.function_disturbance(lambda t: 1.0 if t >= 2 else 0.0)
+    >>> step.output(3.0, [], [])
+    array([1.])
+    """
+    if not callable(fun):
+        raise ValueError("fun must be a callable fun(t) -> float")
+
+    def outfcn(t, x, u, params):
+        return np.array([fun(t)], dtype=float)
+
+    return ct.nlsys(None, outfcn, inputs=[], outputs=["d"], name=name)
+
+
+def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
+    """``d(t) = 0``.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.zero_disturbance().output(1.0, [], [])
+    array([0.])
+    """
+    zero = np.zeros(1)
+
+    def outfcn(t, x, u, params):
+        return zero
+
+    return ct.nlsys(None, outfcn, inputs=[], outputs=["d"], name=name)

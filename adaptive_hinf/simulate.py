@@ -1,0 +1,203 @@
+"""Simulation of the toolbox's closed loops, and tracking metrics."""
+
+from __future__ import annotations
+
+import time as _time
+
+import control as ct
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ._naming import SimulationError
+
+__all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
+           "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_NPOINTS"]
+
+DEFAULT_METHOD = "LSODA"
+DEFAULT_RTOL = 1e-6
+DEFAULT_ATOL = 1e-9
+DEFAULT_NPOINTS = 2001
+
+
+def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
+             params: dict | None = None, method: str = DEFAULT_METHOD,
+             rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+             **solve_ivp_options) -> ct.TimeResponseData:
+    """Simulate a closed loop with no external inputs.
+
+    The same experiment as ``control.input_output_response(system, timepts,
+    0, initial_state, params=params, solve_ivp_method=method, ...)``, with a
+    default solver chosen for these loops and a count of right-hand-side
+    evaluations.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        A continuous-time system with no inputs, e.g. from :func:`closed_loop`.
+    timepts : float or array_like
+        Either the horizon T (then 2001 uniform samples on [0, T]) or the
+        increasing sample times.
+    initial_state : array_like
+        Full state at ``timepts[0]`` (see :func:`initial_state`).
+    params : dict, optional
+        Parameter values to override (keys ``'<block>.<parameter>'``).
+    method : str, optional
+        :func:`scipy.integrate.solve_ivp` method.  The default ``'LSODA'``
+        was chosen by measurement: the smoothing terms
+        ``delta_i e^{-sigma_i t}`` shrink and the loop stiffens, so explicit
+        methods (``RK45``, python-control's default) need one to three orders
+        of magnitude more evaluations on the paper's scenarios, while
+        ``LSODA`` switches to a stiff method by itself (``benchmarks/solvers.py``
+        prints the comparison).
+    rtol, atol : float, optional
+        Tolerances, default 1e-6 and 1e-9.
+    **solve_ivp_options
+        Passed to :func:`scipy.integrate.solve_ivp` (e.g. ``max_step``).
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs, states and times, with extra attributes ``rhs_evaluations``
+        (calls of the right-hand side), ``wall_time_s`` (the integration
+        alone) and ``solver`` (the method).
+
+    Raises
+    ------
+    SimulationError
+        If the solver stops early or the state becomes non-finite; the message
+        names the time and the state.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.cart_pendulum_scenario(case=2, rho=0.3)
+    >>> resp = ah.simulate(s.system, 5.0, s.initial_state)
+    >>> resp.outputs.shape
+    (8, 2001)
+    """
+    if system.ninputs:
+        raise ValueError(f"{system.name} has {system.ninputs} inputs; simulate runs "
+                         "closed loops without external inputs")
+    if not system.isctime():
+        raise ValueError(f"{system.name} is not a continuous-time system")
+    timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
+    if timepts.size == 1:
+        T = float(timepts[0])
+        if not (np.isfinite(T) and T > 0):
+            raise ValueError(f"horizon T must be finite and > 0, got {T}")
+        timepts = np.linspace(0.0, T, DEFAULT_NPOINTS)
+    if timepts.ndim != 1 or timepts.size < 2 or np.any(np.diff(timepts) <= 0) \
+            or not np.all(np.isfinite(timepts)):
+        raise ValueError("timepts must be finite and strictly increasing")
+    x0 = np.asarray(initial_state, dtype=float).reshape(-1)
+    if x0.shape != (system.nstates,):
+        raise ValueError(f"initial_state must have {system.nstates} values "
+                         f"({system.state_labels}), got {x0.size}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"initial_state must be finite, got {x0}")
+
+    system._update_params(params)
+    u0 = np.zeros(0)
+    rhs_sys = system._rhs
+    labels = system.state_labels
+    count = 0
+    last = [timepts[0], x0]
+
+    def rhs(t, x):
+        nonlocal count
+        count += 1
+        last[0], last[1] = t, x
+        dx = rhs_sys(t, x, u0)
+        if not np.isfinite(dx).all():
+            raise SimulationError(
+                f"non-finite state derivative at t = {t:.6g} s: "
+                f"{_describe(labels, x)} -> {_describe(labels, dx)}")
+        return dx
+
+    start = _time.perf_counter()
+    soln = solve_ivp(rhs, (timepts[0], timepts[-1]), x0, method=method, t_eval=timepts,
+                     rtol=rtol, atol=atol, **solve_ivp_options)
+    wall = _time.perf_counter() - start
+    if not soln.success:
+        raise SimulationError(
+            f"solver {method} stopped at t = {last[0]:.6g} s of {timepts[-1]:g} s: "
+            f"{soln.message}; state {_describe(labels, last[1])}")
+
+    y = np.empty((system.noutputs, soln.t.size))
+    for i, t in enumerate(soln.t):
+        y[:, i] = system._out(t, soln.y[:, i], u0)
+    response = ct.TimeResponseData(
+        soln.t, y, soln.y, np.zeros((0, soln.t.size)), params=params, issiso=False,
+        output_labels=system.output_labels, state_labels=system.state_labels,
+        input_labels=[], sysname=system.name,
+        title=f"Closed-loop response of {system.name}", success=True)
+    response.rhs_evaluations = count
+    response.wall_time_s = wall
+    response.solver = method
+    return response
+
+
+def _describe(labels, values) -> str:
+    return "{" + ", ".join(f"{k}: {v:.6g}" for k, v in zip(labels, values)) + "}"
+
+
+def _signal(response, label: str) -> np.ndarray:
+    try:
+        i = list(response.output_labels).index(label)
+    except ValueError:
+        raise ValueError(f"response has no output {label!r}; outputs are "
+                         f"{list(response.output_labels)}") from None
+    return np.asarray(response.outputs)[i]
+
+
+def tracking_error(response, components=None) -> np.ndarray:
+    """Tracking error ``E = X - [yr, ..., yr^(n-1)]`` from a closed-loop response.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        From :func:`simulate` or :func:`control.input_output_response` on a
+        :func:`closed_loop` system.
+    components : sequence of int, optional
+        Which components of E (default all n).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(components), number of samples).
+    """
+    labels = list(response.output_labels)
+    n = sum(1 for lab in labels if lab.startswith("yr[")) - 1
+    comps = range(n) if components is None else components
+    return np.array([np.asarray(response.outputs)[i] - _signal(response, f"yr[{i}]")
+                     for i in comps])
+
+
+def tracking_metrics(response, components=None) -> dict:
+    """Summary numbers of a closed-loop response.
+
+    Over the response's samples (2001 uniform ones on [0, T] by default):
+
+    * ``T``: the final time;
+    * ``max_abs_error_last_5s``: the largest absolute error component over
+      the samples with t in [T - 5, T];
+    * ``rms_error``: the square root of the mean of ``||e||^2``;
+    * ``alpha_hat_final``: the final adaptive estimate;
+    * ``max_abs_u``: the largest ``|u|``;
+    * ``rhs_evaluations`` and ``wall_time_s`` when the response has them.
+    """
+    t = np.asarray(response.time)
+    e = tracking_error(response, components)
+    T = float(t[-1])
+    late = t >= T - 5.0
+    out = {
+        "T": T,
+        "max_abs_error_last_5s": float(np.abs(e[:, late]).max()),
+        "rms_error": float(np.sqrt(np.mean(np.sum(e * e, axis=0)))),
+        "alpha_hat_final": float(_signal(response, "alpha_hat")[-1]),
+        "max_abs_u": float(np.abs(_signal(response, "u")).max()),
+    }
+    for key in ("rhs_evaluations", "wall_time_s"):
+        if hasattr(response, key):
+            out[key] = getattr(response, key)
+    return out
