@@ -1,0 +1,111 @@
+"""Command line: ``python -m adaptive_hinf reproduce --out DIR``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from . import __version__
+from .paper import SCENARIOS, scenario
+
+_FIELDS = ("T", "max_abs_error_last_5s", "rms_error", "alpha_hat_final", "max_abs_u",
+           "rhs_evaluations", "wall_time_s")
+
+
+def _table(results: dict) -> str:
+    head = (f"{'scenario':28s} {'T [s]':>6s} {'max|e| last 5s':>15s} {'rms e':>10s} "
+            f"{'alpha_hat(T)':>12s} {'max|u|':>9s} {'rhs evals':>10s} {'wall [s]':>9s}")
+    lines = [head, "-" * len(head)]
+    for name, m in results.items():
+        lines.append(f"{name:28s} {m['T']:6.0f} {m['max_abs_error_last_5s']:15.3e} "
+                     f"{m['rms_error']:10.3e} {m['alpha_hat_final']:12.4f} "
+                     f"{m['max_abs_u']:9.3f} {m['rhs_evaluations']:10d} "
+                     f"{m['wall_time_s']:9.2f}")
+    return "\n".join(lines)
+
+
+def _figures(responses: dict, out: Path) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import plotting
+
+    written = []
+
+    def save(fig, fname):
+        path = out / fname
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path)
+
+    for case, fig_no in ((1, 1), (2, 2)):
+        runs = {f"rho = {rho}": responses[f"cart_pendulum_case{case}_rho{rho}"]
+                for rho in ("1", "0.3") if f"cart_pendulum_case{case}_rho{rho}" in responses}
+        if runs:
+            d = "2 sin 5t" if case == 1 else "2 exp(-0.5t) sin 5t"
+            save(plotting.plot_tracking(runs, title=f"Cart-pendulum, Theorem 1, "
+                                        f"case {case}: d = {d}"),
+                 f"fig{fig_no}_cart_pendulum_case{case}.png")
+    for name, tag in (("genesio_tesi", "designed P"), ("genesio_tesi_paper_P", "printed P")):
+        if name in responses:
+            r = responses[name]
+            suffix = "" if name == "genesio_tesi" else "_paper_P"
+            save(plotting.plot_synchronization(
+                r, title=f"Genesio-Tesi, Theorem 2 ({tag}): drive (dotted) and response (solid)"),
+                f"fig3_genesio_tesi_states{suffix}.png")
+            save(plotting.plot_synchronization_errors(
+                r, title=f"Genesio-Tesi ({tag}): synchronisation errors"),
+                f"fig4_genesio_tesi_errors{suffix}.png")
+            save(plotting.plot_control(r, title=f"Genesio-Tesi ({tag}): control input"),
+                 f"fig5_genesio_tesi_control{suffix}.png")
+    return written
+
+
+def reproduce(out: str | os.PathLike, names=None, plots: bool = True) -> dict:
+    """Run the paper's scenarios, write ``metrics.json`` (and figures) to ``out``.
+
+    Returns the metrics, ``{name: {field: value}}``.
+    """
+    names = list(SCENARIOS) if not names else list(names)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results, responses = {}, {}
+    for name in names:
+        s = scenario(name)
+        r = s.simulate()
+        responses[name] = r
+        m = s.metrics(r)
+        results[name] = {k: m[k] for k in _FIELDS}
+    payload = {"adaptive_hinf": __version__, "samples": 2001, "scenarios": results}
+    (out / "metrics.json").write_text(json.dumps(payload, indent=2) + "\n")
+    print(_table(results))
+    print(f"\nwrote {out / 'metrics.json'}")
+    if plots:
+        for path in _figures(responses, out):
+            print(f"wrote {path}")
+    return results
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m adaptive_hinf",
+        description="Robust adaptive tracking control of uncertain control-affine systems.")
+    parser.add_argument("--version", action="version", version=__version__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("reproduce", help="run the paper's scenarios (Sect. 4)")
+    rep.add_argument("--out", required=True, help="directory for metrics.json and figures")
+    rep.add_argument("--scenario", action="append", choices=list(SCENARIOS),
+                     help="run only this scenario (repeatable); default all six")
+    rep.add_argument("--no-plots", action="store_true", help="skip the figures")
+    args = parser.parse_args(argv)
+    if args.command == "reproduce":
+        reproduce(args.out, args.scenario, plots=not args.no_plots)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
