@@ -10,6 +10,7 @@ The controllers of the paper know the plant only through three functions:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -92,15 +93,15 @@ def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
     b0 = 3.0 / (8.0 * l * m)
 
     def L(X):
-        s, c = np.sin(X[0]), np.cos(X[0])
+        s, c = math.sin(X[0]), math.cos(X[0])
         return L0 * abs(s) + 0.75 * X[1] * X[1] * abs(s * c)
 
     def phi(X):
-        s, c = np.sin(X[0]), np.cos(X[0])
+        s, c = math.sin(X[0]), math.cos(X[0])
         return np.array([2.25 * abs(s) * c * c * (gl + X[1] * X[1] * abs(c))])
 
     def b(X):
-        return b0 * np.cos(X[0])
+        return b0 * math.cos(X[0])
 
     return UncertaintyBounds(L, phi, b, 1, description=(
         f"cart-pendulum (27): l={l}, gravity={grav}, m_max={m}"))

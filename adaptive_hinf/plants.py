@@ -12,6 +12,7 @@ another block to change them.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import control as ct
@@ -158,7 +159,7 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     --------
     >>> import adaptive_hinf as ah
     >>> plant = ah.cart_pendulum()
-    >>> round(plant.g([0.0, 0.0], 0.0), 4)   # 1/((1 + 0.25) 0.3 (4/3 - 0.2))
+    >>> round(float(plant.g([0.0, 0.0], 0.0)), 4)   # 1/((1 + 0.25) 0.3 (4/3 - 0.2))
     2.3529
     """
     l = check_positive(length, "length")
@@ -168,13 +169,13 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
 
     def f(X, t):
         x1, x2 = X[0], X[1]
-        s, c = np.sin(x1), np.cos(x1)
+        s, c = math.sin(x1), math.cos(x1)
         m_p = mp(t)
         eta = m_p / (mc(t) + m_p)
         return (grav * s - eta * l * x2 * x2 * s * c) / (l * (4.0 / 3.0 - eta * c * c))
 
     def g(X, t):
-        c = np.cos(X[0])
+        c = math.cos(X[0])
         m_c, m_p = mc(t), mp(t)
         eta = m_p / (m_c + m_p)
         return c / ((m_c + m_p) * l * (4.0 / 3.0 - eta * c * c))
@@ -228,9 +229,9 @@ def genesio_tesi(*, a: Callable[[float], float] | float | None = None,
         raise ValueError("give all of a, b, c, or none (for theta(t) of Sect. 4.2)")
     if not any(given):
         def f(X, t):
-            st = np.sin(t)
+            st = math.sin(t)
             x1 = X[0]
-            return (-6.0 * st * x1 - 2.0 * (1.0 + np.cos(t)) * X[1]
+            return (-6.0 * st * x1 - 2.0 * (1.0 + math.cos(t)) * X[1]
                     - (1.2 - st) * X[2] + x1 * x1)
     else:
         fa = _as_function_of_time(a, "a")

@@ -43,7 +43,7 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
     >>> import adaptive_hinf as ah
     >>> dist = ah.sinusoid_disturbance(2.0, 5.0, decay=0.5)
     >>> dist.output(1.0, [], []).round(4)    # 2 e^-0.5 sin 5
-    array([-1.1631])
+    array([-1.1632])
     """
     A = float(amplitude)
     if not np.isfinite(A):

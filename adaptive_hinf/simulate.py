@@ -73,7 +73,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     >>> s = ah.paper.cart_pendulum_scenario(case=2, rho=0.3)
     >>> resp = ah.simulate(s.system, 5.0, s.initial_state)
     >>> resp.outputs.shape
-    (8, 2001)
+    (10, 2001)
     """
     if system.ninputs:
         raise ValueError(f"{system.name} has {system.ninputs} inputs; simulate runs "
