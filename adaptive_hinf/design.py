@@ -7,6 +7,23 @@ positive-definite P with the Riccati-like inequality (6)
     A^T P + P A + Q + P B (1/rho^2 - 1/r) B^T P <= 0,
 
 and Theorem 2 a P = P^T > 0 with ``A^T P + P A = -W``, ``W > 0``.
+
+Inequality (6) changes character with the sign of ``c = 1/rho^2 - 1/r``:
+
+* ``c < 0`` (``r < rho^2``): the quadratic term is negative, an LQR-type
+  Riccati inequality, solvable for every Hurwitz A;
+* ``c = 0`` (``r = rho^2``, the paper's choice): the Lyapunov inequality
+  ``A^T P + P A + Q <= 0``, solvable for every Hurwitz A;
+* ``c > 0`` (``r > rho^2``): the bounded-real lemma.  With ``G(s) =
+  Q^{1/2} (sI - A)^{-1} B`` a P exists iff A is Hurwitz and
+  ``||G||_inf <= 1/sqrt(c)`` (:func:`hinf_norm`); equivalently
+  ``rho >= rho_min(r) = sqrt(r N^2 / (r + N^2))`` with ``N = ||G||_inf``
+  (:func:`smallest_attenuation`).
+
+:func:`solve_riccati_inequality` solves all three (Riccati / Lyapunov
+equations), :func:`check_riccati_inequality` judges a given P, and, with the
+``lmi`` extra (cvxpy), :func:`lmi_synthesis` and :func:`smallest_attenuation`
+solve the same problem as linear matrix inequalities.
 """
 
 from __future__ import annotations
@@ -21,7 +38,7 @@ from ._naming import check_positive
 __all__ = ["companion", "closed_loop_matrix", "hurwitz_gain", "solve_lyapunov",
            "solve_riccati_inequality", "check_riccati_inequality",
            "check_lyapunov_inequality", "check_symmetric_positive_definite",
-           "InequalityCheck"]
+           "InequalityCheck", "hinf_norm", "lmi_synthesis", "smallest_attenuation"]
 
 
 def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -176,26 +193,208 @@ def solve_lyapunov(A, W) -> np.ndarray:
     return 0.5 * (P + P.T)
 
 
+def _weight_sqrt(Q) -> np.ndarray:
+    """Symmetric square root of a symmetric positive-semidefinite Q."""
+    lam, V = np.linalg.eigh(0.5 * (Q + Q.T))
+    return (V * np.sqrt(np.clip(lam, 0.0, None))) @ V.T
+
+
+def _sigma_max(A, B, Qh, w: float) -> float:
+    n = A.shape[0]
+    G = Qh @ np.linalg.solve(1j * w * np.eye(n) - A, B)
+    return float(np.linalg.svd(G, compute_uv=False)[0])
+
+
+def _hinf_norm(A, B, Q, rtol: float = 1e-10) -> tuple[float, float]:
+    """``(||Q^{1/2}(sI - A)^{-1} B||_inf, peak frequency)`` for Hurwitz A.
+
+    The two-step algorithm of Boyd, Balakrishnan, Bruinsma and Steinbuch: a
+    level ``g`` is exceeded by the largest singular value exactly between
+    consecutive frequencies ``w`` at which the Hamiltonian
+    ``[[A, B B^T / g^2], [-Q, -A^T]]`` has the eigenvalue ``j w``; the
+    midpoints of those intervals give a better lower bound, until no level
+    above the lower bound is crossed.  Candidate frequencies are taken
+    generously (eigenvalues near the axis): an extra candidate only splits an
+    interval, whose midpoints still lie inside it, so the bound stays valid.
+    """
+    n = A.shape[0]
+    if not np.any(B) or not np.any(Q):
+        return 0.0, 0.0
+    Qh = _weight_sqrt(Q)
+    poles = np.linalg.eigvals(A)
+    scale = max(1e-12, float(np.abs(poles).max()))
+    cand = np.concatenate([[0.0], np.abs(poles), np.abs(poles.imag),
+                           np.geomspace(1e-3 * scale, 1e3 * scale, 61)])
+    vals = [_sigma_max(A, B, Qh, w) for w in cand]
+    k = int(np.argmax(vals))
+    lb, w_peak = vals[k], float(cand[k])
+    if lb == 0.0:
+        return 0.0, 0.0
+    BB = B @ B.T
+    for _ in range(100):
+        g = (1.0 + 2.0 * rtol) * lb
+        H = np.block([[A, BB / g ** 2], [-Q, -A.T]])
+        ev = np.linalg.eigvals(H)
+        hscale = max(1.0, float(np.abs(ev).max()))
+        near = ev[np.abs(ev.real) <= 1e-5 * hscale]
+        ws = np.unique(np.round(np.abs(near.imag), 14))
+        if ws.size == 0:
+            break
+        mids = ws if ws.size == 1 else np.concatenate([ws, 0.5 * (ws[:-1] + ws[1:])])
+        vals = [_sigma_max(A, B, Qh, w) for w in mids]
+        k = int(np.argmax(vals))
+        if vals[k] <= lb * (1.0 + rtol):
+            break
+        lb, w_peak = vals[k], float(mids[k])
+    return float(lb), w_peak
+
+
+def hinf_norm(A, B, Q, *, return_frequency: bool = False):
+    """H-infinity norm of ``G(s) = Q^{1/2} (sI - A)^{-1} B``.
+
+    This is the quantity that decides (6) when ``r > rho^2``: with ``c = 1/rho^2
+    - 1/r > 0`` a P exists iff A is Hurwitz and ``hinf_norm(A, B, Q) <=
+    1/sqrt(c)`` (bounded-real lemma).  Computed without slycot, by the
+    Boyd-Balakrishnan-Bruinsma-Steinbuch iteration on the imaginary-axis
+    eigenvalues of the Hamiltonian ``[[A, B B^T/g^2], [-Q, -A^T]]``, to a
+    relative accuracy of about 1e-10.
+
+    Parameters
+    ----------
+    A : array_like
+        Hurwitz n x n matrix.
+    B : array_like
+        n x m input matrix.
+    Q : array_like
+        Symmetric positive-semidefinite n x n weight (``C^T C`` of the
+        output ``C = Q^{1/2}``).
+    return_frequency : bool, optional
+        Also return the frequency (rad/s) at which the peak is attained (a
+        flat maximum: the frequency is accurate to about 1e-5 relative).
+
+    Returns
+    -------
+    float or (float, float)
+        The norm, or ``(norm, frequency)``.
+
+    Raises
+    ------
+    ValueError
+        If A is not Hurwitz (the norm is then infinite or undefined).
+
+    Examples
+    --------
+    The cart-pendulum design (Sect. 4.1): ``|G(jw)|^2 = 2 (1 + w^2)/(w^4 + 4)``
+    peaks at ``w^2 = sqrt(5) - 1`` with value ``(1 + sqrt(5))/4``:
+
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> A = ah.design.closed_loop_matrix([2, 2]); B = np.array([[0.], [1.]])
+    >>> N, w = ah.design.hinf_norm(A, B, 2 * np.eye(2), return_frequency=True)
+    >>> round(N ** 2, 9), round(float(1 + np.sqrt(5)) / 4, 9)
+    (0.809016994, 0.809016994)
+    >>> round(w, 3), round(float(np.sqrt(np.sqrt(5) - 1)), 3)
+    (1.112, 1.112)
+    """
+    A = _square(A, None, "A")
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    Q = _square(Q, n, "Q")
+    ok, a = _is_hurwitz(A)
+    if not ok:
+        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
+    N, w = _hinf_norm(A, B, Q)
+    return (N, w) if return_frequency else N
+
+
+def _rho_min(N: float, r: float) -> float:
+    """Smallest rho for which (6) is feasible, given ``N = ||G||_inf`` and r."""
+    return float(np.sqrt(r * N * N / (r + N * N))) if N > 0 else 0.0
+
+
+def _stabilizing_riccati(A, B, Q, c: float) -> np.ndarray | None:
+    """Stabilizing solution of ``A^T P + P A + Q + c P B B^T P = 0`` (c != 0),
+    via :func:`control.care` with ``R = -I/c`` (indefinite for c > 0), or None
+    when it does not exist (Hamiltonian eigenvalues on the imaginary axis)."""
+    m = B.shape[1]
+    try:
+        P, _, _ = ct.care(A, B, Q, -np.eye(m) / c)
+    except (ValueError, np.linalg.LinAlgError, ArithmeticError):
+        return None
+    P = np.asarray(P, dtype=float)
+    P = 0.5 * (P + P.T)
+    if not np.all(np.isfinite(P)):
+        return None
+    if np.max(np.linalg.eigvals(A + c * B @ B.T @ P).real) >= 0:
+        return None
+    return P
+
+
 def solve_riccati_inequality(A, B, Q, rho: float, r: float) -> np.ndarray:
-    """A symmetric positive-definite P satisfying (6), for ``r <= rho^2``.
+    """The smallest symmetric positive-definite P satisfying (6).
 
-    * ``r = rho^2``: (6) is the Lyapunov inequality ``A^T P + P A + Q <= 0``;
-      P solves ``A^T P + P A = -Q`` (:func:`control.lyap`).
-    * ``r < rho^2``: the quadratic term is negative; P solves the Riccati
-      equation ``A^T P + P A - P B (1/r - 1/rho^2) B^T P + Q = 0``
-      (:func:`control.care`).
+    With ``c = 1/rho^2 - 1/r``, P solves (6) with equality and is the
+    stabilizing solution (``A + c B B^T P`` Hurwitz); every other solution P'
+    of (6) satisfies ``P' >= P``.
 
-    The case ``r > rho^2`` (a bounded-real, H-infinity-type condition) is not
-    solved by this version and raises ``NotImplementedError``.
+    * ``r < rho^2`` (``c < 0``): the Riccati equation
+      ``A^T P + P A - P B (1/r - 1/rho^2) B^T P + Q = 0`` (:func:`control.care`).
+    * ``r = rho^2`` (``c = 0``): the Lyapunov equation ``A^T P + P A = -Q``
+      (:func:`control.lyap`).
+    * ``r > rho^2`` (``c > 0``, bounded real): the Riccati equation with the
+      indefinite weight ``R = -I/c`` (:func:`control.care`).  It is solvable
+      iff ``||Q^{1/2}(sI - A)^{-1} B||_inf <= 1/sqrt(c)`` (:func:`hinf_norm`);
+      on the boundary itself P is the limit from inside, and (6) holds only
+      without margin.
+
+    The result is verified with :func:`check_riccati_inequality` before it is
+    returned.
+
+    Parameters
+    ----------
+    A : array_like
+        n x n, Hurwitz (Theorem 1's ``A = Lambda - B K^T``; for ``r >= rho^2``
+        Hurwitz A is also necessary for (6)).
+    B : array_like
+        n x m (``e_n`` for the paper's error dynamics).
+    Q : array_like
+        Symmetric positive-definite n x n weight.
+    rho, r : float
+        Attenuation level and H-infinity gain, both > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        P, symmetric positive definite, n x n.
+
+    Raises
+    ------
+    ValueError
+        If the inputs are invalid, A is not Hurwitz, or (for ``r > rho^2``)
+        the H-infinity norm is too large: the message gives the norm, the
+        bound ``1/sqrt(1/rho^2 - 1/r)``, the smallest feasible rho for this r
+        and the largest feasible r for this rho.
 
     Examples
     --------
     >>> import numpy as np
     >>> import adaptive_hinf as ah
     >>> A = ah.design.closed_loop_matrix([2, 2]); B = np.array([[0.], [1.]])
-    >>> P = ah.design.solve_riccati_inequality(A, B, 2 * np.eye(2), rho=1.0, r=1.0)
-    >>> ah.design.check_riccati_inequality(P, A, B, 2 * np.eye(2), 1.0, 1.0).holds
+    >>> Q = 2 * np.eye(2)
+    >>> P = ah.design.solve_riccati_inequality(A, B, Q, rho=1.0, r=1.0)
+    >>> ah.design.check_riccati_inequality(P, A, B, Q, 1.0, 1.0).holds
     True
+
+    ``r > rho^2`` is feasible while ``||G||_inf = 0.8995`` stays below
+    ``1/sqrt(1/rho^2 - 1/r)``:
+
+    >>> P = ah.design.solve_riccati_inequality(A, B, Q, rho=0.3, r=0.1)
+    >>> ah.design.check_riccati_inequality(P, A, B, Q, 0.3, 0.1).holds
+    True
+    >>> ah.design.solve_riccati_inequality(A, B, Q, rho=0.3, r=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: (6) has no solution for rho = 0.3, r = 1: ...
     """
     A = _square(A, None, "A")
     n = A.shape[0]
@@ -207,16 +406,44 @@ def solve_riccati_inequality(A, B, Q, rho: float, r: float) -> np.ndarray:
     if not ok:
         raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
     if np.isclose(r, rho * rho, rtol=1e-12, atol=0.0):
-        return solve_lyapunov(A, Q)
-    coef = 1.0 / rho ** 2 - 1.0 / r
-    if coef < 0:
-        m = B.shape[1]
-        P, _, _ = ct.care(A, B, Q, np.eye(m) / (-coef))
-        P = np.asarray(P)
-        return 0.5 * (P + P.T)
-    raise NotImplementedError(
-        f"r = {r:g} > rho^2 = {rho * rho:g}: the bounded-real case of (6) is not "
-        "solved by this version; choose r <= rho^2")
+        P = solve_lyapunov(A, Q)
+        c = 0.0
+    else:
+        c = 1.0 / rho ** 2 - 1.0 / r
+        P = None
+        if c > 0:
+            N, w = _hinf_norm(A, B, Q)
+            bound = 1.0 / np.sqrt(c)
+            if N > bound * (1.0 + 1e-8):
+                r_max = rho * rho * N * N / (N * N - rho * rho)
+                raise ValueError(
+                    f"(6) has no solution for rho = {rho:g}, r = {r:g}: with "
+                    f"1/rho^2 - 1/r = {c:.6g} > 0 the H-infinity norm of "
+                    f"Q^(1/2)(sI - A)^(-1)B must not exceed 1/sqrt(1/rho^2 - 1/r) = "
+                    f"{bound:.6g}, but it is {N:.6g} (peak at {w:.4g} rad/s); "
+                    f"for this r choose rho >= {_rho_min(N, r):.6g}, for this rho "
+                    f"choose r <= {r_max:.6g}")
+            # on the boundary the stabilizing solution is approached from inside
+            for shrink in (0.0, 1e-12, 1e-10, 1e-8):
+                P = _stabilizing_riccati(A, B, Q, c * (1.0 - shrink))
+                if P is not None and check_riccati_inequality(P, A, B, Q, rho, r).holds:
+                    break
+            if P is None:
+                raise ValueError(
+                    f"(6) for rho = {rho:g}, r = {r:g} is on the boundary of "
+                    f"feasibility: the H-infinity norm {N:.10g} equals the bound "
+                    f"1/sqrt(1/rho^2 - 1/r) = {bound:.10g} to rounding and no P with "
+                    "a usable margin exists; move (rho, r) into the feasible region")
+        else:
+            P = _stabilizing_riccati(A, B, Q, c)
+            if P is None:   # not expected for Hurwitz A and Q > 0
+                raise ValueError(f"the Riccati equation of (6) for rho = {rho:g}, "
+                                 f"r = {r:g} has no stabilizing solution")
+    check = check_riccati_inequality(P, A, B, Q, rho, r)
+    if not check.holds:
+        raise ValueError(f"the computed P does not satisfy (6) for rho = {rho:g}, "
+                         f"r = {r:g} (numerical trouble): {check.reason}")
+    return P
 
 
 @dataclass(frozen=True)
@@ -227,11 +454,10 @@ class InequalityCheck:
     ----------
     holds : bool
         True when P is symmetric, positive definite and the largest eigenvalue
-        of the left side is <= the tolerance.
+        of the left side is <= the tolerance (< 0 for a strict inequality).
     max_eigenvalue : float
-        Largest eigenvalue of the (symmetric part of the) left side; its sign
-        is the margin, as LMI solvers report ``tmin``: negative means strictly
-        feasible.
+        Largest eigenvalue of the (symmetric part of the) left side.  Negative
+        means that the inequality holds strictly, with that much to spare.
     min_eigenvalue_P : float
         Smallest eigenvalue of the symmetric part of P.
     symmetric : bool
@@ -240,6 +466,11 @@ class InequalityCheck:
         Which inequality was checked.
     reason : str
         Empty when it holds; otherwise which conditions failed.
+    margin : float
+        (property) The worst eigenvalue of the whole system ``LHS(P) <= 0,
+        -P < 0``, i.e. ``max(max_eigenvalue, -min_eigenvalue_P)``, as LMI
+        Lab's ``feasp`` reports ``tmin``: negative means strictly feasible,
+        zero feasible without margin, positive infeasible for this P.
     """
 
     holds: bool
@@ -249,30 +480,37 @@ class InequalityCheck:
     inequality: str
     reason: str
 
+    @property
+    def margin(self) -> float:
+        return float(max(self.max_eigenvalue, -self.min_eigenvalue_P))
+
     def __repr__(self) -> str:
         verdict = "holds" if self.holds else f"fails ({self.reason})"
         return (f"InequalityCheck({self.inequality}: {verdict}; "
+                f"margin (tmin) = {self.margin:.6g}, "
                 f"max eig of left side = {self.max_eigenvalue:.6g}, "
                 f"min eig of P = {self.min_eigenvalue_P:.6g}, "
                 f"symmetric = {self.symmetric})")
 
 
-def _judge(P, lhs, tol, inequality) -> InequalityCheck:
-    scale = max(1.0, float(np.abs(P).max()))
-    symmetric = bool(np.allclose(P, P.T, rtol=0.0, atol=1e-12 * scale))
+def _judge(P, lhs, tol, inequality, scale: float | None = None) -> InequalityCheck:
+    pscale = max(1.0, float(np.abs(P).max()))
+    symmetric = bool(np.allclose(P, P.T, rtol=0.0, atol=1e-12 * pscale))
     Ps = 0.5 * (P + P.T)
     min_p = float(np.linalg.eigvalsh(Ps).min())
     max_l = float(np.linalg.eigvalsh(0.5 * (lhs + lhs.T)).max())
+    if scale is None:
+        scale = max(1.0, float(np.abs(lhs).max()))
     reasons = []
     if not symmetric:
         reasons.append(f"P is not symmetric (max |P - P^T| = {np.abs(P - P.T).max():.6g})")
-    if min_p <= 0:
+    if not min_p > 0:
         reasons.append(f"P is not positive definite (min eigenvalue {min_p:.6g})")
     if tol is None:   # strict inequality
-        if max_l >= 0:
+        if not max_l < 0:
             reasons.append(f"left side of {inequality} is not negative definite "
                            f"(max eigenvalue {max_l:.6g})")
-    elif max_l > tol * max(1.0, float(np.abs(lhs).max())):
+    elif not max_l <= tol * scale:
         reasons.append(f"left side of {inequality} is not negative semidefinite "
                        f"(max eigenvalue {max_l:.6g})")
     return InequalityCheck(not reasons, max_l, min_p, symmetric, inequality,
@@ -283,19 +521,33 @@ def check_riccati_inequality(P, A, B, Q, rho: float, r: float, *,
                              tol: float = 1e-9) -> InequalityCheck:
     """Check the Riccati-like inequality (6) of Theorem 1 for a given P.
 
+    (6) holds when P is symmetric and positive definite and the largest
+    eigenvalue of ``A^T P + P A + Q + (1/rho^2 - 1/r) P B B^T P`` is <= 0, up
+    to rounding.  A non-symmetric or indefinite P does not hold, whatever the
+    left side.
+
     Parameters
     ----------
     P, A : array_like
         n x n matrices.
     B : array_like
-        n x 1 (``e_n`` for the paper's error dynamics).
+        n x m (``e_n`` for the paper's error dynamics).
     Q : array_like
         n x n weighting matrix.
     rho, r : float
         Attenuation level and H-infinity gain, both > 0.
     tol : float, optional
-        The left side may have eigenvalues up to ``tol`` times its largest
-        entry (rounding); default 1e-9.
+        Relative rounding allowance: the left side may have eigenvalues up to
+        ``tol`` times the size of its terms, ``||A^T P + P A|| + ||Q|| +
+        |1/rho^2 - 1/r| ||P B B^T P||`` (spectral norms); default 1e-9.  Use
+        ``tol=0`` for the exact non-strict inequality.
+
+    Returns
+    -------
+    InequalityCheck
+        ``.holds``, ``.max_eigenvalue`` (of the left side), ``.margin`` (the
+        sign of the worst eigenvalue, as ``feasp``'s ``tmin``),
+        ``.min_eigenvalue_P``, ``.symmetric``, ``.reason``.
 
     Examples
     --------
@@ -304,9 +556,13 @@ def check_riccati_inequality(P, A, B, Q, rho: float, r: float, *,
     >>> import numpy as np
     >>> import adaptive_hinf as ah
     >>> A = ah.design.closed_loop_matrix([2, 2]); B = np.array([[0.], [1.]])
+    >>> check = ah.design.check_riccati_inequality(
+    ...     [[20, 2], [2, 6]], A, B, 2 * np.eye(2), rho=0.3, r=0.09)
+    >>> check.holds, round(check.margin, 5)
+    (True, -4.7889)
     >>> ah.design.check_riccati_inequality(
-    ...     [[20, 2], [2, 6]], A, B, 2 * np.eye(2), rho=0.3, r=0.09).holds
-    True
+    ...     [[20, 2], [2, 6]], A, B, 2 * np.eye(2), rho=0.3, r=1.0).holds
+    False
     """
     A = _square(A, None, "A")
     n = A.shape[0]
@@ -315,9 +571,15 @@ def check_riccati_inequality(P, A, B, Q, rho: float, r: float, *,
     Q = _square(Q, n, "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
+    if tol is None or not (tol >= 0):
+        raise ValueError(f"tol must be >= 0, got {tol!r}")
     coef = 1.0 / rho ** 2 - 1.0 / r
-    lhs = A.T @ P + P @ A + Q + coef * (P @ B @ B.T @ P)
-    return _judge(P, lhs, tol, "(6)")
+    sym = A.T @ P + P @ A
+    quad = P @ B @ B.T @ P
+    lhs = sym + Q + coef * quad
+    scale = (np.linalg.norm(sym, 2) + np.linalg.norm(Q, 2)
+             + abs(coef) * np.linalg.norm(quad, 2))
+    return _judge(P, lhs, tol, "(6)", scale=float(scale))
 
 
 def check_lyapunov_inequality(P, A) -> InequalityCheck:
@@ -341,3 +603,184 @@ def check_lyapunov_inequality(P, A) -> InequalityCheck:
     A = _square(A, None, "A")
     P = _square(P, A.shape[0], "P")
     return _judge(P, A.T @ P + P @ A, None, "A^T P + P A < 0")
+
+
+def _import_lmi():
+    """The cvxpy-based module, or ImportError saying how to get it."""
+    try:
+        from . import _lmi
+    except ImportError as exc:   # cvxpy missing (or broken)
+        raise ImportError(
+            "LMI synthesis needs cvxpy (the 'lmi' extra): "
+            'pip install "adaptive-hinf[lmi]"') from exc
+    return _lmi
+
+
+def _design_inputs(A, B, Q, rho=None, r=None):
+    A = _square(A, None, "A")
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    if not np.all(np.isfinite(B)):
+        raise ValueError("B must be finite")
+    Q = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
+    Q = 0.5 * (Q + Q.T)
+    if rho is not None:
+        rho = check_positive(rho, "rho")
+    if r is not None:
+        r = check_positive(r, "r")
+    ok, a = _is_hurwitz(A)
+    if not ok:
+        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
+    return A, B, Q, rho, r
+
+
+def lmi_synthesis(A, B, Q, rho: float, r: float, objective: str = "min_trace", *,
+                  margin: float | None = None, p_max: float | None = None,
+                  solver: str | None = None) -> np.ndarray:
+    """A P satisfying (6), found by semidefinite programming (cvxpy).
+
+    (6) written as a linear matrix inequality, with ``c = 1/rho^2 - 1/r``:
+
+    * ``r > rho^2`` (``c > 0``): ``[[A^T P + P A + Q, P B], [B^T P, -I/c]] <= 0``
+      (Schur complement of the quadratic term);
+    * ``r = rho^2``: ``A^T P + P A + Q <= 0``;
+    * ``r < rho^2`` (``c < 0``): (6) is not convex in P; with ``X = P^{-1}``
+      it is ``[[X A^T + A X + c B B^T, X], [X, -Q^{-1}]] <= 0``, an LMI in X.
+
+    Parameters
+    ----------
+    A, B, Q, rho, r
+        As for :func:`solve_riccati_inequality` (A Hurwitz, Q > 0).
+    objective : {'min_trace', 'max_margin'}
+        ``'min_trace'`` (default): the P of smallest trace, with the left side
+        of (6) kept below ``-margin I`` so that rounding in the solver cannot
+        push it over zero.  It approaches the Riccati solution of
+        :func:`solve_riccati_inequality`, which is the smallest P.
+        ``'max_margin'``: the P with ``P <= p_max I`` whose left side has the
+        most negative largest eigenvalue (``feasp``'s ``tmin``).
+    margin : float, optional
+        Tightening for ``'min_trace'``; default ``1e-7`` times the largest
+        eigenvalue of Q.
+    p_max : float, optional
+        Bound on the largest eigenvalue of P for ``'max_margin'`` (the margin
+        grows without bound with P for ``r <= rho^2``); default ten times
+        that of the ``'min_trace'`` solution.
+    solver : str, optional
+        A cvxpy solver name; default CLARABEL, else SCS.
+
+    Returns
+    -------
+    numpy.ndarray
+        P, verified with :func:`check_riccati_inequality`.
+
+    Raises
+    ------
+    ImportError
+        Without cvxpy (``pip install "adaptive-hinf[lmi]"``).
+    ValueError
+        For invalid inputs, non-Hurwitz A, an infeasible LMI (the message
+        names the solver status), or a solver answer that fails the check.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> A = ah.design.closed_loop_matrix([2, 2]); B = np.array([[0.], [1.]])
+    >>> Q = 2 * np.eye(2)
+    >>> P = ah.design.lmi_synthesis(A, B, Q, rho=0.3, r=0.05)   # r < rho^2
+    >>> ah.design.check_riccati_inequality(P, A, B, Q, 0.3, 0.05).holds
+    True
+    >>> P_ric = ah.design.solve_riccati_inequality(A, B, Q, 0.3, 0.05)
+    >>> bool(np.allclose(P, P_ric, rtol=1e-4))
+    True
+    >>> ah.design.lmi_synthesis(A, B, Q, rho=0.3, r=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: the LMI of (6) for rho = 0.3, r = 1 is infeasible ...
+    """
+    lmi = _import_lmi()
+    A, B, Q, rho, r = _design_inputs(A, B, Q, rho, r)
+    if objective not in ("min_trace", "max_margin"):
+        raise ValueError(f"objective must be 'min_trace' or 'max_margin', got {objective!r}")
+    c = 0.0 if np.isclose(r, rho * rho, rtol=1e-12, atol=0.0) else 1.0 / rho ** 2 - 1.0 / r
+    qmax = float(np.linalg.eigvalsh(Q).max())
+    delta = 1e-7 * qmax if margin is None else check_positive(margin, "margin", allow_zero=True)
+
+    def fail(status, used):
+        extra = (f"; with 1/rho^2 - 1/r = {c:.6g} > 0 this needs the H-infinity norm "
+                 f"of Q^(1/2)(sI - A)^(-1)B to be at most {1 / np.sqrt(c):.6g}"
+                 if c > 0 else "")
+        return ValueError(f"the LMI of (6) for rho = {rho:g}, r = {r:g} is infeasible "
+                          f"(solver {used}: {status}){extra}")
+
+    P, status, used = lmi.min_trace(A, B, Q, c, delta, solver)
+    if P is None or status not in lmi._OK:
+        raise fail(status, used)
+    if objective == "max_margin":
+        if p_max is None:
+            p_max = 10.0 * float(np.linalg.eigvalsh(P).max())
+        p_max = check_positive(p_max, "p_max")
+        P, t, status, used = lmi.max_margin(A, B, Q, c, p_max, solver)
+        if P is None or status not in lmi._OK:
+            raise fail(status, used)
+    check = check_riccati_inequality(P, A, B, Q, rho, r)
+    if not check.holds:
+        raise ValueError(f"the LMI solver ({used}, status {status}) returned a P that "
+                         f"fails (6) for rho = {rho:g}, r = {r:g}: {check.reason}")
+    return P
+
+
+def smallest_attenuation(A, B, Q, r: float, *, method: str = "lmi",
+                         solver: str | None = None) -> float:
+    """The smallest attenuation level rho for which (6) has a solution, given r.
+
+    For ``r <= rho^2`` (6) is solvable for every Hurwitz A, so the limit lies
+    in the bounded-real region ``r > rho^2``: (6) is solvable iff
+    ``1/rho^2 - 1/r <= 1/N^2`` with ``N = ||Q^{1/2}(sI - A)^{-1} B||_inf``,
+    i.e. ``rho >= rho_min = sqrt(r N^2 / (r + N^2))``, attained (without
+    margin).  ``rho_min < min(N, sqrt(r))``: it tends to N as r grows and to
+    ``sqrt(r)`` as r shrinks.
+
+    Parameters
+    ----------
+    A, B, Q
+        As for :func:`solve_riccati_inequality` (A Hurwitz, Q > 0).
+    r : float
+        H-infinity gain, > 0.
+    method : {'lmi', 'hamiltonian'}
+        ``'lmi'`` (default, needs cvxpy): ``N^2`` as the smallest ``tau`` with
+        ``[[A^T P + P A + Q, P B], [B^T P, -tau I]] <= 0`` (bounded-real lemma).
+        ``'hamiltonian'``: N from :func:`hinf_norm`, no cvxpy needed.
+    solver : str, optional
+        cvxpy solver for ``'lmi'``.
+
+    Returns
+    -------
+    float
+        rho_min (0 when ``B = 0``).
+
+    Examples
+    --------
+    The cart-pendulum: ``N^2 = (1 + sqrt(5))/4``, so for ``r = 0.09`` the paper's
+    ``rho = 0.3`` could be lowered to ``sqrt(0.09 N^2/(0.09 + N^2)) = 0.2846``:
+
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> A = ah.design.closed_loop_matrix([2, 2]); B = np.array([[0.], [1.]])
+    >>> Q = 2 * np.eye(2)
+    >>> round(ah.design.smallest_attenuation(A, B, Q, 0.09, method="hamiltonian"), 6)
+    0.284588
+    >>> round(ah.design.smallest_attenuation(A, B, Q, 0.09), 4)
+    0.2846
+    """
+    A, B, Q, _, r = _design_inputs(A, B, Q, None, r)
+    if method == "hamiltonian":
+        N, _ = _hinf_norm(A, B, Q)
+        return _rho_min(N, r)
+    if method != "lmi":
+        raise ValueError(f"method must be 'lmi' or 'hamiltonian', got {method!r}")
+    lmi = _import_lmi()
+    tau, status, used = lmi.min_hinf_level(A, B, Q, solver)
+    if tau is None or status not in lmi._OK:
+        raise ValueError(f"the bounded-real LMI could not be solved (solver {used}: {status})")
+    return _rho_min(float(np.sqrt(max(tau, 0.0))), r)
