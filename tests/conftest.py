@@ -1,0 +1,61 @@
+"""Shared fixtures: the paper's scenarios, simulated once per test session.
+
+The simulations use the toolbox's default solver settings (LSODA,
+rtol=1e-6, atol=1e-9, 2001 uniform samples), i.e. exactly what a user gets
+from ``Scenario.simulate()``.  Each costs about 0.7 s (cart, 20 s) or 1.5 s
+(Genesio-Tesi, 60 s), so they are shared by every test that needs them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import adaptive_hinf as ah
+
+# Paper values (Sect. 4.1), written here once, independent of the toolbox.
+CART_P = np.array([[20.0, 2.0], [2.0, 6.0]])
+CART_K = np.array([2.0, 2.0])
+CART_Q = 2.0 * np.eye(2)
+A_CART = np.array([[0.0, 1.0], [-2.0, -2.0]])   # Lambda - B K^T with K = [2, 2]
+B2 = np.array([[0.0], [1.0]])
+# Genesio-Tesi (Sect. 4.2): K = [2, 2, 2]
+A_GT = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-2.0, -2.0, -2.0]])
+GT_PRINTED_P = np.array([[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [10.0, 0.0, 5.0]])
+
+
+def output(response, label):
+    """One output signal of a response, by label."""
+    return np.asarray(response.outputs)[list(response.output_labels).index(label)]
+
+
+def window_max_abs(t, e, a, b):
+    """max |e| over the samples with a <= t <= b (e may be 1-D or (k, N))."""
+    e = np.atleast_2d(e)
+    mask = (t >= a) & (t <= b)
+    assert mask.any()
+    return float(np.abs(e[:, mask]).max())
+
+
+@pytest.fixture(scope="session")
+def cart_case1_rho1():
+    s = ah.paper.cart_pendulum_scenario(case=1, rho=1.0)
+    return s, s.simulate()
+
+
+@pytest.fixture(scope="session")
+def cart_case1_rho03():
+    s = ah.paper.cart_pendulum_scenario(case=1, rho=0.3)
+    return s, s.simulate()
+
+
+@pytest.fixture(scope="session")
+def cart_case2_rho03():
+    s = ah.paper.cart_pendulum_scenario(case=2, rho=0.3)
+    return s, s.simulate()
+
+
+@pytest.fixture(scope="session")
+def genesio_tesi_run():
+    s = ah.paper.genesio_tesi_scenario()
+    return s, s.simulate()
