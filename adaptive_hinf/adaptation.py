@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import control as ct
-import numpy as np
 
+from ._codegen import BlockCode, block_functions
 from ._naming import check_positive, param_key
 
 __all__ = ["adaptation_law"]
@@ -41,8 +41,10 @@ def adaptation_law(gamma: float, *, name: str = "adaptation") -> ct.NonlinearIOS
     g = check_positive(gamma, "gamma")
     kg = param_key(name, "gamma")
 
-    def updfcn(t, x, u, params):
-        return np.array([params[kg] * u[0]])
-
-    return ct.nlsys(updfcn, None, inputs=["phi_s_norm"], outputs=["alpha_hat"],
-                    states=["alpha_hat"], name=name, params={kg: g})
+    code = BlockCode(1, 1, 1, lambda params: {"k_gamma": params[kg]}, "y0 = x0",
+                     "dx0 = k_gamma * u0", feedthrough=False)
+    updfcn, outfcn = block_functions(code, name)
+    sys = ct.nlsys(updfcn, outfcn, inputs=["phi_s_norm"], outputs=["alpha_hat"],
+                   states=["alpha_hat"], name=name, params={kg: g})
+    sys._code = code
+    return sys

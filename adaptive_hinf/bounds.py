@@ -37,6 +37,10 @@ class UncertaintyBounds:
         p, the length of ``phi(X)`` and of theta(t).
     description : str, optional
         Where the bound comes from, for the record.
+    evaluate : callable, optional
+        ``evaluate(X) -> (L(X), ||phi(X)||^2, b(X))`` in one call, what the
+        controllers need; give it when the three share work.  Default: from
+        ``L``, ``phi`` and ``b``.
 
     Examples
     --------
@@ -54,6 +58,7 @@ class UncertaintyBounds:
     b: Callable[[np.ndarray], float]
     n_params: int
     description: str = ""
+    evaluate: Callable[[np.ndarray], tuple[float, float, float]] | None = None
 
     def __post_init__(self):
         for fname in ("L", "phi", "b"):
@@ -62,6 +67,16 @@ class UncertaintyBounds:
         p = self.n_params
         if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
             raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+        if self.evaluate is None:
+            L, phi, b = self.L, self.phi, self.b
+
+            def evaluate(X):
+                ph = phi(X)
+                return L(X), float(np.dot(ph, ph)), b(X)
+
+            object.__setattr__(self, "evaluate", evaluate)
+        elif not callable(self.evaluate):
+            raise ValueError("UncertaintyBounds.evaluate must be callable")
 
 
 def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
@@ -92,19 +107,27 @@ def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
     L0 = 0.75 * gl
     b0 = 3.0 / (8.0 * l * m)
 
-    def L(X):
+    def terms(X):   # L(X), phi(X) (p = 1) and b(X), sharing sin x1 and cos x1
         s, c = math.sin(X[0]), math.cos(X[0])
-        return L0 * abs(s) + 0.75 * X[1] * X[1] * abs(s * c)
+        abs_s, x2sq = abs(s), X[1] * X[1]
+        return (L0 * abs_s + 0.75 * x2sq * abs(s * c),
+                2.25 * abs_s * c * c * (gl + x2sq * abs(c)), b0 * c)
+
+    def L(X):
+        return terms(X)[0]
 
     def phi(X):
-        s, c = math.sin(X[0]), math.cos(X[0])
-        return np.array([2.25 * abs(s) * c * c * (gl + X[1] * X[1] * abs(c))])
+        return np.array([terms(X)[1]])
 
     def b(X):
-        return b0 * math.cos(X[0])
+        return terms(X)[2]
+
+    def evaluate(X):
+        L_, phi_, b_ = terms(X)
+        return L_, phi_ * phi_, b_
 
     return UncertaintyBounds(L, phi, b, 1, description=(
-        f"cart-pendulum (27): l={l}, gravity={grav}, m_max={m}"))
+        f"cart-pendulum (27): l={l}, gravity={grav}, m_max={m}"), evaluate=evaluate)
 
 
 def genesio_tesi_bounds() -> UncertaintyBounds:
@@ -126,4 +149,9 @@ def genesio_tesi_bounds() -> UncertaintyBounds:
     def b(X):
         return 1.0
 
-    return UncertaintyBounds(L, phi, b, 3, description="Genesio-Tesi, Sect. 4.2")
+    def evaluate(X):
+        x1, x2, x3 = X[0], X[1], X[2]
+        return x1 * x1, x1 * x1 + x2 * x2 + x3 * x3, 1.0
+
+    return UncertaintyBounds(L, phi, b, 3, description="Genesio-Tesi, Sect. 4.2",
+                             evaluate=evaluate)

@@ -21,16 +21,21 @@ regressor ``phi_a = [phi; 1]`` (19).
 
 from __future__ import annotations
 
-import math
-
 import control as ct
 import numpy as np
 
+from ._codegen import BlockCode, block_functions
 from ._naming import SimulationError, check_positive, param_keys, reference_names, state_names
 from .bounds import UncertaintyBounds
 from .design import _as_gain, _square, check_symmetric_positive_definite, closed_loop_matrix
 
 __all__ = ["TrackingController", "hinf_controller", "adaptive_controller"]
+
+
+def _b_not_positive(t, X, b):
+    raise SimulationError(
+        f"b(X) = {b!r} <= 0 at t = {t:.6g} s, X = {np.array2string(X)}: the control "
+        "law (7) divides by b(X), which Assumption 1 requires positive")
 
 
 class TrackingController(ct.NonlinearIOSystem):
@@ -66,32 +71,42 @@ class TrackingController(ct.NonlinearIOSystem):
         params = dict(zip((kd1, ks1, kd2, ks2), smoothing))
         if theorem == 1:
             params[kr] = r
-        BtP = np.ascontiguousarray(P[-1, :])
-        L, phi, b = bounds.L, bounds.phi, bounds.b
-        augmented = theorem == 2
-        exp, sqrt = math.exp, math.sqrt
-        n2 = 2 * n
+        BtP = P[-1, :]
+        evaluate = bounds.evaluate
+        aug = theorem == 2
 
-        def outfcn(t, x, u, params):
-            X = u[:n]
-            E = X - u[n:n2]
-            s = float(BtP @ E)
-            M = L(X) - u[n2] + float(K @ E)
-            Ms = M * s
-            term_m = M * Ms / (abs(Ms) + params[kd1] * exp(-params[ks1] * t))
-            ph = phi(X)
-            pp = float(np.dot(ph, ph)) + (1.0 if augmented else 0.0)
-            w = sqrt(pp) * abs(s)
-            a = u[n2 + 1]
-            u_a = a * a * pp * s / (w * a + params[kd2] * exp(-params[ks2] * t))
-            u_r = 0.0 if augmented else s / (2.0 * params[kr])
-            bX = b(X)
-            if not bX > 0:
-                raise SimulationError(
-                    f"b(X) = {bX!r} <= 0 at t = {t:.6g} s, X = {np.array2string(X)}: "
-                    "the control law (7) divides by b(X), which Assumption 1 "
-                    "requires positive")
-            return np.array([-(term_m + u_a + u_r) / bX, s, w])
+        def setup(params):
+            consts = {"k_eval": evaluate, "k_fail": _b_not_positive,
+                      "k_d1": params[kd1], "k_ns1": -params[ks1],
+                      "k_d2": params[kd2], "k_ns2": -params[ks2]}
+            for i in range(n):
+                consts[f"k_p{i}"] = float(BtP[i])
+                consts[f"k_K{i}"] = float(K[i])
+            if not aug:
+                consts["k_ur"] = 1.0 / (2.0 * params[kr])
+            return consts
+
+        # u0..u{n-1}: X;  u{n}..u{2n}: yr, ..., yr^(n);  u{2n+1}: alpha_hat.
+        output = "\n".join(
+            [f"_e{i} = u{i} - u{n + i}" for i in range(n)]
+            + ["_L, _pp, _b = k_eval(_X)",
+               "_s = " + " + ".join(f"k_p{i} * _e{i}" for i in range(n)),
+               f"_M = _L - u{2 * n} + (" + " + ".join(f"k_K{i} * _e{i}" for i in range(n))
+               + ")",
+               "_Ms = _M * _s",
+               "_um = _M * _Ms / (fabs(_Ms) + k_d1 * exp(k_ns1 * t))",
+               "_pp = _pp + 1.0" if aug else "",
+               "_w = sqrt(_pp) * fabs(_s)",
+               f"_a = u{2 * n + 1}",
+               "_ua = _a * _a * _pp * _s / (_w * _a + k_d2 * exp(k_ns2 * t))",
+               "if not _b > 0:",
+               "    k_fail(t, _X, _b)",
+               "y0 = -(_um + _ua) / _b" if aug else "y0 = -(_um + _ua + _s * k_ur) / _b",
+               "y1 = _s",
+               "y2 = _w"])
+        self._code = BlockCode(2 * n + 2, 3, 0, setup, output, feedthrough=True,
+                               vectors={"_X": (0, n)})
+        outfcn = block_functions(self._code, name)[1]
 
         super().__init__(None, outfcn,
                          inputs=state_names(n) + reference_names(n) + ["alpha_hat"],

@@ -18,6 +18,7 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
+from ._codegen import BlockCode, block_functions
 from ._naming import check_positive, state_names
 
 __all__ = ["ControlAffinePlant", "control_affine_plant", "cart_pendulum",
@@ -43,18 +44,22 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
     """
 
     def __init__(self, f: ScalarFn, g: ScalarFn, n: int, *, name: str,
-                 states: list[str]):
+                 states: list[str], fg=None):
         self.f = f
         self.g = g
         self.order = n
-
-        def updfcn(t, x, u, params):
-            dx = np.empty(n)
-            dx[:-1] = x[1:]
-            dx[-1] = f(x, t) + g(x, t) * u[0] + u[1]
-            return dx
-
-        super().__init__(updfcn, None, inputs=["u", "d"], outputs=states,
+        if fg is None:
+            last = f"dx{n - 1} = k_f(X, t) + k_g(X, t) * u0 + u1"
+        else:   # f and g evaluated together, sharing their common terms
+            last = f"_f, _g = k_fg(X, t)\ndx{n - 1} = _f + _g * u0 + u1"
+        update = "\n".join([f"dx{i} = x{i + 1}" for i in range(n - 1)] + [last])
+        self._code = BlockCode(
+            ninputs=2, noutputs=n, nstates=n,
+            setup=lambda params: {"k_f": f, "k_g": g, "k_fg": fg},
+            output="\n".join(f"y{i} = x{i}" for i in range(n)), update=update,
+            feedthrough=False, state_outputs=True)
+        updfcn, outfcn = block_functions(self._code, name)
+        super().__init__(updfcn, outfcn, inputs=["u", "d"], outputs=states,
                          states=states, name=name)
 
 
@@ -116,7 +121,8 @@ def _as_function_of_time(value, what: str) -> Callable[[float], float]:
 
 def paper_cart_mass(t: float) -> float:
     """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg)."""
-    return 1.0 + 0.1 * np.sin(2.0 * t)
+    sin = math.sin if isinstance(t, float) else np.sin
+    return 1.0 + 0.1 * sin(2.0 * t)
 
 
 def paper_pole_mass(t: float) -> float:
@@ -167,20 +173,22 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     mc = _as_function_of_time(cart_mass, "cart_mass")
     mp = _as_function_of_time(pole_mass, "pole_mass")
 
-    def f(X, t):
+    def fg(X, t):
         x1, x2 = X[0], X[1]
         s, c = math.sin(x1), math.cos(x1)
-        m_p = mp(t)
-        eta = m_p / (mc(t) + m_p)
-        return (grav * s - eta * l * x2 * x2 * s * c) / (l * (4.0 / 3.0 - eta * c * c))
+        m_c, m_p = mc(t), mp(t)
+        m = m_c + m_p
+        eta = m_p / m
+        den = l * (4.0 / 3.0 - eta * c * c)
+        return (grav * s - eta * l * x2 * x2 * s * c) / den, c / (m * den)
+
+    def f(X, t):
+        return fg(X, t)[0]
 
     def g(X, t):
-        c = math.cos(X[0])
-        m_c, m_p = mc(t), mp(t)
-        eta = m_p / (m_c + m_p)
-        return c / ((m_c + m_p) * l * (4.0 / 3.0 - eta * c * c))
+        return fg(X, t)[1]
 
-    return ControlAffinePlant(f, g, 2, name=name, states=state_names(2))
+    return ControlAffinePlant(f, g, 2, name=name, states=state_names(2), fg=fg)
 
 
 # --- Genesio-Tesi, Sect. 4.2 --------------------------------------------
@@ -245,4 +253,7 @@ def genesio_tesi(*, a: Callable[[float], float] | float | None = None,
     def g(X, t):
         return 1.0
 
-    return ControlAffinePlant(f, g, 3, name=name, states=state_names(3))
+    def fg(X, t):
+        return f(X, t), 1.0
+
+    return ControlAffinePlant(f, g, 3, name=name, states=state_names(3), fg=fg)

@@ -13,10 +13,19 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
+from ._codegen import BlockCode, block_functions
 from ._naming import check_positive, param_keys, reference_names, state_names
 
 __all__ = ["sinusoid_reference", "function_reference", "drive_reference",
            "genesio_tesi_drive"]
+
+
+def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
+    """A NonlinearIOSystem whose functions come from ``code``."""
+    updfcn, outfcn = block_functions(code, name)
+    sys = ct.nlsys(updfcn, outfcn, inputs=[], name=name, **kwargs)
+    sys._code = code
+    return sys
 
 
 def _check_order(n) -> int:
@@ -58,8 +67,8 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
     >>> ref = ah.sinusoid_reference(0.12, np.pi / 3, n=2)
     >>> ref.output_labels
     ['yr[0]', 'yr[1]', 'yr[2]']
-    >>> ref.output(0.0, [], []).round(4)     # yr, yr', yr'' at t = 0
-    array([0.    , 0.1257, 0.    ])
+    >>> ref.output(1.5, [], []).round(4)     # yr, yr', yr'' at t = 1.5 s
+    array([ 0.12  ,  0.    , -0.1316])
     """
     n = _check_order(n)
     A = float(amplitude)
@@ -71,17 +80,18 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
         raise ValueError(f"phase must be finite, got {phase!r}")
     keys = param_keys(name, ["amplitude", "frequency", "phase"])
     kA, kw, kp = keys["amplitude"], keys["frequency"], keys["phase"]
-    signs_sin = np.array([(1.0, 0.0, -1.0, 0.0)[k % 4] for k in range(n + 1)])
-    signs_cos = np.array([(0.0, 1.0, 0.0, -1.0)[k % 4] for k in range(n + 1)])
-    powers = np.arange(n + 1)
 
-    def outfcn(t, x, u, params):
+    def setup(params):
         amp, om = params[kA], params[kw]
-        arg = om * t + params[kp]
-        return amp * om ** powers * (signs_sin * np.sin(arg) + signs_cos * np.cos(arg))
+        consts = {"k_w": om, "k_ph": params[kp]}
+        for k in range(n + 1):   # d^k/dt^k sin = sin, cos, -sin, -cos, ...
+            consts[f"k_c{k}"] = (-1.0 if k % 4 >= 2 else 1.0) * amp * om ** k
+        return consts
 
-    return ct.nlsys(None, outfcn, inputs=[], outputs=reference_names(n),
-                    name=name, params={kA: A, kw: w, kp: ph})
+    output = "_arg = k_w * t + k_ph\n_s = sin(_arg)\n_c = cos(_arg)\n" + "\n".join(
+        f"y{k} = k_c{k} * {'_s' if k % 2 == 0 else '_c'}" for k in range(n + 1))
+    return _block(BlockCode(0, n + 1, 0, setup, output, feedthrough=False), name,
+                  outputs=reference_names(n), params={kA: A, kw: w, kp: ph})
 
 
 def function_reference(fun: Callable[[float], np.ndarray], n: int, *,
@@ -113,11 +123,9 @@ def function_reference(fun: Callable[[float], np.ndarray], n: int, *,
         raise ValueError(f"fun(t) must return {n + 1} values (yr and its derivatives "
                          f"up to order {n}), got shape {value.shape}")
 
-    def outfcn(t, x, u, params):
-        return np.asarray(fun(t), dtype=float)
-
-    return ct.nlsys(None, outfcn, inputs=[], outputs=reference_names(n),
-                    name=name)
+    output = "_v = k_fun(t)\n" + "\n".join(f"y{k} = float(_v[{k}])" for k in range(n + 1))
+    return _block(BlockCode(0, n + 1, 0, lambda params: {"k_fun": fun}, output,
+                            feedthrough=False), name, outputs=reference_names(n))
 
 
 def drive_reference(f: Callable[[np.ndarray, float], float], n: int, *,
@@ -154,20 +162,11 @@ def drive_reference(f: Callable[[np.ndarray, float], float], n: int, *,
     if not callable(f):
         raise ValueError("f must be a callable f(X, t)")
 
-    def updfcn(t, x, u, params):
-        dx = np.empty(n)
-        dx[:-1] = x[1:]
-        dx[-1] = f(x, t)
-        return dx
-
-    def outfcn(t, x, u, params):
-        y = np.empty(n + 1)
-        y[:n] = x
-        y[n] = f(x, t)
-        return y
-
-    sys = ct.nlsys(updfcn, outfcn, inputs=[], outputs=reference_names(n),
-                   states=state_names(n), name=name)
+    output = "\n".join([f"y{k} = x{k}" for k in range(n)] + [f"y{n} = k_f(X, t)"])
+    update = "\n".join([f"dx{k} = x{k + 1}" for k in range(n - 1)] + [f"dx{n - 1} = y{n}"])
+    sys = _block(BlockCode(0, n + 1, n, lambda params: {"k_f": f}, output, update,
+                           feedthrough=False), name, outputs=reference_names(n),
+                 states=state_names(n))
     sys.f = f
     return sys
 

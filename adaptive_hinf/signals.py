@@ -7,6 +7,7 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
+from ._codegen import BlockCode, block_functions
 from ._naming import check_positive, param_keys
 
 __all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance"]
@@ -53,12 +54,11 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
     keys = param_keys(name, ["amplitude", "frequency", "decay"])
     kA, kw, kl = keys["amplitude"], keys["frequency"], keys["decay"]
 
-    def outfcn(t, x, u, params):
-        return np.array([params[kA] * np.exp(-params[kl] * t)
-                         * np.sin(params[kw] * t)])
+    def setup(params):
+        return {"k_A": params[kA], "k_w": params[kw], "k_nl": -params[kl]}
 
-    return ct.nlsys(None, outfcn, inputs=[], outputs=["d"], 
-                    name=name, params={kA: A, kw: w, kl: lam})
+    return _block(BlockCode(0, 1, 0, setup, "y0 = k_A * exp(k_nl * t) * sin(k_w * t)",
+                            feedthrough=False), name, params={kA: A, kw: w, kl: lam})
 
 
 def function_disturbance(fun: Callable[[float], float], *,
@@ -75,10 +75,8 @@ def function_disturbance(fun: Callable[[float], float], *,
     if not callable(fun):
         raise ValueError("fun must be a callable fun(t) -> float")
 
-    def outfcn(t, x, u, params):
-        return np.array([fun(t)], dtype=float)
-
-    return ct.nlsys(None, outfcn, inputs=[], outputs=["d"], name=name)
+    return _block(BlockCode(0, 1, 0, lambda params: {"k_fun": fun}, "y0 = float(k_fun(t))",
+                            feedthrough=False), name)
 
 
 def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
@@ -90,9 +88,12 @@ def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
     >>> ah.zero_disturbance().output(1.0, [], [])
     array([0.])
     """
-    zero = np.zeros(1)
+    return _block(BlockCode(0, 1, 0, lambda params: {}, "y0 = 0.0", feedthrough=False),
+                  name)
 
-    def outfcn(t, x, u, params):
-        return zero
 
-    return ct.nlsys(None, outfcn, inputs=[], outputs=["d"], name=name)
+def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
+    updfcn, outfcn = block_functions(code, name)
+    sys = ct.nlsys(None, outfcn, inputs=[], outputs=["d"], name=name, **kwargs)
+    sys._code = code
+    return sys

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import time as _time
+import warnings
 
 import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ._fused import fuse
 from ._naming import SimulationError
 
 __all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
@@ -22,18 +24,25 @@ DEFAULT_NPOINTS = 2001
 def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
              params: dict | None = None, method: str = DEFAULT_METHOD,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-             **solve_ivp_options) -> ct.TimeResponseData:
+             fast: bool = True, **solve_ivp_options) -> ct.TimeResponseData:
     """Simulate a closed loop with no external inputs.
 
     The same experiment as ``control.input_output_response(system, timepts,
-    0, initial_state, params=params, solve_ivp_method=method, ...)``, with a
-    default solver chosen for these loops and a count of right-hand-side
-    evaluations.
+    0, initial_state, params=params, solve_ivp_method=method,
+    solve_ivp_kwargs=dict(rtol=rtol, atol=atol))``, to the last bit, and
+    several times faster: an interconnection of this toolbox's blocks is
+    fused into one generated right-hand side that evaluates each block once
+    per call in dependency order, with the blocks' constants hoisted
+    (``benchmarks/bench_simulate.py`` measures it against python-control and
+    against a right-hand side fused by hand).  A system it cannot fuse (a
+    block from outside the toolbox, an algebraic loop) is simulated through
+    python-control's own evaluation, with a warning; a discrete-time system
+    through :func:`control.input_output_response`.
 
     Parameters
     ----------
     system : control.NonlinearIOSystem
-        A continuous-time system with no inputs, e.g. from :func:`closed_loop`.
+        A system with no inputs, e.g. from :func:`closed_loop`.
     timepts : float or array_like
         Either the horizon T (then 2001 uniform samples on [0, T]) or the
         increasing sample times.
@@ -42,15 +51,23 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     params : dict, optional
         Parameter values to override (keys ``'<block>.<parameter>'``).
     method : str, optional
-        :func:`scipy.integrate.solve_ivp` method.  The default ``'LSODA'``
-        was chosen by measurement: the smoothing terms
-        ``delta_i e^{-sigma_i t}`` shrink and the loop stiffens, so explicit
-        methods (``RK45``, python-control's default) need one to three orders
-        of magnitude more evaluations on the paper's scenarios, while
-        ``LSODA`` switches to a stiff method by itself (``benchmarks/solvers.py``
-        prints the comparison).
+        :func:`scipy.integrate.solve_ivp` method.  The default ``'LSODA'`` was
+        chosen by measurement (``python benchmarks/solvers.py``, rtol 1e-6,
+        atol 1e-9, every paper scenario): the smoothing terms
+        ``delta_i e^{-sigma_i t}`` shrink and the loop stiffens, so the
+        explicit methods need far more evaluations: on the cart-pendulum
+        (20 s) RK45, python-control's default, needed 90k-155k, DOP853
+        110k-165k and RK23 60k-100k against 3.8k-5.2k for LSODA, and on
+        Genesio-Tesi (60 s) RK45 and DOP853 had not finished after 10^6
+        against 11.8k for LSODA.  Of the implicit methods, BDF needed about as
+        many evaluations as LSODA but took longer, and Radau twice as many.
+        Against a Radau reference at rtol 1e-10, LSODA's largest state error
+        was 3e-6 to 1.4e-5 on the cart-pendulum and 8e-4 on Genesio-Tesi.
     rtol, atol : float, optional
         Tolerances, default 1e-6 and 1e-9.
+    fast : bool, optional
+        Use the fused right-hand side when possible (default); ``False``
+        always uses python-control's evaluation.
     **solve_ivp_options
         Passed to :func:`scipy.integrate.solve_ivp` (e.g. ``max_step``).
 
@@ -78,8 +95,6 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     if system.ninputs:
         raise ValueError(f"{system.name} has {system.ninputs} inputs; simulate runs "
                          "closed loops without external inputs")
-    if not system.isctime():
-        raise ValueError(f"{system.name} is not a continuous-time system")
     timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
     if timepts.size == 1:
         T = float(timepts[0])
@@ -96,23 +111,18 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     if not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be finite, got {x0}")
 
-    system._update_params(params)
-    u0 = np.zeros(0)
-    rhs_sys = system._rhs
+    if not system.isctime():
+        return _discrete(system, timepts, x0, params)
+    fused, reason = fuse(system, params) if fast else (None, "fast=False")
+    if fused is None:
+        if fast:
+            warnings.warn(f"simulate: {reason}; using python-control's evaluation of "
+                          f"{system.name} (slower, same result)", stacklevel=2)
+        rhs, out, counter = _python_control_path(system, params)
+    else:
+        rhs, out, counter = fused.rhs, fused.outputs, fused.counter
     labels = system.state_labels
-    count = 0
-    last = [timepts[0], x0]
-
-    def rhs(t, x):
-        nonlocal count
-        count += 1
-        last[0], last[1] = t, x
-        dx = rhs_sys(t, x, u0)
-        if not np.isfinite(dx).all():
-            raise SimulationError(
-                f"non-finite state derivative at t = {t:.6g} s: "
-                f"{_describe(labels, x)} -> {_describe(labels, dx)}")
-        return dx
+    counter[1], counter[2] = timepts[0], x0
 
     start = _time.perf_counter()
     soln = solve_ivp(rhs, (timepts[0], timepts[-1]), x0, method=method, t_eval=timepts,
@@ -120,12 +130,13 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     wall = _time.perf_counter() - start
     if not soln.success:
         raise SimulationError(
-            f"solver {method} stopped at t = {last[0]:.6g} s of {timepts[-1]:g} s: "
-            f"{soln.message}; state {_describe(labels, last[1])}")
+            f"solver {method} stopped at t = {counter[1]:.6g} s of {timepts[-1]:g} s: "
+            f"{soln.message}; state {_describe(labels, counter[2])}")
+    count = counter[0]
 
     y = np.empty((system.noutputs, soln.t.size))
     for i, t in enumerate(soln.t):
-        y[:, i] = system._out(t, soln.y[:, i], u0)
+        y[:, i] = out(t, soln.y[:, i])
     response = ct.TimeResponseData(
         soln.t, y, soln.y, np.zeros((0, soln.t.size)), params=params, issiso=False,
         output_labels=system.output_labels, state_labels=system.state_labels,
@@ -135,6 +146,55 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     response.wall_time_s = wall
     response.solver = method
     return response
+
+
+def _discrete(system, timepts, x0, params):
+    """A discrete-time system: python-control's own stepping, with a count."""
+    warnings.warn(f"simulate: {system.name} is discrete-time; using "
+                  "control.input_output_response", stacklevel=3)
+    original = system._rhs
+    count = 0
+
+    def counted(t, x, u):
+        nonlocal count
+        count += 1
+        return original(t, x, u)
+
+    system._rhs = counted
+    try:
+        start = _time.perf_counter()
+        response = ct.input_output_response(system, timepts, 0, x0, params=params)
+        wall = _time.perf_counter() - start
+    finally:
+        del system._rhs
+    response.rhs_evaluations = count
+    response.wall_time_s = wall
+    response.solver = "discrete-time"
+    return response
+
+
+def _python_control_path(system, params):
+    """Right-hand side and outputs through python-control's own evaluation."""
+    system._update_params(params)
+    u0 = np.zeros(0)
+    rhs_sys, out_sys = system._rhs, system._out
+    labels = system.state_labels
+    counter = [0, None, None]
+
+    def rhs(t, x):
+        counter[0] += 1
+        counter[1], counter[2] = t, x
+        dx = rhs_sys(t, x, u0)
+        if not np.isfinite(dx).all():
+            raise SimulationError(
+                f"non-finite state derivative at t = {t:.6g} s: "
+                f"{_describe(labels, x)} -> {_describe(labels, dx)}")
+        return dx
+
+    def out(t, x):
+        return out_sys(t, x, u0)
+
+    return rhs, out, counter
 
 
 def _describe(labels, values) -> str:

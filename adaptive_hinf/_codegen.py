@@ -1,0 +1,151 @@
+"""One source for every block's arithmetic: code templates.
+
+Each block of the toolbox describes its output and update functions once, as
+a short template of straight-line Python over scalar names:
+
+* ``t``: time; ``u0, u1, ...``: inputs; ``x0, x1, ...``: states; ``X``: the
+  state vector as an array (for user functions ``f(X, t)``);
+* ``y0, y1, ...``: outputs (assigned by the output template);
+* ``dx0, dx1, ...``: derivatives (assigned by the update template, which may
+  read the block's outputs);
+* ``k_<name>``: constants made by the block's ``setup(params)`` from its
+  parameters (hoisted: computed once per simulation, not per call);
+* ``_<name>``: temporaries;
+* the functions of :data:`MATH` (``sin``, ``cos``, ``exp``, ``sqrt``,
+  ``fabs``, ``np``, ...).
+
+From the template, :func:`block_functions` makes the ``updfcn``/``outfcn``
+pair a :class:`control.NonlinearIOSystem` calls, and
+:func:`adaptive_hinf._fused.fuse` makes one right-hand side for a whole
+interconnection, evaluating every block once per call in dependency order.
+Both run the same operations in the same order, so they agree to the last bit.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import textwrap
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["BlockCode", "MATH", "block_functions", "rename"]
+
+#: Names every template may use.
+MATH = {"sin": math.sin, "cos": math.cos, "exp": math.exp, "sqrt": math.sqrt,
+        "fabs": math.fabs, "np": np, "float": float, "_array": np.array}
+
+
+@dataclass(frozen=True)
+class BlockCode:
+    """The arithmetic of one block, as templates (see the module docstring).
+
+    Attributes
+    ----------
+    ninputs, noutputs, nstates : int
+        Sizes.
+    setup : callable
+        ``setup(params) -> dict`` of constants ``k_<name>`` from the block's
+        parameter dictionary.
+    output : str
+        Template assigning ``y0, ..., y{noutputs-1}``.
+    update : str
+        Template assigning ``dx0, ..., dx{nstates-1}`` (empty for static blocks).
+    feedthrough : bool
+        Whether the outputs read the inputs.
+    vectors : dict
+        ``{'_name': (start, stop)}``: temporaries holding the inputs
+        ``u[start:stop]`` as an array (for user functions of a state vector),
+        set before the output template runs.
+    state_outputs : bool
+        Whether the outputs are the states (``y_i = x_i``), so that a block
+        reading them may read the state vector itself.
+    """
+
+    ninputs: int
+    noutputs: int
+    nstates: int
+    setup: Callable[[dict], dict]
+    output: str
+    update: str = ""
+    feedthrough: bool = True
+    vectors: dict = field(default_factory=dict)
+    state_outputs: bool = False
+    uses_X: bool = field(init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "uses_X", bool(re.search(r"\bX\b", self.output + self.update)))
+
+
+_TOKEN = re.compile(r"\b(?:(u|x|y|dx)(\d+)|(X)|(k_\w+|_\w+))\b")
+
+
+def rename(template: str, mapping: Callable[[str, int | None, str], str]) -> str:
+    """Rewrite the names of a template: ``mapping(kind, index, token)`` gives
+    the new text for each ``u<i>``, ``x<i>``, ``y<i>``, ``dx<i>``, ``X``,
+    ``k_*`` and ``_*`` token."""
+
+    def sub(m):
+        if m.group(1):
+            return mapping(m.group(1), int(m.group(2)), m.group(0))
+        if m.group(3):
+            return mapping("X", None, "X")
+        tok = m.group(4)
+        return mapping("k" if tok.startswith("k_") else "tmp", None, tok)
+
+    return _TOKEN.sub(sub, template)
+
+
+def _indent(text: str, n: int = 4) -> str:
+    text = textwrap.dedent(text)
+    return "\n".join(" " * n + line for line in text.splitlines() if line.strip())
+
+
+def block_functions(code: BlockCode, name: str):
+    """The ``(updfcn, outfcn)`` of a block, for :class:`control.NonlinearIOSystem`.
+
+    The template is compiled once per parameter dictionary (python-control
+    hands the same dictionary to every call of a simulation), with the
+    constants of ``code.setup(params)`` bound as globals.
+    """
+    nu, ny, nx = code.ninputs, code.noutputs, code.nstates
+    unpack_u = (f"    {', '.join(f'u{i}' for i in range(nu))}{',' if nu == 1 else ''}"
+                f" = u.tolist()\n") if nu else ""
+    unpack_x = (f"    {', '.join(f'x{i}' for i in range(nx))}{',' if nx == 1 else ''}"
+                f" = x.tolist()\n") if nx else ""
+    x_line = "    X = x\n" if code.uses_X else ""
+    vec_lines = "".join(f"    {v} = u[{a}:{b}]\n" for v, (a, b) in code.vectors.items())
+    head = unpack_u + unpack_x + x_line + vec_lines
+    out_src = (f"def _out(t, x, u):\n{head}{_indent(code.output)}\n"
+               f"    return _array([{', '.join(f'y{i}' for i in range(ny))}])\n")
+    upd_src = None
+    if nx:
+        reads_y = bool(re.search(r"\by\d+\b", code.update))
+        pre = _indent(code.output) + "\n" if reads_y else ""
+        upd_src = (f"def _upd(t, x, u):\n{head}{pre}{_indent(code.update)}\n"
+                   f"    return _array([{', '.join(f'dx{i}' for i in range(nx))}])\n")
+    out_code = compile(out_src, f"<{name} output>", "exec")
+    upd_code = compile(upd_src, f"<{name} update>", "exec") if upd_src else None
+    cache: dict = {}
+
+    def compiled(params):
+        entry = cache.get("entry")
+        if entry is None or entry[0] is not params:
+            ns = dict(MATH)
+            ns.update(code.setup(params))
+            exec(out_code, ns)  # noqa: S102 - our own template
+            if upd_code is not None:
+                exec(upd_code, ns)  # noqa: S102
+            entry = (params, ns["_out"], ns.get("_upd"))
+            cache["entry"] = entry
+        return entry
+
+    def outfcn(t, x, u, params):
+        return compiled(params)[1](t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
+
+    def updfcn(t, x, u, params):
+        return compiled(params)[2](t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
+
+    return (updfcn if nx else None), outfcn

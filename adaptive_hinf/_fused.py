@@ -1,0 +1,209 @@
+"""Fuse an interconnection of the toolbox's blocks into one right-hand side.
+
+python-control evaluates an :class:`control.InterconnectedSystem` by calling
+every block's output function repeatedly until the internal signals stop
+changing (starting from zero inputs), then every update function, copying the
+parameter dictionaries on the way.  :func:`fuse` instead generates, once per
+simulation, a single Python function that evaluates every block exactly once,
+in dependency order, on scalar local variables, with the blocks' constants
+hoisted out of the call.  The blocks' arithmetic comes from the same
+templates their own ``updfcn``/``outfcn`` are made from
+(:mod:`adaptive_hinf._codegen`), so the result is the same to the last bit.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from ._codegen import MATH, BlockCode, _indent, rename
+
+__all__ = ["FusedSystem", "fuse"]
+
+
+@dataclass
+class FusedSystem:
+    """The fused right-hand side and output function of a closed loop.
+
+    Attributes
+    ----------
+    rhs : callable
+        ``rhs(t, x) -> dx`` (a new array).
+    outputs : callable
+        ``outputs(t, x) -> y``, the system's outputs.
+    counter : list
+        ``[number of rhs calls, last t, last x]``.
+    source : str
+        The generated code, for inspection.
+    """
+
+    rhs: object
+    outputs: object
+    counter: list
+    source: str
+
+
+def _why_not(system) -> str | None:
+    if not isinstance(system, ct.InterconnectedSystem):
+        return f"{type(system).__name__} is not an InterconnectedSystem"
+    if not system.isctime():
+        return "the system is not continuous-time"
+    if system.ninputs:
+        return "the system has external inputs"
+    for block in system.syslist:
+        if not isinstance(getattr(block, "_code", None), BlockCode):
+            return f"block {block.name!r} ({type(block).__name__}) is not a block of this toolbox"
+        if not block.isctime():
+            return f"block {block.name!r} is not continuous-time"
+    return None
+
+
+def _vector(cmap, start, stop, codes, owner, yoff, xoff, ynames) -> str:
+    """Expression for the inputs ``start:stop`` as an array: a view of a state
+    slice when they are consecutive states read through a block whose outputs
+    are its states, else a new array."""
+    rows = cmap[start:stop]
+    cols = [np.flatnonzero(r) for r in rows]
+    if all(len(c) == 1 for c in cols) and all(rows[k, c[0]] == 1.0 for k, c in enumerate(cols)):
+        js = [int(c[0]) for c in cols]
+        i = owner[js[0]]
+        if (codes[i].state_outputs and all(owner[j] == i for j in js)
+                and js == list(range(js[0], js[0] + len(js)))):
+            a = xoff[i] + js[0] - yoff[i]
+            return f"x[{a}:{a + len(js)}]"
+    return "np.array([" + ", ".join(_sum_expr(r, ynames) for r in rows) + "])"
+
+
+def _sum_expr(row, names) -> str:
+    terms = []
+    for j in np.flatnonzero(row):
+        g = float(row[j])
+        terms.append(names[j] if g == 1.0 else f"({g!r} * {names[j]})")
+    if not terms:
+        return "0.0"
+    return terms[0] if len(terms) == 1 else "(" + " + ".join(terms) + ")"
+
+
+def fuse(system, params: dict | None = None) -> tuple[FusedSystem | None, str | None]:
+    """Generate the fused right-hand side of ``system``.
+
+    Returns ``(FusedSystem, None)``, or ``(None, reason)`` when the system
+    cannot be fused (a block this module does not know, a discrete-time
+    block, external inputs, an algebraic loop).
+    """
+    reason = _why_not(system)
+    if reason:
+        return None, reason
+    system._update_params(params)
+    blocks = system.syslist
+    codes = [b._code for b in blocks]
+
+    # Offsets of each block's states, inputs and outputs in the system's vectors.
+    xoff, uoff, yoff = [], [], []
+    nx = nu = ny = 0
+    for c in codes:
+        xoff.append(nx), uoff.append(nu), yoff.append(ny)
+        nx, nu, ny = nx + c.nstates, nu + c.ninputs, ny + c.noutputs
+    ynames = [f"b{i}_y{k}" for i, c in enumerate(codes) for k in range(c.noutputs)]
+    owner = [i for i, c in enumerate(codes) for _ in range(c.noutputs)]
+    cmap = np.asarray(system.connect_map)
+
+    # Input expressions and dependencies.
+    uexpr, deps = [], []
+    for i, c in enumerate(codes):
+        rows = cmap[uoff[i]:uoff[i] + c.ninputs]
+        uexpr.append([_sum_expr(r, ynames) for r in rows])
+        deps.append({owner[j] for r in rows for j in np.flatnonzero(r)})
+
+    # Dependency order: blocks without feed-through first, then the others
+    # once everything they read is computed.
+    order = [i for i, c in enumerate(codes) if not c.feedthrough]
+    done = set(order)
+    pending = [i for i, c in enumerate(codes) if c.feedthrough]
+    while pending:
+        ready = [i for i in pending if deps[i] <= done]
+        if not ready:
+            return None, ("algebraic loop through blocks "
+                          f"{[blocks[i].name for i in pending]}")
+        for i in ready:
+            order.append(i)
+            done.add(i)
+            pending.remove(i)
+
+    ns = dict(MATH)
+    out_lines, upd_lines, x_lines = [], [], []
+    for i in order:
+        c = codes[i]
+        for key, value in c.setup(blocks[i]._current_params).items():
+            ns[f"b{i}{key}"] = value
+
+        def mapping(kind, k, tok, i=i, c=c):
+            if kind == "u":
+                e = uexpr[i][k]
+                return e
+            if kind == "x":
+                return f"xs_{xoff[i] + k}"
+            if kind == "y":
+                return f"b{i}_y{k}"
+            if kind == "dx":
+                return f"b{i}_dx{k}"
+            if kind == "X":
+                return f"b{i}_X"
+            return f"b{i}{tok}" if kind == "k" else f"b{i}t{tok}"
+
+        vec = "".join(
+            f"{rename(v, mapping)} = "
+            f"{_vector(cmap, uoff[i] + a, uoff[i] + b, codes, owner, yoff, xoff, ynames)}\n"
+            for v, (a, b) in c.vectors.items())
+        out_lines.append(vec + textwrap.dedent(rename(c.output, mapping)))
+        if c.nstates:
+            upd_lines.append(rename(c.update, mapping))
+        if c.uses_X:
+            x_lines.append(f"b{i}_X = x[{xoff[i]}:{xoff[i] + c.nstates}]")
+
+    dx_names = [f"b{i}_dx{k}" for i, c in enumerate(codes) for k in range(c.nstates)]
+    unames = [e for i in range(len(codes)) for e in uexpr[i]]
+    omap = np.asarray(system.output_map)
+    sys_out = [_sum_expr(row, ynames + unames) for row in omap]
+
+    def body(lines):
+        return "\n".join(_indent(block) for block in lines if block.strip())
+
+    unpack = (f"    {', '.join(f'xs_{j}' for j in range(nx))}{',' if nx == 1 else ''}"
+              " = x.tolist()\n") if nx else ""
+    head = unpack + body(x_lines) + ("\n" if x_lines else "")
+    check = " + ".join(dx_names) if dx_names else "0.0"
+    src = (
+        "def _rhs(t, x):\n"
+        "    _counter[0] += 1\n"
+        "    _counter[1] = t\n"
+        "    _counter[2] = x\n"
+        f"{head}{body(out_lines)}\n{body(upd_lines)}\n"
+        f"    _chk = {check}\n"
+        "    if _chk - _chk != 0.0:\n"
+        f"        _nonfinite(t, x, [{', '.join(dx_names)}])\n"
+        f"    return _array([{', '.join(dx_names)}])\n"
+        "\n"
+        "def _outputs(t, x):\n"
+        f"{head}{body(out_lines)}\n"
+        f"    return _array([{', '.join(sys_out)}])\n")
+    counter = [0, None, None]
+    ns["_counter"] = counter
+    ns["_nonfinite"] = _nonfinite_factory(system.state_labels)
+    exec(compile(src, f"<fused {system.name}>", "exec"), ns)  # noqa: S102
+    return FusedSystem(ns["_rhs"], ns["_outputs"], counter, src), None
+
+
+def _nonfinite_factory(labels):
+    from ._naming import SimulationError
+    from .simulate import _describe
+
+    def _nonfinite(t, x, dx):
+        raise SimulationError(
+            f"non-finite state derivative at t = {t:.6g} s: "
+            f"{_describe(labels, x)} -> {_describe(labels, dx)}")
+
+    return _nonfinite

@@ -1,0 +1,262 @@
+"""Cost of one closed-loop simulation, four ways, side by side in one process.
+
+For each paper scenario:
+
+(a) ``control.input_output_response`` with python-control's default solver (RK45);
+(b) the same with the toolbox's solver choice (LSODA, rtol 1e-6, atol 1e-9);
+(c) ``adaptive_hinf.simulate`` (fused right-hand side, same solver settings);
+(d) a right-hand side fused by hand in this file with plain ``math`` scalars,
+    integrated by ``scipy.integrate.solve_ivp`` with the same settings, plus
+    the same outputs recomputed at the 2001 samples.
+
+Times are whole calls (integration plus outputs at the samples); the median of
+``--repeat`` runs is reported, and the ratios c/d, a/c, b/c are ratios of
+medians measured in the same process.  Then a 1000 s horizon with (c), and the
+peak memory (tracemalloc) of one (c) run.
+
+    python benchmarks/bench_simulate.py [--repeat 5] [--repeat-default 5]
+
+``--repeat-default`` sets the repeats of (a) alone, whose Genesio-Tesi runs need
+millions of evaluations: (a) stops after ``--max-default-evals`` and its time
+and ratio are then reported as lower bounds (">").
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+import tracemalloc
+
+import control as ct
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import adaptive_hinf as ah
+from adaptive_hinf.simulate import DEFAULT_ATOL, DEFAULT_METHOD, DEFAULT_RTOL
+
+SETTINGS = dict(rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL)
+
+
+# --- (d) hand-fused right-hand sides, written from the paper's equations ----
+
+def hand_cart(s):
+    """Cart-pendulum, Theorem 1: returns rhs(t, x) and outputs(t, x)."""
+    d = s.design
+    K0, K1 = d["K"]
+    p0, p1 = d["P"][1]                    # B^T P = last row of P
+    ur_gain = 1.0 / (2.0 * d["r"])
+    gamma = d["gamma"]
+    d1, d2 = d["delta"]
+    s1, s2 = d["sigma"]
+    l, G, mmax = 0.3, 9.8, 1.1
+    decay = -s.blocks["disturbance"].params["disturbance.decay"]
+    w_r = math.pi / 3.0
+
+    def loop(t, x1, x2, a):
+        sn, cs = math.sin(x1), math.cos(x1)
+        mc = 1.0 + 0.1 * math.sin(2.0 * t)
+        mp = 0.15 + (t * t + 2.0 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3.0 * t + 1.0)
+        eta = mp / (mc + mp)
+        den = l * (4.0 / 3.0 - eta * cs * cs)
+        f = (G * sn - eta * l * x2 * x2 * sn * cs) / den
+        g = cs / ((mc + mp) * den)
+        sr, cr = math.sin(w_r * t), math.cos(w_r * t)
+        yr, yr1, yr2 = 0.12 * sr, 0.12 * w_r * cr, -0.12 * w_r * w_r * sr
+        dist = 2.0 * math.exp(decay * t) * math.sin(5.0 * t)
+        e1, e2 = x1 - yr, x2 - yr1
+        sv = p0 * e1 + p1 * e2
+        L = 0.75 * G / l * abs(sn) + 0.75 * x2 * x2 * abs(sn * cs)
+        phi = 2.25 * abs(sn) * cs * cs * (G / l + x2 * x2 * abs(cs))
+        M = L - yr2 + K0 * e1 + K1 * e2
+        um = M * M * sv / (abs(M * sv) + d1 * math.exp(-s1 * t))
+        w = abs(phi) * abs(sv)
+        ua = a * a * phi * phi * sv / (w * a + d2 * math.exp(-s2 * t))
+        b = 3.0 * cs / (8.0 * l * mmax)
+        u = -(um + ua + ur_gain * sv) / b
+        return f, g, u, dist, w, sv, (yr, yr1, yr2)
+
+    def rhs(t, x):
+        x1, x2, a = x
+        f, g, u, dist, w, _, _ = loop(t, x1, x2, a)
+        return np.array([x2, f + g * u + dist, gamma * w])
+
+    def outputs(t, x):
+        x1, x2, a = x
+        _, _, u, dist, w, sv, yr = loop(t, x1, x2, a)
+        return np.array([x1, x2, *yr, dist, u, sv, w, a])
+
+    return rhs, outputs
+
+
+def hand_genesio_tesi(s):
+    """Genesio-Tesi, Theorem 2: returns rhs(t, x) and outputs(t, x)."""
+    d = s.design
+    K0, K1, K2 = d["K"]
+    p0, p1, p2 = d["P"][2]
+    gamma = d["gamma"]
+    d1, d2 = d["delta"]
+    s1, s2 = d["sigma"]
+
+    def loop(t, y1, y2, y3, x1, x2, x3, a):
+        st = math.sin(t)
+        f = -6.0 * st * y1 - 2.0 * (1.0 + math.cos(t)) * y2 - (1.2 - st) * y3 + y1 * y1
+        x3dot = -6.0 * x1 - 2.92 * x2 - 1.2 * x3 + x1 * x1
+        dist = 0.5 * math.sin(2.0 * t)
+        e1, e2, e3 = y1 - x1, y2 - x2, y3 - x3
+        sv = p0 * e1 + p1 * e2 + p2 * e3
+        M = y1 * y1 - x3dot + K0 * e1 + K1 * e2 + K2 * e3
+        um = M * M * sv / (abs(M * sv) + d1 * math.exp(-s1 * t))
+        pp = y1 * y1 + y2 * y2 + y3 * y3 + 1.0
+        w = math.sqrt(pp) * abs(sv)
+        ua = a * a * pp * sv / (w * a + d2 * math.exp(-s2 * t))
+        u = -(um + ua)
+        return f, x3dot, u, dist, w, sv
+
+    def rhs(t, x):
+        y1, y2, y3, x1, x2, x3, a = x
+        f, x3dot, u, dist, w, _ = loop(t, y1, y2, y3, x1, x2, x3, a)
+        return np.array([y2, y3, f + u + dist, x2, x3, x3dot, gamma * w])
+
+    def outputs(t, x):
+        y1, y2, y3, x1, x2, x3, a = x
+        _, x3dot, u, dist, w, sv = loop(t, y1, y2, y3, x1, x2, x3, a)
+        return np.array([y1, y2, y3, x1, x2, x3, x3dot, dist, u, sv, w, a])
+
+    return rhs, outputs
+
+
+def run_hand(s, T):
+    rhs, outputs = (hand_cart if s.name.startswith("cart") else hand_genesio_tesi)(s)
+    tp = np.linspace(0.0, T, 2001)
+    count = 0
+
+    def counted(t, x):
+        nonlocal count
+        count += 1
+        return rhs(t, x)
+
+    sol = solve_ivp(counted, (0.0, T), s.initial_state, method=DEFAULT_METHOD, t_eval=tp,
+                    **SETTINGS)
+    y = np.array([outputs(t, sol.y[:, i]) for i, t in enumerate(sol.t)]).T
+    return sol.y, y, count
+
+
+# --- (a), (b), (c) ----------------------------------------------------------
+
+class TooManyEvaluations(Exception):
+    pass
+
+
+def run_control(s, T, method, max_evals=None):
+    system = s.system
+    original = system._rhs
+    count = 0
+
+    def counted(t, x, u):
+        nonlocal count
+        count += 1
+        if max_evals is not None and count > max_evals:
+            raise TooManyEvaluations(count)
+        return original(t, x, u)
+
+    system._rhs = counted
+    try:
+        tp = np.linspace(0.0, T, 2001)
+        kw = {} if method is None else dict(solve_ivp_method=method, solve_ivp_kwargs=SETTINGS)
+        r = ct.input_output_response(system, tp, 0, s.initial_state, **kw)
+    finally:
+        del system._rhs
+    return r.states, np.asarray(r.outputs), count
+
+
+def run_toolbox(s, T):
+    r = ah.simulate(s.system, np.linspace(0.0, T, 2001), s.initial_state)
+    return r.states, np.asarray(r.outputs), r.rhs_evaluations
+
+
+def timed(fn, repeat):
+    times, result = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), result
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat-default", type=int, default=5,
+                    help="repeats of (a), python-control's default solver")
+    ap.add_argument("--max-default-evals", type=int, default=2_000_000,
+                    help="stop (a) after this many evaluations and report a lower bound")
+    ap.add_argument("--scenario", action="append", choices=list(ah.paper.SCENARIOS))
+    ap.add_argument("--long", type=float, default=1000.0, help="long horizon (s)")
+    args = ap.parse_args()
+    names = args.scenario or list(ah.paper.SCENARIOS)
+
+    print("Median wall time [s] of whole calls (integration + outputs at 2001 samples), "
+          "right-hand-side evaluations in brackets")
+    print(f"{'scenario':28s} {'(a) ct RK45':>18s} {'(b) ct LSODA':>16s} "
+          f"{'(c) ah.simulate':>16s} {'(d) hand-fused':>16s} {'c/d':>6s} {'a/c':>7s} "
+          f"{'b/c':>6s} {'max|c-b|':>9s} {'max|c-d|':>9s}")
+    for name in names:
+        s = ah.paper.scenario(name)
+        T = s.T
+        # interleave the four ways so that machine load hits them alike
+        tc, tb, td = [], [], []
+        for _ in range(args.repeat):
+            for store, fn in ((tc, lambda: run_toolbox(s, T)),
+                              (tb, lambda: run_control(s, T, DEFAULT_METHOD)),
+                              (td, lambda: run_hand(s, T))):
+                start = time.perf_counter()
+                res = fn()
+                store.append((time.perf_counter() - start, res))
+        ta, capped = [], False
+        for _ in range(args.repeat_default):
+            start = time.perf_counter()
+            try:
+                res = run_control(s, T, None, args.max_default_evals)
+            except TooManyEvaluations:
+                res, capped = (None, None, args.max_default_evals), True
+            ta.append((time.perf_counter() - start, res))
+            if capped:
+                break
+        med = {k: statistics.median(t for t, _ in v)
+               for k, v in (("a", ta), ("b", tb), ("c", tc), ("d", td))}
+        xb, xc, xd = tb[-1][1][0], tc[-1][1][0], td[-1][1][0]
+        na, nb, nc, nd = ta[-1][1][2], tb[-1][1][2], tc[-1][1][2], td[-1][1][2]
+        gt = ">" if capped else " "
+        diff_cb = float(np.abs(xc - xb).max())
+        diff_cd = float(np.abs(xc - xd).max())
+        print(f"{name:28s}{gt}{med['a']:7.1f} [{gt}{na:7d}] {med['b']:6.2f} [{nb:6d}] "
+              f"{med['c']:6.2f} [{nc:6d}] {med['d']:6.2f} [{nd:6d}] "
+              f"{med['c'] / med['d']:6.2f} {gt}{med['a'] / med['c']:6.0f} "
+              f"{med['b'] / med['c']:6.1f} {diff_cb:9.1e} {diff_cd:9.1e}", flush=True)
+
+    print(f"\nLong horizon T = {args.long:g} s with (c): wall time, and peak memory traced "
+          "(tracemalloc) in a second run")
+    for name in names:
+        s = ah.paper.scenario(name)
+        tp = np.linspace(0.0, args.long, 2001)
+        start = time.perf_counter()
+        try:
+            r = ah.simulate(s.system, tp, s.initial_state)
+            status = f"finished, {r.rhs_evaluations} rhs evaluations"
+        except ah.SimulationError as err:
+            status = f"stopped: {str(err).split(';')[0]}"
+        wall = time.perf_counter() - start
+        tracemalloc.start()
+        try:   # the same run again, for its peak memory alone
+            ah.simulate(s.system, tp, s.initial_state)
+        except ah.SimulationError:
+            pass
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        print(f"{name:28s} {wall:7.2f} s  peak {peak / 2 ** 20:6.1f} MiB  {status}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
