@@ -18,6 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import adaptive_hinf as ah
+from adaptive_hinf._fused import fuse
 from adaptive_hinf.simulate import DEFAULT_ATOL, DEFAULT_RTOL
 
 METHODS = ["LSODA", "BDF", "Radau", "RK45", "DOP853", "RK23"]
@@ -28,9 +29,8 @@ class TooMany(Exception):
 
 
 def run(s, method, rtol, atol, max_evals):
-    system = s.system
-    system._update_params(None)
-    u0 = np.zeros(0)
+    fused, _ = fuse(s.system)     # the right-hand side ah.simulate integrates
+    inner = fused.rhs
     count = 0
 
     def rhs(t, x):
@@ -38,7 +38,7 @@ def run(s, method, rtol, atol, max_evals):
         count += 1
         if count > max_evals:
             raise TooMany
-        return system._rhs(t, x, u0)
+        return inner(t, x)
 
     t_eval = np.linspace(0.0, s.T, 2001)
     start = time.perf_counter()
