@@ -28,10 +28,13 @@ solve the same problem as linear matrix inequalities.
 
 from __future__ import annotations
 
+import importlib
+import warnings
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+import scipy.linalg
 
 from ._naming import check_positive
 
@@ -150,8 +153,18 @@ def check_symmetric_positive_definite(M, what: str) -> np.ndarray:
 
 
 def _is_hurwitz(A) -> tuple[bool, float]:
+    """Whether every eigenvalue of A has real part < 0, beyond rounding
+    (``-1e-12 ||A||``): an eigenvalue on the imaginary axis computed as
+    ``-1e-16`` does not count as stable."""
     a = float(np.max(np.linalg.eigvals(A).real))
-    return a < 0, a
+    return a < -1e-12 * float(np.linalg.norm(A, 2)), a
+
+
+def _require_hurwitz(A) -> None:
+    ok, a = _is_hurwitz(A)
+    if not ok:
+        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g}, "
+                         "not < 0 (to rounding)")
 
 
 def solve_lyapunov(A, W) -> np.ndarray:
@@ -185,9 +198,7 @@ def solve_lyapunov(A, W) -> np.ndarray:
     """
     A = _square(A, None, "A")
     W = _square(W, A.shape[0], "W")
-    ok, a = _is_hurwitz(A)
-    if not ok:
-        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
+    _require_hurwitz(A)
     check_symmetric_positive_definite(W, "W")
     P = np.asarray(ct.lyap(A.T, W))
     return 0.5 * (P + P.T)
@@ -300,9 +311,7 @@ def hinf_norm(A, B, Q, *, return_frequency: bool = False):
     n = A.shape[0]
     B = np.asarray(B, dtype=float).reshape(n, -1)
     Q = _square(Q, n, "Q")
-    ok, a = _is_hurwitz(A)
-    if not ok:
-        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
+    _require_hurwitz(A)
     N, w = _hinf_norm(A, B, Q)
     return (N, w) if return_frequency else N
 
@@ -312,22 +321,51 @@ def _rho_min(N: float, r: float) -> float:
     return float(np.sqrt(r * N * N / (r + N * N))) if N > 0 else 0.0
 
 
+def _hamiltonian_riccati(A, B, Q, c: float) -> np.ndarray:
+    """Stabilizing solution from the stable invariant subspace [U1; U2] of the
+    Hamiltonian ``[[A, c B B^T], [-Q, -A^T]]`` (ordered real Schur form):
+    ``P = U2 U1^{-1}``."""
+    n = A.shape[0]
+    H = np.block([[A, c * (B @ B.T)], [-Q, -A.T]])
+    T, U, sdim = scipy.linalg.schur(H, output="real", sort="lhp")
+    if sdim != n:
+        raise np.linalg.LinAlgError(f"Hamiltonian has {sdim} stable eigenvalues, not {n}")
+    return np.linalg.solve(U[:n, :n].T, U[n:, :n].T).T
+
+
 def _stabilizing_riccati(A, B, Q, c: float) -> np.ndarray | None:
     """Stabilizing solution of ``A^T P + P A + Q + c P B B^T P = 0`` (c != 0),
-    via :func:`control.care` with ``R = -I/c`` (indefinite for c > 0), or None
-    when it does not exist (Hamiltonian eigenvalues on the imaginary axis)."""
+    or None when it does not exist (Hamiltonian eigenvalues on the imaginary
+    axis).  :func:`control.care` with ``R = -I/c`` (indefinite for c > 0)
+    first; scipy without balancing and the Hamiltonian's Schur form as
+    fall-backs (scipy's balancing overflows on subnormal entries)."""
     m = B.shape[1]
-    try:
-        P, _, _ = ct.care(A, B, Q, -np.eye(m) / c)
-    except (ValueError, np.linalg.LinAlgError, ArithmeticError):
-        return None
-    P = np.asarray(P, dtype=float)
-    P = 0.5 * (P + P.T)
-    if not np.all(np.isfinite(P)):
-        return None
-    if np.max(np.linalg.eigvals(A + c * B @ B.T @ P).real) >= 0:
-        return None
-    return P
+    R = -np.eye(m) / c
+    # entries 1e-100 times smaller than the largest are rounding noise to every
+    # solver, but overflow scipy's balancing: drop them
+    As, Bs, Qs = (np.where(np.abs(M) > 1e-100 * np.abs(M).max(), M, 0.0) if np.any(M) else M
+                  for M in (A, B, Q))
+    attempts = (lambda: ct.care(As, Bs, Qs, R)[0],
+                lambda: scipy.linalg.solve_continuous_are(As, Bs, Qs, R, balanced=False),
+                lambda: _hamiltonian_riccati(As, Bs, Qs, c))
+    for attempt in attempts:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                P = np.asarray(attempt(), dtype=float)
+        except (ValueError, np.linalg.LinAlgError, ArithmeticError):
+            continue
+        P = 0.5 * (P + P.T)
+        if not np.all(np.isfinite(P)):
+            continue
+        if np.max(np.linalg.eigvals(A + c * B @ B.T @ P).real) >= 0:
+            continue
+        sym, quad = A.T @ P + P @ A, P @ B @ B.T @ P
+        scale = np.linalg.norm(sym, 2) + np.linalg.norm(Q, 2) + abs(c) * np.linalg.norm(quad, 2)
+        if np.linalg.norm(sym + Q + c * quad, 2) > 1e-8 * scale:
+            continue
+        return P
+    return None
 
 
 def solve_riccati_inequality(A, B, Q, rho: float, r: float) -> np.ndarray:
@@ -402,9 +440,7 @@ def solve_riccati_inequality(A, B, Q, rho: float, r: float) -> np.ndarray:
     Q = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
-    ok, a = _is_hurwitz(A)
-    if not ok:
-        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
+    _require_hurwitz(A)
     if np.isclose(r, rho * rho, rtol=1e-12, atol=0.0):
         P = solve_lyapunov(A, Q)
         c = 0.0
@@ -608,7 +644,7 @@ def check_lyapunov_inequality(P, A) -> InequalityCheck:
 def _import_lmi():
     """The cvxpy-based module, or ImportError saying how to get it."""
     try:
-        from . import _lmi
+        _lmi = importlib.import_module(f"{__package__}._lmi")
     except ImportError as exc:   # cvxpy missing (or broken)
         raise ImportError(
             "LMI synthesis needs cvxpy (the 'lmi' extra): "
@@ -628,9 +664,7 @@ def _design_inputs(A, B, Q, rho=None, r=None):
         rho = check_positive(rho, "rho")
     if r is not None:
         r = check_positive(r, "r")
-    ok, a = _is_hurwitz(A)
-    if not ok:
-        raise ValueError(f"A is not Hurwitz: its largest eigenvalue real part is {a:.6g} >= 0")
+    _require_hurwitz(A)
     return A, B, Q, rho, r
 
 
@@ -659,8 +693,9 @@ def lmi_synthesis(A, B, Q, rho: float, r: float, objective: str = "min_trace", *
         ``'max_margin'``: the P with ``P <= p_max I`` whose left side has the
         most negative largest eigenvalue (``feasp``'s ``tmin``).
     margin : float, optional
-        Tightening for ``'min_trace'``; default ``1e-7`` times the largest
-        eigenvalue of Q.
+        Tightening for ``'min_trace'``.  By default ``1e-7`` times the largest
+        eigenvalue of Q, raised to 1e-5 and 1e-3 times it if the solver's
+        answer fails :func:`check_riccati_inequality` by rounding.
     p_max : float, optional
         Bound on the largest eigenvalue of P for ``'max_margin'`` (the margin
         grows without bound with P for ``r <= rho^2``); default ten times
@@ -713,9 +748,15 @@ def lmi_synthesis(A, B, Q, rho: float, r: float, objective: str = "min_trace", *
         return ValueError(f"the LMI of (6) for rho = {rho:g}, r = {r:g} is infeasible "
                           f"(solver {used}: {status}){extra}")
 
-    P, status, used = lmi.min_trace(A, B, Q, c, delta, solver)
-    if P is None or status not in lmi._OK:
-        raise fail(status, used)
+    # The solver's own accuracy (~1e-8, amplified by P = X^{-1} when r < rho^2)
+    # can leave the left side a hair above zero: tighten further if it does.
+    ladder = (delta,) if margin is not None else (delta, 1e2 * delta, 1e4 * delta)
+    for d in ladder:
+        P, status, used = lmi.min_trace(A, B, Q, c, d, solver)
+        if P is None or status not in lmi._OK:
+            raise fail(status, used)
+        if check_riccati_inequality(P, A, B, Q, rho, r).holds:
+            break
     if objective == "max_margin":
         if p_max is None:
             p_max = 10.0 * float(np.linalg.eigvalsh(P).max())
