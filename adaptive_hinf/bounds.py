@@ -155,3 +155,248 @@ def genesio_tesi_bounds() -> UncertaintyBounds:
 
     return UncertaintyBounds(L, phi, b, 3, description="Genesio-Tesi, Sect. 4.2",
                              evaluate=evaluate)
+
+
+# --- audit of the bounds against a plant ------------------------------------
+
+@dataclass(frozen=True)
+class AuditCheck:
+    """One condition of :func:`audit`, over all sampled states and times.
+
+    Attributes
+    ----------
+    statement : str
+        The condition.
+    holds : bool
+        Whether its margin is >= 0 (up to round-off) at every sample.
+    worst_margin : float
+        The smallest margin (the worst violation when negative).
+    where_X : numpy.ndarray or None
+        The state of the worst margin (None for a condition on theta alone).
+    where_t : float or None
+        The time of the worst margin (None for a condition on X alone).
+    required : bool
+        Whether the proofs need it (``AuditResult.holds`` is the conjunction
+        of the required conditions).
+    """
+
+    statement: str
+    holds: bool
+    worst_margin: float
+    where_X: np.ndarray | None
+    where_t: float | None
+    required: bool = True
+
+    def __str__(self) -> str:
+        where = []
+        if self.where_X is not None:
+            where.append("X = " + np.array2string(np.asarray(self.where_X), precision=4))
+        if self.where_t is not None:
+            where.append(f"t = {self.where_t:.4g} s")
+        verdict = "holds" if self.holds else "FAILS"
+        tag = "" if self.required else " (not required by the proofs)"
+        return (f"{self.statement}: {verdict}{tag}; worst margin {self.worst_margin:.4g}"
+                + (f" at {', '.join(where)}" if where else ""))
+
+
+@dataclass(frozen=True)
+class AuditResult:
+    """The result of :func:`audit`.
+
+    Attributes
+    ----------
+    holds : bool
+        All required conditions hold on the samples.
+    checks : dict
+        ``name -> AuditCheck``: ``'Assumption 1: b > 0'``,
+        ``'Assumption 1: g >= b'``, ``'Assumption 2'`` (``|f| <= L + alpha
+        ||phi||``, theta in its set, the reading the proofs use) and, with
+        ``theta``, ``'theta in Omega'``, ``'Assumption 2 with theta(t)'``
+        (``|f| <= L + phi^T theta(t)``) and ``'(5) as printed'``
+        (``f <= L + phi^T theta(t)``).
+    alpha : float
+        The radius of Omega used.
+    alpha_required : float
+        The smallest alpha with which ``|f| <= L + alpha ||phi||`` holds on the
+        samples (``inf`` if ``|f| > L`` where ``phi = 0``).
+    n_samples : int
+        Number of (state, time) pairs evaluated.
+    """
+
+    holds: bool
+    checks: dict
+    alpha: float
+    alpha_required: float
+    n_samples: int
+
+    @property
+    def worst_violation(self) -> AuditCheck | None:
+        """The failed required condition with the most negative margin, or None."""
+        failed = [c for c in self.checks.values() if c.required and not c.holds]
+        return min(failed, key=lambda c: c.worst_margin) if failed else None
+
+    def __str__(self) -> str:
+        head = (f"audit over {self.n_samples} (X, t) samples, alpha = {self.alpha:.6g} "
+                f"(smallest admissible {self.alpha_required:.6g}): "
+                + ("holds" if self.holds else "FAILS"))
+        return "\n".join([head] + [f"  {c}" for c in self.checks.values()])
+
+
+def _audit_check(statement, margin, scale, Xs, ts, required=True, strict=False):
+    """Worst of a margin array of shape (n_states, n_times), (n_states,) or
+    (n_times,); ``strict`` asks margin > 0, else margin >= -round-off."""
+    margin = np.asarray(margin, dtype=float)
+    m = np.where(np.isfinite(margin), margin, -np.inf)
+    k = np.unravel_index(int(np.argmin(m)), m.shape)
+    if strict:
+        holds = bool(np.all(m > 0))
+    else:
+        holds = bool(np.all(m >= -1e-12 * (1.0 + np.asarray(scale))))
+    if m.ndim == 2:
+        wX, wt = Xs[k[0]].copy(), float(ts[k[1]])
+    elif Xs is None:
+        wX, wt = None, float(ts[k[0]])
+    else:
+        wX, wt = Xs[k[0]].copy(), None
+    return AuditCheck(statement, holds, float(m[k]), wX, wt, required)
+
+
+def audit(plant, bounds: UncertaintyBounds, box, *, T: float = 20.0,
+          alpha: float | None = None, theta: Callable[[float], np.ndarray] | None = None,
+          n_states: int = 400, n_times: int = 101, states=None, seed: int = 0
+          ) -> AuditResult:
+    """Audit Assumptions 1 and 2 of the paper for ``bounds`` against ``plant``.
+
+    Samples states X in a box (uniformly at random, plus the box's centre and
+    corners, plus any ``states`` given) and times on ``[0, T]``, evaluates the
+    plant's ``f(X, t)``, ``g(X, t)`` and the bounds' ``L(X)``, ``phi(X)``,
+    ``b(X)`` at every pair, and checks
+
+    * Assumption 1: ``b(X) > 0`` and ``g(X, t) >= b(X)``;
+    * Assumption 2, ``|f(X, t)| <= L(X) + phi(X)^T theta`` for some theta in
+      ``Omega = {||theta|| <= alpha}``, i.e. ``|f| <= L + alpha ||phi||``: the
+      reading the proofs use (they bound ``theta^T phi B^T P E`` by
+      ``alpha ||phi B^T P E||``);
+    * with ``theta``: ``||theta(t)|| <= alpha``, and, for the record (not
+      required by the proofs), the pointwise ``|f| <= L + phi^T theta(t)``
+      and the one-sided (5) as printed, ``f <= L + phi^T theta(t)``.
+
+    Parameters
+    ----------
+    plant : ControlAffinePlant
+        Supplies ``f(X, t)`` and ``g(X, t)`` (:mod:`adaptive_hinf.plants`).
+    bounds : UncertaintyBounds
+        ``L``, ``phi``, ``b``.
+    box : sequence of (low, high)
+        One interval per state.
+    T : float, optional
+        Horizon (s) of the sampled times, default 20.
+    alpha : float, optional
+        Radius of Omega.  Default ``max ||theta(t)||`` over the sampled times.
+    theta : callable, optional
+        ``theta(t) -> array`` (p values), the plant's true parameter.  One of
+        ``alpha`` and ``theta`` must be given.
+    n_states, n_times : int, optional
+        Random states (default 400) and uniform times (default 101).
+    states : array_like, optional
+        More states to audit, shape (m, n) (e.g. a simulated trajectory).
+    seed : int, optional
+        Seed of the random states.
+
+    Returns
+    -------
+    AuditResult
+        ``.holds``, ``.checks`` (each with its worst margin and where),
+        ``.worst_violation``, ``.alpha_required``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> eta = lambda t: np.array([ah.paper_pole_mass(t)
+    ...                           / (ah.paper_cart_mass(t) + ah.paper_pole_mass(t))])
+    >>> box = [(-1.5, 1.5), (-5.0, 5.0)]
+    >>> ah.bounds.audit(ah.cart_pendulum(), ah.cart_pendulum_bounds(), box,
+    ...                 theta=eta, n_states=100, n_times=21).holds
+    True
+    >>> wrong = ah.cart_pendulum_bounds(m_max=0.5)        # b(X) too large
+    >>> result = ah.bounds.audit(ah.cart_pendulum(), wrong, box, theta=eta,
+    ...                          n_states=100, n_times=21)
+    >>> result.holds, result.worst_violation.statement
+    (False, 'Assumption 1: g(X,t) >= b(X)')
+    """
+    if not isinstance(bounds, UncertaintyBounds):
+        raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
+    if not (callable(getattr(plant, "f", None)) and callable(getattr(plant, "g", None))):
+        raise ValueError("plant must have f(X, t) and g(X, t) (a ControlAffinePlant)")
+    if alpha is None and theta is None:
+        raise ValueError("give alpha (the radius of Omega) or theta(t) (the true parameter)")
+    box = np.asarray(box, dtype=float)
+    n = getattr(plant, "order", box.shape[0] if box.ndim == 2 else 0)
+    if box.shape != (n, 2) or not np.all(np.isfinite(box)) or np.any(box[:, 1] < box[:, 0]):
+        raise ValueError(f"box must be {n} finite (low, high) pairs")
+    T = check_positive(T, "T")
+    for v, nm in ((n_states, "n_states"), (n_times, "n_times")):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"{nm} must be an integer >= 1, got {v!r}")
+
+    rng = np.random.default_rng(seed)
+    lo, hi = box[:, 0], box[:, 1]
+    parts = [lo + (hi - lo) * rng.random((n_states, n)), 0.5 * (lo + hi)[None, :]]
+    if n <= 8:
+        corners = np.array(np.meshgrid(*box, indexing="ij")).reshape(n, -1).T
+        parts.append(corners)
+    if states is not None:
+        extra = np.atleast_2d(np.asarray(states, dtype=float))
+        if extra.shape[1] != n:
+            raise ValueError(f"states must have shape (m, {n}), got {extra.shape}")
+        parts.append(extra)
+    Xs = np.concatenate(parts)
+    ts = np.linspace(0.0, T, n_times)
+
+    F = np.array([[float(plant.f(X, t)) for t in ts] for X in Xs])
+    G = np.array([[float(plant.g(X, t)) for t in ts] for X in Xs])
+    Lv = np.array([float(bounds.L(X)) for X in Xs])
+    Phi = np.array([np.atleast_1d(np.asarray(bounds.phi(X), dtype=float)) for X in Xs])
+    Bv = np.array([float(bounds.b(X)) for X in Xs])
+    phin = np.linalg.norm(Phi, axis=1)
+
+    checks = {}
+    checks["Assumption 1: b > 0"] = _audit_check(
+        "Assumption 1: b(X) > 0", Bv, 0.0, Xs, None, strict=True)
+    checks["Assumption 1: g >= b"] = _audit_check(
+        "Assumption 1: g(X,t) >= b(X)", G - Bv[:, None], np.abs(G), Xs, ts)
+
+    th = None
+    if theta is not None:
+        th = np.array([np.atleast_1d(np.asarray(theta(t), dtype=float)) for t in ts])
+        if th.shape[1] != Phi.shape[1]:
+            raise ValueError(f"theta(t) has {th.shape[1]} values, phi(X) {Phi.shape[1]}")
+        thn = np.linalg.norm(th, axis=1)
+        if alpha is None:
+            alpha = float(thn.max())
+    alpha = check_positive(alpha, "alpha", allow_zero=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        excess = np.abs(F) - Lv[:, None]
+        need = np.where(phin[:, None] > 0, excess / phin[:, None],
+                        np.where(excess > 0, np.inf, 0.0))
+    alpha_required = float(max(np.max(need), 0.0))
+    bound = Lv[:, None] + alpha * phin[:, None]
+    checks["Assumption 2"] = _audit_check(
+        "Assumption 2: |f(X,t)| <= L(X) + alpha ||phi(X)|| (theta in Omega)",
+        bound - np.abs(F), np.abs(F) + bound, Xs, ts)
+    if th is not None:
+        checks["theta in Omega"] = _audit_check(
+            "theta(t) in Omega: ||theta(t)|| <= alpha", alpha - thn, alpha, None, ts)
+        pt = Lv[:, None] + Phi @ th.T
+        checks["Assumption 2 with theta(t)"] = _audit_check(
+            "|f(X,t)| <= L(X) + phi(X)^T theta(t)", pt - np.abs(F),
+            np.abs(F) + np.abs(pt), Xs, ts, required=False)
+        checks["(5) as printed"] = _audit_check(
+            "(5) as printed: f(X,t) <= L(X) + phi(X)^T theta(t)", pt - F,
+            np.abs(F) + np.abs(pt), Xs, ts, required=False)
+    holds = all(c.holds for c in checks.values() if c.required)
+    return AuditResult(holds, checks, alpha, alpha_required, int(Xs.shape[0] * ts.size))
+
+
+__all__ += ["AuditCheck", "AuditResult", "audit"]

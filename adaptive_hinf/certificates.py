@@ -1,0 +1,622 @@
+"""The theorems' inequalities checked along a simulated trajectory.
+
+:func:`check` takes a closed loop of this toolbox (a
+:class:`~adaptive_hinf.paper.Scenario` or a system from
+:func:`~adaptive_hinf.closed_loop`) and one of its responses and evaluates,
+at every sample of the response, the inequalities the proofs of Theorems 1
+and 2 claim, exactly as printed, and next to each one the inequality a
+correct proof gives for the same control law:
+
+==================  ==========================================================
+key                 inequality
+==================  ==========================================================
+``'(16)'``          ``dV/dt <= -1/2 E^T Q E + 1/2 rho^2 d^2 + d1 e^{-s1 t}
+                    + d2 e^{-s2 t}``, V from (12)                (Theorem 1)
+``'(17)'``          (16) integrated, with the printed ``d/s (1 - d e^{-sT})``
+``'(11)'``          ``int E^T Q E <= I0 + rho^2 int d^2``,
+                    ``I0 = 2 (V(0) + d1/s1 + d2/s2)``
+``'(24)'``          ``dV/dt <= -E^T W E + d1 e^{-s1 t} + d2 e^{-s2 t}``,
+                    V from (21)                                  (Theorem 2)
+``'(25)'``          (24) integrated, with the printed ``d/s (1 - d e^{-sT})``
+``'... corrected'`` the same statement as a correct proof gives it
+==================  ==========================================================
+
+(``d`` and ``s`` above stand for delta and sigma.)  What the corrections
+repair:
+
+* **The step (13) -> (15)** bounds ``(f - yr^(n) + K^T E) B^T P E`` by
+  ``|M B^T P E| + alpha ||phi B^T P E||`` with ``M = L - yr^(n) + K^T E``.
+  Assumption 2 gives ``|f| <= L + alpha ||phi||``, hence only
+  ``s (f + N) <= |s| L + s N + alpha ||phi s||`` with ``s = B^T P E`` and
+  ``N = K^T E - yr^(n)``; this exceeds ``|M s| + alpha ||phi s||`` by
+  ``Delta_M = max(0, |s| L + s N - |M s|) = 2 |s| min(L, |N|)`` when ``s < 0``
+  and ``N < 0`` (zero otherwise).  The corrected (16), (17), (11), (24), (25)
+  carry ``Delta_M`` (or its integral).  Along the paper's trajectories the
+  printed (16) still holds, because ``g/b`` is near 2 there and the control
+  law over-compensates.
+* **(21) without the 1/2.**  With ``V = E^T P E + alpha_tilde^2/(2 gamma_a)``
+  the cross terms come with a factor 2 while the adaptation law (20)
+  cancels them once: ``dV/dt`` exceeds the right side of (24) by up to
+  ``(alpha_a - alpha_hat_a) ||phi_a B^T P E|| + d1 e^{-s1 t} + d2 e^{-s2 t}``,
+  and (24) fails where the estimate is still below ``alpha_a``.  (22)-(23)
+  also write ``gamma`` for ``gamma_a``.  The corrected (24) uses the
+  Lyapunov function of Theorem 1, ``V = 1/2 E^T P E + alpha_tilde^2/(2 gamma_a)``,
+  and ``dV/dt <= -1/2 E^T W E + ...`` (twice this is the same statement for
+  ``E^T P E + alpha_tilde^2/gamma_a``).
+* **The integral in (17) and (25).**  ``int_0^T d e^{-s t} dt`` is
+  ``d/s (1 - e^{-sT})``, not the printed ``d/s (1 - d e^{-sT})``; for
+  ``delta > 1`` the printed value is smaller, negative at T = 0, and the
+  printed (25) fails at T = 0 whatever the trajectory.
+
+The corrected inequalities use the smoothing terms the controller actually
+applies, ``eps_i(t) = delta_i max(e^{-sigma_i t}, smoothing_floor)`` when the
+controller has a ``smoothing_floor`` parameter (``delta_i e^{-sigma_i t}``
+otherwise); on the paper's horizons the two agree.
+
+How the quantities are evaluated:
+
+* ``E = X - [yr, ..., yr^(n-1)]`` and ``alpha_hat`` from the response;
+  ``dE/dt = dX/dt - [yr', ..., yr^(n)]`` and ``d alpha_hat/dt`` from the
+  closed loop's right-hand side at each sample (not a finite difference);
+* the true ``alpha`` (Theorem 1) is ``max ||theta(t)||`` and ``alpha_a``
+  (Theorem 2) ``max ||[theta(t); d(t)]||`` over the horizon, on a grid ten
+  times finer than the response's;
+* the integrals by the trapezoidal rule on the response's samples.  An
+  inequality *holds* when its margin (right side minus left side) is at least
+  ``-tolerance`` at every sample; the tolerance is ``1e-9`` times the size of
+  the terms, plus, for the integrated inequalities, the difference between
+  the trapezoidal and Simpson's rule values of the same integrals (an
+  estimate of the quadrature error).
+
+Along the trajectory the preconditions are checked too
+(:attr:`CertificateReport.preconditions`): Assumption 1 ``g >= b > 0``,
+Assumption 2 as the proofs use it, ``|f| <= L + alpha ||phi||`` (Theorem 1)
+or ``|f + d| <= L + alpha_a ||phi_a||`` (Theorem 2), and the design condition
+((6) for Theorem 1; ``P = P^T > 0`` and ``W = -(A^T P + P A) > 0`` for
+Theorem 2).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+from scipy.integrate import cumulative_simpson, cumulative_trapezoid
+
+from .controllers import TrackingController
+from .design import check_riccati_inequality, closed_loop_matrix, companion
+from .plants import (ControlAffinePlant, paper_cart_mass, paper_genesio_tesi_theta,
+                     paper_pole_mass)
+
+__all__ = ["Certificate", "CertificateReport", "check", "paper_theta"]
+
+_ROUNDOFF = 1e-9
+_DENSE = 10
+
+
+@dataclass
+class Certificate:
+    """One inequality evaluated along a trajectory.
+
+    Attributes
+    ----------
+    label : str
+        The paper's equation label (``'(16)'``), with ``' corrected'`` for the
+        version a correct proof gives.
+    statement : str
+        The inequality in words and symbols.
+    holds : bool
+        Whether ``margin >= -tolerance`` at every sample.
+    worst_margin : float
+        The smallest margin (right side minus left side).
+    where : float or None
+        The time (s) of the worst margin (None for a condition that does not
+        depend on time).
+    time, lhs, rhs, margin, tolerance : numpy.ndarray
+        Per sample: the time, both sides, their difference and the tolerance.
+    note : str
+        What the evaluation used, or why the inequality fails.
+    """
+
+    label: str
+    statement: str
+    holds: bool
+    worst_margin: float
+    where: float | None
+    time: np.ndarray = field(repr=False)
+    lhs: np.ndarray = field(repr=False)
+    rhs: np.ndarray = field(repr=False)
+    margin: np.ndarray = field(repr=False)
+    tolerance: np.ndarray = field(repr=False)
+    note: str = ""
+
+    @property
+    def fraction_violated(self) -> float:
+        """Fraction of the samples at which the inequality fails."""
+        if self.margin.size == 0:
+            return 0.0 if self.holds else 1.0
+        return float(np.mean(self.margin < -self.tolerance))
+
+    def __str__(self) -> str:
+        at = "" if self.where is None else f" at t = {self.where:.4g} s"
+        if self.holds:
+            verdict = "holds"
+        elif self.where is None:
+            verdict = "FAILS"
+        else:
+            verdict = f"FAILS at {100 * self.fraction_violated:.2g}% of the samples"
+        return f"{self.label}: {verdict}; worst margin {self.worst_margin:.4g}{at}"
+
+
+class CertificateReport(dict):
+    """The result of :func:`check`: a dict ``label -> Certificate``.
+
+    Attributes
+    ----------
+    theorem : int
+        1 or 2.
+    alpha : float
+        The ``alpha`` (Theorem 1) or ``alpha_a`` (Theorem 2) used in V.
+    alpha_source : str
+        Where ``alpha`` came from.
+    preconditions : dict
+        ``'Assumption 1'``, ``'Assumption 2'`` (along the trajectory) and the
+        design condition (``'(6)'`` or ``'P, W'``), each a :class:`Certificate`.
+    samples : int
+        Number of samples of the response.
+    """
+
+    theorem: int
+    alpha: float
+    alpha_source: str
+    preconditions: dict
+    samples: int
+
+    def summary(self) -> list[dict]:
+        """One row per inequality (preconditions first): label, holds,
+        worst margin, where, fraction of samples violated."""
+        rows = []
+        for group, certs in (("precondition", self.preconditions), ("inequality", self)):
+            for c in certs.values():
+                rows.append({"kind": group, "label": c.label, "holds": c.holds,
+                             "worst_margin": c.worst_margin, "where_s": c.where,
+                             "fraction_violated": c.fraction_violated})
+        return rows
+
+    def __str__(self) -> str:
+        return "\n".join(str(c) for c in (*self.preconditions.values(), *self.values()))
+
+
+def paper_theta(name: str) -> Callable[[float], np.ndarray] | None:
+    """theta(t) of the paper's examples, by scenario name, or None.
+
+    ``'cart_pendulum...'``: ``eta(t) = m_p(t)/(m_c(t) + m_p(t))`` with the
+    masses of Sect. 4.1; ``'genesio_tesi...'``: ``[6 sin t, 2(1 + cos t),
+    1.2 - sin t]`` of Sect. 4.2.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> theta = ah.certificates.paper_theta("cart_pendulum_case1_rho1")
+    >>> theta(0.0).round(4)       # 0.25 / (1 + 0.25)
+    array([0.2])
+    """
+    if name.startswith("cart_pendulum"):
+        def eta(t):
+            mp = paper_pole_mass(t)
+            return np.array([mp / (paper_cart_mass(t) + mp)])
+        return eta
+    if name.startswith("genesio_tesi"):
+        return paper_genesio_tesi_theta
+    return None
+
+
+# --- the closed loop's parts ---------------------------------------------
+
+def _roles(scenario):
+    """(system, blocks by role, name, design dict) of a Scenario or a loop."""
+    if isinstance(scenario, ct.InterconnectedSystem):
+        system, design, name = scenario, {}, scenario.name
+        blocks = {}
+        for b in system.syslist:
+            if isinstance(b, TrackingController):
+                blocks["controller"] = b
+            elif isinstance(b, ControlAffinePlant):
+                blocks["plant"] = b
+            elif b.ninputs == 0 and b.output_labels == ["d"]:
+                blocks["disturbance"] = b
+            elif b.ninputs == 0 and b.output_labels and b.output_labels[0] == "yr[0]":
+                blocks["reference"] = b
+            elif b.ninputs == 1 and b.nstates == 1:
+                blocks["adaptation"] = b
+    else:
+        system = getattr(scenario, "system", None)
+        blocks = dict(getattr(scenario, "blocks", {}))
+        design = dict(getattr(scenario, "design", {}) or {})
+        name = getattr(scenario, "name", "")
+        if not isinstance(system, ct.InterconnectedSystem):
+            raise ValueError("scenario must be a Scenario or a closed loop from "
+                             "adaptive_hinf.closed_loop")
+    for role in ("plant", "controller", "adaptation"):
+        if role not in blocks:
+            raise ValueError(f"no {role} block found in {system.name}")
+    if not isinstance(blocks["controller"], TrackingController):
+        raise ValueError("the controller must come from hinf_controller or adaptive_controller")
+    if not isinstance(blocks["plant"], ControlAffinePlant):
+        raise ValueError("the plant must be a ControlAffinePlant (it supplies f and g)")
+    return system, blocks, name, design
+
+
+def _params(block, override):
+    p = dict(block.params)
+    for k, v in (override or {}).items():
+        if k in p:
+            p[k] = v
+    return p
+
+
+def _state_slice(system, block):
+    off = 0
+    for b in system.syslist:
+        if b is block:
+            return slice(off, off + b.nstates)
+        off += b.nstates
+    raise ValueError(f"block {block.name!r} is not part of {system.name}")
+
+
+def _rhs_function(system, params):
+    from ._fused import fuse
+    fused, _ = fuse(system, params)
+    if fused is not None:
+        return fused.rhs
+    system._update_params(params)
+    u0 = np.zeros(0)
+    return lambda t, x: system._rhs(t, x, u0)
+
+
+def _signal(response, label):
+    labels = list(response.output_labels)
+    if label not in labels:
+        raise ValueError(f"the response has no output {label!r} (outputs: {labels})")
+    return np.asarray(response.outputs, dtype=float)[labels.index(label)]
+
+
+# --- smoothing terms and their integrals ---------------------------------
+
+def _printed_integral(delta, sigma, T):
+    """``delta/sigma (1 - delta e^{-sigma T})`` as printed in (17)/(25)."""
+    if sigma == 0:          # the printed formula is undefined; its intent is delta T
+        return delta * T
+    return delta / sigma * (1.0 - delta * np.exp(-sigma * T))
+
+
+def _eps(delta, sigma, floor, t):
+    return delta * np.maximum(np.exp(-sigma * t), floor)
+
+
+def _eps_integral(delta, sigma, floor, T):
+    """Exact ``int_0^T delta max(e^{-sigma t}, floor) dt``."""
+    if sigma == 0:
+        return delta * T
+    tstar = math.inf if floor <= 0 else -math.log(floor) / sigma
+    T1 = np.minimum(T, tstar)
+    return delta / sigma * (1.0 - np.exp(-sigma * T1)) + delta * floor * np.maximum(T - tstar, 0)
+
+
+# --- the check ------------------------------------------------------------
+
+def _cert(label, statement, t, lhs, rhs, tol, note="", timed=True):
+    lhs, rhs = np.asarray(lhs, float), np.asarray(rhs, float)
+    margin = rhs - lhs
+    tol = np.broadcast_to(np.asarray(tol, float), margin.shape).copy()
+    bad = ~np.isfinite(margin)
+    m = np.where(bad, -np.inf, margin)
+    k = int(np.argmin(m))
+    holds = bool(np.all(m >= -tol))
+    return Certificate(label, statement, holds, float(m[k]),
+                       float(t[k]) if timed else None, t, lhs, rhs, margin, tol, note)
+
+
+def _quad(y, t):
+    """Cumulative trapezoid integral of y over t and an error estimate."""
+    trap = cumulative_trapezoid(y, t, initial=0.0)
+    if t.size >= 3:
+        simp = cumulative_simpson(y, x=t, initial=0.0)
+        err = np.abs(trap - simp)
+    else:
+        err = np.zeros_like(trap)
+    return trap, err
+
+
+def check(scenario, response: ct.TimeResponseData | None = None, *,
+          theta: Callable[[float], np.ndarray] | None = None,
+          alpha: float | None = None, rho: float | None = None, Q=None
+          ) -> CertificateReport:
+    """Check the inequalities of Theorem 1 or 2 along a simulated trajectory.
+
+    Parameters
+    ----------
+    scenario : Scenario or control.InterconnectedSystem
+        A scenario (:mod:`adaptive_hinf.paper` or any :class:`Scenario`) or a
+        closed loop from :func:`adaptive_hinf.closed_loop`.  Everything is
+        read from its blocks: the plant's ``f`` and ``g``, the controller's
+        ``K``, ``P``, bounds, theorem and parameters (``delta_i``,
+        ``sigma_i``, ``r``), the adaptation gain.
+    response : control.TimeResponseData, optional
+        A response of that loop with its states (``Scenario.simulate()`` or
+        :func:`adaptive_hinf.simulate`); its ``params`` override the blocks'.
+        Default: ``scenario.simulate()``.
+    theta : callable, optional
+        ``theta(t) -> array`` (p values), the plant's true time-varying
+        parameter, used for the true ``alpha = max ||theta(t)||`` (Theorem 1)
+        or ``alpha_a = max ||[theta(t); d(t)]||`` (Theorem 2) over the
+        horizon.  Default for the paper's scenarios (names starting with
+        ``'cart_pendulum'`` or ``'genesio_tesi'``): :func:`paper_theta`.
+    alpha : float, optional
+        Use this ``alpha`` (or ``alpha_a``) instead.  Without ``theta`` or
+        ``alpha`` (a loop that is not the paper's), ``alpha`` is the
+        smallest value for which Assumption 2 holds along the trajectory,
+        ``max (|f| - L)/||phi||`` (Theorem 1) or ``max (|f + d| - L)/||phi_a||``
+        (Theorem 2).
+    rho : float, optional
+        Attenuation level of Theorem 1; default ``scenario.design['rho']``.
+    Q : array_like, optional
+        Weighting matrix of Theorem 1; default ``scenario.design['Q']``, or,
+        when only ``rho`` is known, the largest Q that (6) admits,
+        ``-(A^T P + P A + (1/rho^2 - 1/r) P B B^T P)``.
+
+    Returns
+    -------
+    CertificateReport
+        A dict ``label -> Certificate``: ``'(16)'``, ``'(16) corrected'``,
+        ``'(17)'``, ``'(17) corrected'``, ``'(11)'``, ``'(11) corrected'``
+        (Theorem 1) or ``'(24)'``, ``'(24) corrected'``, ``'(25)'``,
+        ``'(25) corrected'`` (Theorem 2); ``.preconditions`` holds the
+        assumptions and the design condition along the trajectory.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.scenario("genesio_tesi")
+    >>> report = ah.certificates.check(s, s.simulate(T=10.0))
+    >>> sorted(report)
+    ['(24)', '(24) corrected', '(25)', '(25) corrected']
+    >>> report["(24)"].holds, report["(24) corrected"].holds
+    (False, True)
+    >>> round(report["(25)"].worst_margin, 6), report["(25)"].where   # printed integral
+    (-40.0, 0.0)
+    """
+    system, blocks, name, design = _roles(scenario)
+    if response is None:
+        if not hasattr(scenario, "simulate"):
+            raise ValueError("give the response of the closed loop")
+        response = scenario.simulate()
+    plant, ctrl, adapt = blocks["plant"], blocks["controller"], blocks["adaptation"]
+    states = getattr(response, "states", None)
+    if states is None or np.asarray(states).shape[0] != system.nstates:
+        raise ValueError(f"the response must carry the {system.nstates} states of "
+                         f"{system.name}")
+    t = np.asarray(response.time, dtype=float)
+    xs = np.asarray(states, dtype=float)
+    override = response.params
+    cp, ap = _params(ctrl, override), _params(adapt, override)
+    pre = ctrl.name + "."
+    d1, s1, d2, s2 = (float(cp[pre + k]) for k in ("delta1", "sigma1", "delta2", "sigma2"))
+    floor = float(cp.get(pre + "smoothing_floor", 0.0))
+    gkeys = [k for k in ap if k.endswith(".gamma")]
+    if len(gkeys) != 1:
+        raise ValueError(f"cannot find the adaptation gain among {list(ap)}")
+    gamma = float(ap[gkeys[0]])
+    n, K, P, bounds = ctrl.order, np.asarray(ctrl.K, float), np.asarray(ctrl.P, float), ctrl.bounds
+    Ps = 0.5 * (P + P.T)
+    A = closed_loop_matrix(K)
+    theorem = ctrl.theorem
+
+    # Signals: X, alpha_hat from the states; yr, d from the outputs.
+    X = xs[_state_slice(system, plant)]
+    ia = _state_slice(system, adapt)
+    a_hat = xs[ia][0]
+    yr = np.array([_signal(response, f"yr[{k}]") for k in range(n + 1)])
+    d = _signal(response, "d")
+    E = X - yr[:n]
+    rhs = _rhs_function(system, override)
+    dx = np.array([rhs(tk, xs[:, k]) for k, tk in enumerate(t)]).T
+    Edot = dx[_state_slice(system, plant)] - yr[1:]
+    a_dot = dx[ia][0]
+
+    # Plant and bounds at each sample.
+    f = np.array([float(plant.f(X[:, k], tk)) for k, tk in enumerate(t)])
+    g = np.array([float(plant.g(X[:, k], tk)) for k, tk in enumerate(t)])
+    Lpb = np.array([bounds.evaluate(X[:, k]) for k in range(t.size)], dtype=float)
+    L, phi2, b = Lpb[:, 0], Lpb[:, 1], Lpb[:, 2]
+    if theorem == 2:
+        phi2 = phi2 + 1.0
+        f_unc = f + d         # theta_a^T phi_a collects d
+    else:
+        f_unc = f
+    phin = np.sqrt(phi2)
+
+    # alpha.
+    if theta is None and alpha is None:
+        theta = paper_theta(name)
+    if alpha is not None:
+        alpha, source = float(alpha), "given"
+    elif theta is not None:
+        td = np.linspace(t[0], t[-1], _DENSE * (t.size - 1) + 1)
+        th = np.array([np.atleast_1d(np.asarray(theta(tk), float)) for tk in td])
+        sq = np.sum(th * th, axis=1)
+        if theorem == 2:
+            dist = blocks.get("disturbance")
+            if dist is not None and dist.nstates == 0:
+                dp = _params(dist, override)
+                dd = np.array([float(dist.output(tk, [], [], params=dp)[0]) for tk in td])
+                src = "on a grid 10x finer than the response's"
+            else:
+                td, sq, dd = t, np.interp(t, td, sq), d
+                src = "on the response's samples"
+            sq = sq + dd * dd
+            alpha, source = float(np.sqrt(sq.max())), f"max ||[theta(t); d(t)]|| {src}"
+        else:
+            alpha, source = float(np.sqrt(sq.max())), \
+                "max ||theta(t)|| on a grid 10x finer than the response's"
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            need = np.where(phin > 0, (np.abs(f_unc) - L) / phin,
+                            np.where(np.abs(f_unc) > L, np.inf, 0.0))
+        alpha = float(max(np.max(need), 0.0))
+        source = "smallest alpha for which Assumption 2 holds along the trajectory"
+
+    # Quadratic forms and the Lyapunov functions.
+    def quad(Mx, Y=None):
+        return np.einsum("it,ij,jt->t", E, Mx, E if Y is None else Y)
+
+    at = alpha - a_hat
+    ePe, ePedot = quad(Ps), quad(Ps, Edot)
+    V_half = 0.5 * ePe + at * at / (2.0 * gamma)
+    Vdot_half = ePedot - at * a_dot / gamma
+
+    s = P[-1, :] @ E
+    N = K @ E - yr[n]
+    M = L + N
+    delta_M = np.maximum(0.0, np.abs(s) * L + s * N - np.abs(M * s))
+    e1p, e2p = d1 * np.exp(-s1 * t), d2 * np.exp(-s2 * t)
+    e1, e2 = _eps(d1, s1, floor, t), _eps(d2, s2, floor, t)
+    I_e1, I_e2 = _eps_integral(d1, s1, floor, t), _eps_integral(d2, s2, floor, t)
+    P_e1, P_e2 = _printed_integral(d1, s1, t), _printed_integral(d2, s2, t)
+    I_dM, err_dM = _quad(delta_M, t)
+    eps_note = ("eps_i = delta_i e^{-sigma_i t}" if floor <= 0 else
+                f"eps_i = delta_i max(e^(-sigma_i t), {floor:g}) (the controller's floor)")
+
+    def ptol(*terms):
+        return _ROUNDOFF * (1.0 + sum(np.abs(x) for x in terms))
+
+    report = CertificateReport()
+    pre_c = {}
+    # margin of Assumption 1: min(g - b, b), written as 0 - (-min(.))
+    pre_c["Assumption 1"] = _cert(
+        "Assumption 1", "g(X,t) >= b(X) > 0 along the trajectory", t,
+        -np.minimum(g - b, b), np.zeros_like(t), ptol(g, b), note="margin min(g - b, b)")
+    if theorem == 1:
+        a2 = "|f(X,t)| <= L(X) + alpha ||phi(X)|| along the trajectory"
+    else:
+        a2 = "|f(X,t) + d(t)| <= L(X) + alpha_a ||phi_a(X)|| along the trajectory"
+    pre_c["Assumption 2"] = _cert("Assumption 2", a2, t, np.abs(f_unc), L + alpha * phin,
+                                  ptol(f_unc, L, alpha * phin),
+                                  note=f"alpha = {alpha:.6g} ({source})")
+
+    if theorem == 1:
+        rho = design.get("rho") if rho is None else rho
+        if rho is None:
+            raise ValueError("Theorem 1 needs the attenuation level: pass rho (and Q)")
+        rho = float(rho)
+        r = float(cp[pre + "r"])
+        _, B = companion(n)
+        if Q is None:
+            Q = design.get("Q")
+        if Q is None:
+            Q = -(A.T @ Ps + Ps @ A + (1.0 / rho ** 2 - 1.0 / r) * (Ps @ B @ B.T @ Ps))
+            q_note = "Q the largest (6) admits"
+        else:
+            q_note = "Q given"
+        Q = np.asarray(Q, float)
+        ric = check_riccati_inequality(P, A, B, Q, rho, r)
+        pre_c["(6)"] = _cert(
+            "(6)", "A^T P + P A + Q + P B (1/rho^2 - 1/r) B^T P <= 0, P = P^T > 0",
+            np.zeros(1), np.array([float(ric.margin)]), np.zeros(1), np.array([1e-9]),
+            note=f"{ric}; {q_note}", timed=False)
+        pre_c["(6)"].holds = bool(ric.holds)
+
+        eQe = quad(Q)
+        dd2 = d * d
+        I_eQe, err_eQe = _quad(eQe, t)
+        I_d2, err_d2 = _quad(dd2, t)
+        qerr = 0.5 * err_eQe + 0.5 * rho ** 2 * err_d2
+        V = V_half
+        note_v = (f"V = 1/2 E^T P E + (alpha - alpha_hat)^2/(2 gamma), alpha = {alpha:.6g} "
+                  f"({source}), gamma = {gamma:g}, rho = {rho:g}, r = {r:g}")
+        base16 = -0.5 * eQe + 0.5 * rho ** 2 * dd2
+        report["(16)"] = _cert(
+            "(16)", "dV/dt <= -1/2 E^T Q E + 1/2 rho^2 d^2 + delta1 e^{-sigma1 t} "
+            "+ delta2 e^{-sigma2 t}", t, Vdot_half, base16 + e1p + e2p,
+            ptol(Vdot_half, base16, e1p, e2p), note=note_v)
+        report["(16) corrected"] = _cert(
+            "(16) corrected", "dV/dt <= -1/2 E^T Q E + 1/2 rho^2 d^2 + eps1(t) + eps2(t) "
+            "+ Delta_M(t)", t, Vdot_half, base16 + e1 + e2 + delta_M,
+            ptol(Vdot_half, base16, e1, e2, delta_M), note=note_v + "; " + eps_note)
+        lhs17 = 0.5 * I_eQe + V
+        rhs17_core = V[0] + 0.5 * rho ** 2 * I_d2
+        report["(17)"] = _cert(
+            "(17)", "1/2 int_0^T E^T Q E dt + V(T) <= V(0) + delta1/sigma1 (1 - delta1 "
+            "e^{-sigma1 T}) + delta2/sigma2 (1 - delta2 e^{-sigma2 T}) + 1/2 rho^2 "
+            "int_0^T d^2 dt", t, lhs17, rhs17_core + P_e1 + P_e2,
+            qerr + ptol(lhs17, rhs17_core, P_e1, P_e2), note=note_v)
+        report["(17) corrected"] = _cert(
+            "(17) corrected", "1/2 int_0^T E^T Q E dt + V(T) <= V(0) + int_0^T (eps1 + eps2 "
+            "+ Delta_M) dt + 1/2 rho^2 int_0^T d^2 dt", t, lhs17,
+            rhs17_core + I_e1 + I_e2 + I_dM,
+            qerr + err_dM + ptol(lhs17, rhs17_core, I_e1, I_e2, I_dM),
+            note=note_v + "; " + eps_note)
+        I0 = 2.0 * (V[0] + d1 / s1 + d2 / s2) if s1 > 0 and s2 > 0 else np.inf
+        qerr11 = err_eQe + rho ** 2 * err_d2
+        report["(11)"] = _cert(
+            "(11)", "int_0^T E^T Q E dt <= I0 + rho^2 int_0^T d^2 dt, "
+            "I0 = 2 (V(0) + delta1/sigma1 + delta2/sigma2)", t, I_eQe,
+            I0 + rho ** 2 * I_d2, qerr11 + ptol(I_eQe, I0, rho ** 2 * I_d2),
+            note=note_v + f"; I0 = {I0:.6g}")
+        b1 = I_e1 if s1 == 0 else np.maximum(d1 / s1, I_e1)
+        b2 = I_e2 if s2 == 0 else np.maximum(d2 / s2, I_e2)
+        I0c = 2.0 * (V[0] + b1 + b2)
+        report["(11) corrected"] = _cert(
+            "(11) corrected", "int_0^T E^T Q E dt <= I0 + rho^2 int_0^T d^2 dt "
+            "+ 2 int_0^T Delta_M dt", t, I_eQe, I0c + rho ** 2 * I_d2 + 2.0 * I_dM,
+            qerr11 + 2 * err_dM + ptol(I_eQe, I0c, rho ** 2 * I_d2, I_dM),
+            note=note_v + "; I0 = 2 (V(0) + max(delta_i/sigma_i, int eps_i))")
+    else:
+        W = -(A.T @ Ps + Ps @ A)
+        eigP, eigW = np.linalg.eigvalsh(Ps), np.linalg.eigvalsh(0.5 * (W + W.T))
+        asym = float(np.max(np.abs(P - P.T)))
+        pm = min(float(eigP.min()), float(eigW.min()))
+        pre_c["P, W"] = _cert(
+            "P, W", "P = P^T > 0 and W = -(A^T P + P A) > 0 (the Lyapunov equation)",
+            np.zeros(1), np.array([-pm]), np.zeros(1), np.array([0.0]),
+            note=(f"min eig P = {eigP.min():.4g}, min eig W = {eigW.min():.4g}, "
+                  f"max |P - P^T| = {asym:.4g}"), timed=False)
+        pre_c["P, W"].holds = bool(eigP.min() > 0 and eigW.min() > 0 and asym == 0.0)
+
+        eWe = quad(W)
+        I_eWe, err_eWe = _quad(eWe, t)
+        V21 = ePe + at * at / (2.0 * gamma)
+        Vdot21 = 2.0 * ePedot - at * a_dot / gamma
+        note21 = (f"V = E^T P E + (alpha_a - alpha_hat_a)^2/(2 gamma_a) (21), alpha_a = "
+                  f"{alpha:.6g} ({source}), gamma_a = {gamma:g}")
+        note_h = (f"V = 1/2 E^T P E + (alpha_a - alpha_hat_a)^2/(2 gamma_a), alpha_a = "
+                  f"{alpha:.6g} ({source}), gamma_a = {gamma:g}; " + eps_note)
+        report["(24)"] = _cert(
+            "(24)", "dV/dt <= -E^T W E + delta1 e^{-sigma1 t} + delta2 e^{-sigma2 t}",
+            t, Vdot21, -eWe + e1p + e2p, ptol(Vdot21, eWe, e1p, e2p), note=note21)
+        report["(24) corrected"] = _cert(
+            "(24) corrected", "dV/dt <= -1/2 E^T W E + eps1(t) + eps2(t) + Delta_M(t), "
+            "V = 1/2 E^T P E + (alpha_a - alpha_hat_a)^2/(2 gamma_a)", t, Vdot_half,
+            -0.5 * eWe + e1 + e2 + delta_M, ptol(Vdot_half, eWe, e1, e2, delta_M),
+            note=note_h)
+        lhs25 = I_eWe + V21
+        report["(25)"] = _cert(
+            "(25)", "int_0^T E^T W E dt + V(T) <= V(0) + delta1/sigma1 (1 - delta1 "
+            "e^{-sigma1 T}) + delta2/sigma2 (1 - delta2 e^{-sigma2 T})", t, lhs25,
+            V21[0] + P_e1 + P_e2, err_eWe + ptol(lhs25, V21[0], P_e1, P_e2), note=note21)
+        lhs25c = 0.5 * I_eWe + V_half
+        report["(25) corrected"] = _cert(
+            "(25) corrected", "1/2 int_0^T E^T W E dt + V(T) <= V(0) + int_0^T (eps1 + eps2 "
+            "+ Delta_M) dt, V = 1/2 E^T P E + (alpha_a - alpha_hat_a)^2/(2 gamma_a)", t,
+            lhs25c, V_half[0] + I_e1 + I_e2 + I_dM,
+            0.5 * err_eWe + err_dM + ptol(lhs25c, V_half[0], I_e1, I_e2, I_dM), note=note_h)
+
+    report.theorem = theorem
+    report.alpha = alpha
+    report.alpha_source = source
+    report.preconditions = pre_c
+    report.samples = int(t.size)
+    return report
