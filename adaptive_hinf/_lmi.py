@@ -18,6 +18,8 @@ kept linear with a second Schur block, ``X (Q + t I) X = [X X] diag(Q, t I)
 
 from __future__ import annotations
 
+import warnings
+
 import cvxpy as cp
 import numpy as np
 
@@ -48,7 +50,11 @@ def solve(problem: cp.Problem, solver: str | None) -> tuple[str, str]:
     for name in order:
         used = name
         try:
-            problem.solve(solver=name)
+            with warnings.catch_warnings():
+                # 'optimal_inaccurate' is reported in the status, and every answer
+                # is verified by check_riccati_inequality afterwards
+                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+                problem.solve(solver=name)
         except cp.error.SolverError as exc:
             status = f"solver error ({exc})"
             continue
