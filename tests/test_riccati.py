@@ -471,3 +471,24 @@ def test_margin_follows_the_worst_eigenvalue():
     L = lhs6(P, A_CART, B2, Q_CART, 1.0, 1.0)
     assert check.margin == pytest.approx(max(np.linalg.eigvalsh(L).max(), 0.5), rel=1e-12)
     assert not check.holds
+
+
+def test_tolerance_is_validated_and_relative():
+    with pytest.raises(ValueError, match="tol"):
+        design.check_riccati_inequality(P_CART, A_CART, B2, Q_CART, 1.0, 1.0, tol=-1.0)
+    # The Lyapunov solution [[2.5, 0.5], [0.5, 0.75]] (hand, tests/test_design.py) has a zero
+    # left side at r = rho^2; scaling A, Q and P together keeps the verdict.
+    P0 = np.array([[2.5, 0.5], [0.5, 0.75]])
+    for s in (1e-6, 1.0, 1e6):
+        assert design.check_riccati_inequality(P0, s * A_CART, B2, s * Q_CART, 1.0, 1.0).holds
+    # raising Q by a relative 1e-6 breaks it (beyond the default 1e-9 rounding allowance)
+    assert not design.check_riccati_inequality(P0, A_CART, B2, Q_CART * (1 + 1e-6), 1.0, 1.0).holds
+
+
+@pytest.mark.parametrize("rho, r", [(1.0, 1.0), (0.3, 0.05)])
+def test_max_margin_respects_the_size_bound(rho, r):
+    # for r <= rho^2 the margin grows with P without bound; p_max caps it
+    for p_max in (5.0, 50.0):
+        P = design.lmi_synthesis(A_CART, B2, Q_CART, rho, r, objective="max_margin", p_max=p_max)
+        assert np.linalg.eigvalsh(P).max() <= p_max * (1 + 1e-6)
+        assert np.linalg.eigvalsh(P).max() >= 0.9 * p_max      # the bound is active
