@@ -167,6 +167,13 @@ class CertificateReport(dict):
         design condition (``'(6)'`` or ``'P, W'``), each a :class:`Certificate`.
     samples : int
         Number of samples of the response.
+    signals : dict
+        The signals the inequalities are made of, per sample: ``'t'``, ``'E'``
+        (n x samples), ``'alpha_hat'``, ``'s'`` (``B^T P E``), ``'V'`` and
+        ``'Vdot'`` (the printed Lyapunov function, (12) or (21), and its
+        derivative from the right-hand side), ``'V_half'`` and ``'Vdot_half'``
+        (``1/2 E^T P E + (alpha - alpha_hat)^2/(2 gamma)``), ``'Delta_M'``,
+        ``'eps1'``, ``'eps2'``.
     """
 
     theorem: int
@@ -174,6 +181,7 @@ class CertificateReport(dict):
     alpha_source: str
     preconditions: dict
     samples: int
+    signals: dict
 
     def summary(self) -> list[dict]:
         """One row per inequality (preconditions first): label, holds,
@@ -619,4 +627,8 @@ def check(scenario, response: ct.TimeResponseData | None = None, *,
     report.alpha_source = source
     report.preconditions = pre_c
     report.samples = int(t.size)
+    V_pr, Vdot_pr = (V_half, Vdot_half) if theorem == 1 else (V21, Vdot21)
+    report.signals = {"t": t, "E": E, "alpha_hat": a_hat, "s": s, "V": V_pr, "Vdot": Vdot_pr,
+                      "V_half": V_half, "Vdot_half": Vdot_half, "Delta_M": delta_M,
+                      "eps1": e1, "eps2": e2}
     return report
