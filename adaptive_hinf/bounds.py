@@ -211,9 +211,10 @@ class AuditResult:
         ``name -> AuditCheck``: ``'Assumption 1: b > 0'``,
         ``'Assumption 1: g >= b'``, ``'Assumption 2'`` (``|f| <= L + alpha
         ||phi||``, theta in its set, the reading the proofs use) and, with
-        ``theta``, ``'theta in Omega'``, ``'Assumption 2 with theta(t)'``
-        (``|f| <= L + phi^T theta(t)``) and ``'(5) as printed'``
-        (``f <= L + phi^T theta(t)``).
+        ``theta``, ``'theta in Omega'``, ``'Assumption 2 with ||theta(t)||'``
+        (``|f| <= L + ||theta(t)|| ||phi||``), and, not required,
+        ``'Assumption 2 with theta(t)'`` (``|f| <= L + phi^T theta(t)``) and
+        ``'(5) as printed'`` (``f <= L + phi^T theta(t)``).
     alpha : float
         The radius of Omega used.
     alpha_required : float
@@ -277,9 +278,12 @@ def audit(plant, bounds: UncertaintyBounds, box, *, T: float = 20.0,
       ``Omega = {||theta|| <= alpha}``, i.e. ``|f| <= L + alpha ||phi||``: the
       reading the proofs use (they bound ``theta^T phi B^T P E`` by
       ``alpha ||phi B^T P E||``);
-    * with ``theta``: ``||theta(t)|| <= alpha``, and, for the record (not
-      required by the proofs), the pointwise ``|f| <= L + phi^T theta(t)``
-      and the one-sided (5) as printed, ``f <= L + phi^T theta(t)``.
+    * with ``theta``: ``||theta(t)|| <= alpha`` and
+      ``|f| <= L + ||theta(t)|| ||phi||`` at each t (what the proof of
+      Theorem 2 needs to fold ``d(t)`` into ``theta_a(t)``), and, for the
+      record (not required by the proofs), the pointwise
+      ``|f| <= L + phi^T theta(t)`` and the one-sided (5) as printed,
+      ``f <= L + phi^T theta(t)``.
 
     Parameters
     ----------
@@ -388,6 +392,10 @@ def audit(plant, bounds: UncertaintyBounds, box, *, T: float = 20.0,
     if th is not None:
         checks["theta in Omega"] = _audit_check(
             "theta(t) in Omega: ||theta(t)|| <= alpha", alpha - thn, alpha, None, ts)
+        tv = Lv[:, None] + phin[:, None] * thn[None, :]
+        checks["Assumption 2 with ||theta(t)||"] = _audit_check(
+            "|f(X,t)| <= L(X) + ||theta(t)|| ||phi(X)|| (theta(t) in its set at each t)",
+            tv - np.abs(F), np.abs(F) + tv, Xs, ts)
         pt = Lv[:, None] + Phi @ th.T
         checks["Assumption 2 with theta(t)"] = _audit_check(
             "|f(X,t)| <= L(X) + phi(X)^T theta(t)", pt - np.abs(F),

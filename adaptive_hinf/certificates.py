@@ -46,7 +46,9 @@ repair:
 * **The integral in (17) and (25).**  ``int_0^T d e^{-s t} dt`` is
   ``d/s (1 - e^{-sT})``, not the printed ``d/s (1 - d e^{-sT})``; for
   ``delta > 1`` the printed value is smaller, negative at T = 0, and the
-  printed (25) fails at T = 0 whatever the trajectory.
+  printed (25) (or (17)) fails at T = 0 whatever the trajectory, by
+  ``sum_i delta_i/sigma_i (1 - delta_i)``; for ``delta < 1`` it is larger and
+  errs on the safe side.
 
 The corrected inequalities use the smoothing terms the controller actually
 applies, ``eps_i(t) = delta_i max(e^{-sigma_i t}, smoothing_floor)`` when the
@@ -408,6 +410,9 @@ def check(scenario, response: ct.TimeResponseData | None = None, *,
         raise ValueError(f"the response must carry the {system.nstates} states of "
                          f"{system.name}")
     t = np.asarray(response.time, dtype=float)
+    if t.size < 2 or t[0] != 0.0:
+        raise ValueError("the response must start at t = 0 and have at least two samples "
+                         "(the theorems integrate from t = 0)")
     xs = np.asarray(states, dtype=float)
     override = response.params
     cp, ap = _params(ctrl, override), _params(adapt, override)

@@ -80,6 +80,21 @@ def test_cart_detects_a_wrong_rho(cart_case1_rho1):
     assert not report["(16)"].holds
 
 
+def test_response_params_are_used_printed_17_fails_for_delta_above_one():
+    """delta1 = 2 given through the response's params: the printed integral of
+    (17) makes it fail at T = 0 by sum delta_i/sigma_i (1 - delta_i)."""
+    s = ah.paper.scenario("cart_pendulum_case2_rho1")
+    r = ah.simulate(s.system, np.linspace(0.0, 10.0, 1001), s.initial_state,
+                    params={"controller.delta1": 2.0, "controller.sigma1": 0.5})
+    report = check(s, r)
+    assert not report["(17)"].holds and report["(17)"].where == 0.0
+    assert report["(17)"].worst_margin == pytest.approx(2.0 / 0.5 * (1 - 2.0) + 0.5 / 0.1 * 0.5)
+    assert report["(17) corrected"].holds and report["(16)"].holds
+    with pytest.raises(ValueError, match="t = 0"):
+        r2 = ah.simulate(s.system, np.linspace(1.0, 2.0, 11), s.initial_state)
+        check(s, r2)
+
+
 def test_check_needs_rho_for_a_bare_theorem1_loop(cart_case1_rho1):
     s, r = cart_case1_rho1
     with pytest.raises(ValueError, match="rho"):
@@ -201,8 +216,11 @@ def test_audit_catches_halved_L():
     res = ah.bounds.audit(ah.cart_pendulum(), half, CART_BOX,
                           theta=paper_theta("cart_pendulum"))
     assert not res.holds
-    worst = res.worst_violation
-    assert worst is res.checks["Assumption 2"] and worst.worst_margin < -1.0
+    assert not res.checks["Assumption 2"].holds
+    assert not res.checks["Assumption 2 with ||theta(t)||"].holds
+    worst = res.checks["Assumption 2"]
+    assert worst.worst_margin < -1.0
+    assert res.worst_violation.worst_margin <= worst.worst_margin
     X, t = worst.where_X, worst.where_t
     p = ah.cart_pendulum()
     assert abs(p.f(X, t)) > half.L(X) + res.alpha * np.linalg.norm(half.phi(X))
