@@ -21,6 +21,8 @@ regressor ``phi_a = [phi; 1]`` (19).
 
 from __future__ import annotations
 
+import math
+
 import control as ct
 import numpy as np
 
@@ -57,18 +59,20 @@ class TrackingController(ct.NonlinearIOSystem):
         n.
     """
 
-    def __init__(self, theorem, bounds, K, P, r, smoothing, *, name):
+    def __init__(self, theorem, bounds, K, P, r, smoothing, floor, *, name):
         n = K.shape[0]
         self.theorem = theorem
         self.bounds = bounds
         self.K = K
         self.P = P
         self.order = n
-        keys = param_keys(name, ["delta1", "sigma1", "delta2", "sigma2"]
+        keys = param_keys(name, ["delta1", "sigma1", "delta2", "sigma2", "smoothing_floor"]
                           + (["r"] if theorem == 1 else []))
         kd1, ks1, kd2, ks2 = (keys[k] for k in ("delta1", "sigma1", "delta2", "sigma2"))
-        kr = keys.get("r")
+        kr, kfl = keys.get("r"), keys["smoothing_floor"]
+        self._keys = keys
         params = dict(zip((kd1, ks1, kd2, ks2), smoothing))
+        params[kfl] = floor
         if theorem == 1:
             params[kr] = r
         BtP = P[-1, :]
@@ -78,7 +82,7 @@ class TrackingController(ct.NonlinearIOSystem):
         def setup(params):
             consts = {"k_eval": evaluate, "k_fail": _b_not_positive,
                       "k_d1": params[kd1], "k_ns1": -params[ks1],
-                      "k_d2": params[kd2], "k_ns2": -params[ks2]}
+                      "k_d2": params[kd2], "k_ns2": -params[ks2], "k_fl": params[kfl]}
             for i in range(n):
                 consts[f"k_p{i}"] = float(BtP[i])
                 consts[f"k_K{i}"] = float(K[i])
@@ -94,11 +98,17 @@ class TrackingController(ct.NonlinearIOSystem):
                f"_M = _L - u{2 * n} + (" + " + ".join(f"k_K{i} * _e{i}" for i in range(n))
                + ")",
                "_Ms = _M * _s",
-               "_um = _M * _Ms / (fabs(_Ms) + k_d1 * exp(k_ns1 * t))",
+               # smoothing delta_i max(e^{-sigma_i t}, floor); the fractions
+               # tend to 0 as s -> 0, also when the smoothing has vanished
+               "_g1 = exp(k_ns1 * t)",
+               "_g2 = exp(k_ns2 * t)",
+               "_um = _M * _Ms / (fabs(_Ms) + k_d1 * (_g1 if _g1 > k_fl else k_fl)) "
+               "if _Ms != 0.0 else 0.0",
                "_pp = _pp + 1.0" if aug else "",
                "_w = sqrt(_pp) * fabs(_s)",
                f"_a = u{2 * n + 1}",
-               "_ua = _a * _a * _pp * _s / (_w * _a + k_d2 * exp(k_ns2 * t))",
+               "_ua = _a * _a * _pp * _s / (_w * _a + k_d2 * (_g2 if _g2 > k_fl else k_fl)) "
+               "if _s != 0.0 else 0.0",
                "if not _b > 0:",
                "    k_fail(t, _X, _b)",
                "y0 = -(_um + _ua) / _b" if aug else "y0 = -(_um + _ua + _s * k_ur) / _b",
@@ -110,8 +120,41 @@ class TrackingController(ct.NonlinearIOSystem):
 
         super().__init__(None, outfcn,
                          inputs=state_names(n) + reference_names(n) + ["alpha_hat"],
-                         outputs=["u", "s", "phi_s_norm"], 
+                         outputs=["u", "s", "phi_s_norm"],
                          name=name, params=params)
+
+    def smoothing(self, t: float, params: dict | None = None) -> tuple[float, float]:
+        """The smoothing terms ``delta_i max(e^{-sigma_i t}, floor)``, i = 1, 2, at t."""
+        p = dict(self.params, **(params or {}))
+        k = self._keys
+        fl = p[k["smoothing_floor"]]
+        return tuple(p[k[f"delta{i}"]] * max(math.exp(-p[k[f"sigma{i}"]] * t), fl)
+                     for i in (1, 2))
+
+    def diagnose(self, t: float, params: dict | None = None) -> str | None:
+        """Why a solver may have stopped at t, if this block can tell."""
+        p = dict(self.params, **(params or {}))
+        d1, d2 = self.smoothing(t, p)
+        if min(d1 / p[self._keys["delta1"]], d2 / p[self._keys["delta2"]]) < 1e-3:
+            return (f"the smoothing terms of {self.name} have nearly vanished "
+                    f"(delta1 e^(-sigma1 t) = {d1:.3g}, delta2 e^(-sigma2 t) = {d2:.3g} at "
+                    f"t = {t:.6g} s), so the control law (7) is close to a discontinuous "
+                    "one that the solver cannot step across; remedy: keep the smoothing "
+                    "above a floor (smoothing_floor > 0, the default, or strict=False), "
+                    "or a shorter horizon")
+        return None
+
+
+DEFAULT_SMOOTHING_FLOOR = 1e-3
+
+
+def _floor(smoothing_floor, strict) -> float:
+    if strict:
+        return 0.0
+    fl = check_positive(smoothing_floor, "smoothing_floor", allow_zero=True)
+    if fl > 1:
+        raise ValueError(f"smoothing_floor must be in [0, 1], got {smoothing_floor!r}")
+    return fl
 
 
 def _prepare(bounds, K, P, smoothing, validate):
@@ -136,6 +179,7 @@ def _prepare(bounds, K, P, smoothing, validate):
 def hinf_controller(bounds: UncertaintyBounds, K, P, *, r: float,
                     delta1: float = 0.5, sigma1: float = 0.1,
                     delta2: float = 0.5, sigma2: float = 0.1,
+                    smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
                     validate: bool = True, name: str = "controller"
                     ) -> TrackingController:
     """Robust adaptive H-infinity controller of Theorem 1, (7)-(9).
@@ -155,6 +199,18 @@ def hinf_controller(bounds: UncertaintyBounds, K, P, *, r: float,
         Smoothing terms ``delta_i e^{-sigma_i t}``; ``delta_i > 0``,
         ``sigma_i >= 0``.  Defaults 0.5 and 0.1 (the cart-pendulum values of
         Sect. 4.1).
+    smoothing_floor : float, optional
+        Lower bound on ``e^{-sigma_i t}``: the smoothing terms are
+        ``delta_i max(e^{-sigma_i t}, smoothing_floor)``.  Default 1e-3, reached
+        after ``ln(1000)/sigma_i`` (69 s for ``sigma_i = 0.1``), so the paper's
+        horizons are untouched.  A departure from the paper: with the terms
+        vanishing the law tends to a discontinuous one that no solver can
+        follow for long (a cart-pendulum run stops near t = 110 s); held
+        above the floor, the guarantee becomes an ultimately bounded error
+        (the bound grows with ``delta_i * smoothing_floor``) instead of
+        convergence to zero.
+    strict : bool, optional
+        The paper's law exactly (``smoothing_floor = 0``).
     validate : bool, optional
         Check that A is Hurwitz and P symmetric positive definite (default).
     name : str, optional
@@ -180,12 +236,15 @@ def hinf_controller(bounds: UncertaintyBounds, K, P, *, r: float,
     """
     r = check_positive(r, "r")
     K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate)
-    return TrackingController(1, bounds, K, P, r, sm, name=name)
+    return TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),
+                              name=name)
 
 
 def adaptive_controller(bounds: UncertaintyBounds, K, P, *,
                         delta1: float = 0.5, sigma1: float = 0.1,
                         delta2: float = 0.5, sigma2: float = 0.1,
+                        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR,
+                        strict: bool = False,
                         validate: bool = True, name: str = "controller"
                         ) -> TrackingController:
     """Adaptive controller of Theorem 2: (7) with ``u_r = 0`` and (19).
@@ -202,7 +261,7 @@ def adaptive_controller(bounds: UncertaintyBounds, K, P, *,
     P : array_like
         n x n, the solution of ``A^T P + P A = -W`` with ``W > 0``
         (:func:`adaptive_hinf.design.solve_lyapunov`).
-    delta1, sigma1, delta2, sigma2 : float, optional
+    delta1, sigma1, delta2, sigma2, smoothing_floor, strict : optional
         Smoothing terms, as for :func:`hinf_controller`.
     validate : bool, optional
         Check that A is Hurwitz and P symmetric positive definite (default);
@@ -227,4 +286,5 @@ def adaptive_controller(bounds: UncertaintyBounds, K, P, *,
     2
     """
     K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate)
-    return TrackingController(2, bounds, K, P, None, sm, name=name)
+    return TrackingController(2, bounds, K, P, None, sm, _floor(smoothing_floor, strict),
+                              name=name)

@@ -119,7 +119,8 @@ def _check_rho(rho) -> float:
     return rho
 
 
-def cart_pendulum_scenario(case: int = 1, rho: float = 1.0) -> Scenario:
+def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, strict: bool = False
+                           ) -> Scenario:
     """Theorem 1 on the cart-pendulum of Sect. 4.1.
 
     Plant (26) with ``l = 0.3`` m, ``g = 9.8`` m/s^2 and the time-varying
@@ -135,6 +136,10 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0) -> Scenario:
         and square integrable).
     rho : float
         Attenuation level (the paper shows 1 and 0.3); ``r = rho^2``.
+    strict : bool, optional
+        The paper's control law exactly: no floor under the smoothing terms
+        (see :func:`adaptive_hinf.hinf_controller`; the floor only acts after
+        69 s, beyond the paper's horizon).
 
     Examples
     --------
@@ -161,7 +166,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0) -> Scenario:
         "reference": sinusoid_reference(0.12, np.pi / 3.0, 2),
         "disturbance": sinusoid_disturbance(2.0, 5.0, decay=0.0 if case == 1 else 0.5),
         "controller": hinf_controller(bounds, K, CART_P, r=r, delta1=0.5, sigma1=0.1,
-                                      delta2=0.5, sigma2=0.1),
+                                      delta2=0.5, sigma2=0.1, strict=strict),
         "adaptation": adaptation_law(0.5),
     }
     system = closed_loop(**blocks)
@@ -176,8 +181,8 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0) -> Scenario:
         description=f"cart-pendulum, Theorem 1, case {case} (d = {dist}), rho = {rho:g}")
 
 
-def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = True
-                          ) -> Scenario:
+def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = True, *,
+                          strict: bool = False) -> Scenario:
     """Theorem 2 synchronising Genesio-Tesi systems, Sect. 4.2.
 
     Drive (28) with ``a = 6, b = 2.92, c = 1.2`` from ``[0, -1, 1]``; response
@@ -196,6 +201,9 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         Refuse (``ValueError`` naming the failed check) a P for which
         ``P = P^T > 0, A^T P + P A < 0`` fails.  With ``False`` the scenario
         is built anyway, with a warning, so that its behaviour can be shown.
+    strict : bool, optional
+        The paper's control law exactly, without the smoothing floor (see
+        :func:`cart_pendulum_scenario`).
 
     Examples
     --------
@@ -229,7 +237,8 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         "reference": genesio_tesi_drive(a=6.0, b=2.92, c=1.2),
         "disturbance": sinusoid_disturbance(0.5, 2.0),
         "controller": adaptive_controller(bounds, K, Pm, delta1=2.0, sigma1=0.1,
-                                          delta2=2.0, sigma2=0.1, validate=False),
+                                          delta2=2.0, sigma2=0.1, strict=strict,
+                                          validate=False),
         "adaptation": adaptation_law(0.2),
     }
     system = closed_loop(**blocks)

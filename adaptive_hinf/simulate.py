@@ -129,9 +129,12 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
                      rtol=rtol, atol=atol, **solve_ivp_options)
     wall = _time.perf_counter() - start
     if not soln.success:
+        causes = [c for c in (_diagnose(b, counter[1]) for b in getattr(system, "syslist", ()))
+                  if c]
         raise SimulationError(
             f"solver {method} stopped at t = {counter[1]:.6g} s of {timepts[-1]:g} s: "
-            f"{soln.message}; state {_describe(labels, counter[2])}")
+            f"{soln.message}; state {_describe(labels, counter[2])}"
+            + "".join(f"; cause: {c}" for c in causes))
     count = counter[0]
 
     y = np.empty((system.noutputs, soln.t.size))
@@ -195,6 +198,11 @@ def _python_control_path(system, params):
         return out_sys(t, x, u0)
 
     return rhs, out, counter
+
+
+def _diagnose(block, t):
+    diagnose = getattr(block, "diagnose", None)
+    return diagnose(t, block._current_params) if diagnose else None
 
 
 def _describe(labels, values) -> str:

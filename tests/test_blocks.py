@@ -407,7 +407,7 @@ class TestHinfController:
         assert ctrl.theorem == 1 and ctrl.order == 2
         assert set(ctrl.params) == {"controller.delta1", "controller.sigma1",
                                     "controller.delta2", "controller.sigma2",
-                                    "controller.r"}
+                                    "controller.smoothing_floor", "controller.r"}
 
     def test_hand_example(self):
         # L = 1, phi = [1], b = 2, K = [2, 2], P = [[20,2],[2,6]], r = 1, delta = 0.5,
@@ -502,8 +502,9 @@ class TestAdaptiveController:
         bounds = ah.genesio_tesi_bounds()
         K = np.array([2.0, 2.0, 2.0])
         P = np.array([[3.0, 1.0, 0.5], [1.0, 4.0, 1.5], [0.5, 1.5, 2.5]])  # any SPD P
+        # strict=True: the paper's law, no floor under e^{-sigma t} (t reaches 60 s)
         ctrl = ah.adaptive_controller(bounds, K, P, delta1=2.0, sigma1=0.1, delta2=1.5,
-                                      sigma2=0.3)
+                                      sigma2=0.3, strict=True)
         rng = np.random.default_rng(RNG_SEED + 4)
         for _ in range(15):
             X = rng.uniform(-3, 3, 3)
