@@ -10,6 +10,7 @@ their adaptation laws, gain design, and the paper's two examples.
 
 from . import certificates, design, paper, plotting
 from ._naming import SimulationError
+from .actuators import noisy_sensor, saturation, sinusoidal_noise
 from .adaptation import adaptation_law
 from .bounds import UncertaintyBounds, cart_pendulum_bounds, genesio_tesi_bounds
 from .closed_loop import closed_loop, initial_state
@@ -32,7 +33,8 @@ __all__ = [
     "sinusoid_reference", "function_reference", "drive_reference", "genesio_tesi_drive",
     "sinusoid_disturbance", "function_disturbance", "zero_disturbance",
     "hinf_controller", "adaptive_controller", "TrackingController",
-    "adaptation_law", "closed_loop", "initial_state",
+    "adaptation_law", "saturation", "noisy_sensor", "sinusoidal_noise",
+    "closed_loop", "initial_state",
     "simulate", "tracking_error", "tracking_metrics",
 ]
 

@@ -2,49 +2,80 @@
 
 from __future__ import annotations
 
+import math
+
 import control as ct
 
 from ._codegen import BlockCode, block_functions
-from ._naming import check_positive, param_key
+from ._naming import check_positive, param_keys
 
 __all__ = ["adaptation_law"]
 
 
-def adaptation_law(gamma: float, *, name: str = "adaptation") -> ct.NonlinearIOSystem:
-    """Adaptation law ``alpha_hat' = gamma * phi_s_norm``.
+def adaptation_law(gamma: float, *, leakage: float = 0.0, alpha_max: float | None = None,
+                   name: str = "adaptation") -> ct.NonlinearIOSystem:
+    """Adaptation law ``alpha_hat' = gamma * phi_s_norm``, optionally robustified.
 
     Fed by the ``phi_s_norm`` output of a controller block, this is (10)
     (``||phi B^T P E||``, Theorem 1) or (20) (``||phi_a B^T P E||``,
     Theorem 2).  The output has no feed-through, so a loop through it has no
     algebraic loop.
 
+    The paper's law only ever increases ``alpha_hat``: with measurement noise
+    ``phi_s_norm`` never vanishes and the estimate drifts without bound.  Two
+    standard cures, both off by default (the paper's law):
+
+    * leakage (sigma-modification): ``alpha_hat' = gamma (phi_s_norm - leakage * alpha_hat)``;
+    * projection: ``alpha_hat`` is stopped at ``alpha_max`` (its derivative is
+      set to 0 there while it points outwards).
+
+    Either departs from the theorems' proofs: leakage trades the convergence
+    of Theorems 1-2 for uniform ultimate boundedness; projection keeps them
+    only if ``alpha_max`` is at least the true ``alpha``.
+
     Parameters
     ----------
     gamma : float
         Adaptation gain, > 0 (the paper's gamma or gamma_a).
+    leakage : float, optional
+        Leakage rate sigma_l >= 0 (1/s when multiplied by gamma); default 0.
+    alpha_max : float, optional
+        Upper bound of the projection, > 0; default none.
     name : str, optional
         Block name, default ``'adaptation'``.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Input ``phi_s_norm``; state and output ``alpha_hat``; parameter
-        ``'<name>.gamma'``.
+        Input ``phi_s_norm``; state and output ``alpha_hat``; parameters
+        ``'<name>.gamma'``, ``'<name>.leakage'``, ``'<name>.alpha_max'``
+        (``inf`` for no projection).
 
     Examples
     --------
     >>> import adaptive_hinf as ah
-    >>> law = ah.adaptation_law(0.5)
-    >>> law.dynamics(0.0, [0.0], [2.0])
+    >>> ah.adaptation_law(0.5).dynamics(0.0, [0.0], [2.0])
     array([1.])
+    >>> ah.adaptation_law(0.5, leakage=0.1).dynamics(0.0, [10.0], [2.0])   # 0.5 (2 - 1)
+    array([0.5])
+    >>> ah.adaptation_law(0.5, alpha_max=3.0).dynamics(0.0, [3.0], [2.0])
+    array([0.])
     """
     g = check_positive(gamma, "gamma")
-    kg = param_key(name, "gamma")
+    leak = check_positive(leakage, "leakage", allow_zero=True)
+    amax = math.inf if alpha_max is None else check_positive(alpha_max, "alpha_max")
+    keys = param_keys(name, ["gamma", "leakage", "alpha_max"])
+    kg, kl, km = keys["gamma"], keys["leakage"], keys["alpha_max"]
 
-    code = BlockCode(1, 1, 1, lambda params: {"k_gamma": params[kg]}, "y0 = x0",
-                     "dx0 = k_gamma * u0", feedthrough=False)
+    def setup(params):
+        return {"k_gamma": params[kg], "k_leak": params[kl], "k_amax": params[km]}
+
+    code = BlockCode(1, 1, 1, setup, "y0 = x0",
+                     "_r = k_gamma * (u0 - k_leak * x0)\n"
+                     "dx0 = _r if (x0 < k_amax or _r < 0.0) else 0.0",
+                     feedthrough=False, state_outputs=True)
     updfcn, outfcn = block_functions(code, name)
     sys = ct.nlsys(updfcn, outfcn, inputs=["phi_s_norm"], outputs=["alpha_hat"],
-                   states=["alpha_hat"], name=name, params={kg: g})
+                   states=["alpha_hat"], name=name, params={kg: g, kl: leak, km: amax})
     sys._code = code
     return sys

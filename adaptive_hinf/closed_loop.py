@@ -20,6 +20,8 @@ def _check_block(block, what):
 def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
                 controller: TrackingController, adaptation: ct.NonlinearIOSystem,
                 disturbance: ct.NonlinearIOSystem | None = None, *,
+                actuator: ct.NonlinearIOSystem | None = None,
+                sensor: ct.NonlinearIOSystem | None = None,
                 name: str = "closed_loop") -> ct.InterconnectedSystem:
     """Wire a tracking loop with :func:`control.interconnect`.
 
@@ -41,6 +43,12 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         Input ``phi_s_norm``, output ``alpha_hat`` (:func:`adaptation_law`).
     disturbance : control.NonlinearIOSystem, optional
         No inputs; output ``d``.  Default: ``d = 0``.
+    actuator : control.NonlinearIOSystem, optional
+        One input (the controller's ``u``), one output (what the plant
+        receives), e.g. :func:`saturation`.  Default: none.
+    sensor : control.NonlinearIOSystem, optional
+        n inputs (the plant's state), n outputs (what the controller reads),
+        e.g. :func:`noisy_sensor`.  Default: none.
     name : str, optional
         System name, default ``'closed_loop'``.
 
@@ -48,9 +56,12 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
     -------
     control.InterconnectedSystem
         No inputs.  Outputs: the plant's state signals, ``yr[0..n]``, ``d``,
-        ``u``, ``s``, ``phi_s_norm`` and ``alpha_hat``.  States: the plant's,
-        the reference's (if any) and ``alpha_hat``, in the order of the blocks
-        plant, reference, disturbance, controller, adaptation.  Every block
+        ``u`` (the plant's input), ``s``, ``phi_s_norm`` and ``alpha_hat``;
+        with an actuator also ``u_cmd`` (the controller's output), with a
+        sensor also ``xm[0..n-1]`` (the measured state).  States: the
+        plant's, the reference's (if any) and ``alpha_hat``, in the order of
+        the blocks plant, reference, disturbance, sensor, controller,
+        actuator, adaptation.  Every block
         keeps its own parameters: their keys are prefixed with the block name.
 
     Examples
@@ -86,26 +97,55 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         raise ValueError("disturbance must have no inputs and one output d")
     if adaptation.ninputs != 1 or adaptation.noutputs != 1:
         raise ValueError("adaptation must have one input (phi_s_norm) and one output (alpha_hat)")
-    names = [b.name for b in (plant, reference, disturbance, controller, adaptation)]
-    if len(set(names)) != 5:
-        raise ValueError(f"the five blocks need distinct names, got {names}")
+    if actuator is not None:
+        _check_block(actuator, "actuator")
+        if actuator.ninputs != 1 or actuator.noutputs != 1 or actuator.nstates:
+            raise ValueError("actuator must be a static block with one input and one output")
+    if sensor is not None:
+        _check_block(sensor, "sensor")
+        if sensor.ninputs != n or sensor.noutputs != n or sensor.nstates:
+            raise ValueError(f"sensor must be a static block with {n} inputs and {n} outputs")
+    blocks = [b for b in (plant, reference, disturbance, sensor, controller, actuator,
+                          adaptation) if b is not None]
+    names = [b.name for b in blocks]
+    if len(set(names)) != len(names):
+        raise ValueError(f"the blocks need distinct names, got {names}")
 
-    P, R, D, C, Ad = names
+    P, R, D, C, Ad = (b.name for b in (plant, reference, disturbance, controller, adaptation))
     xs = plant.output_labels
     yrs = reference.output_labels
-    connections = [[f"{P}.u", f"{C}.u"], [f"{P}.d", f"{D}.{disturbance.output_labels[0]}"]]
-    connections += [[f"{C}.x[{i}]", f"{P}.{xs[i]}"] for i in range(n)]
+    d_out = f"{D}.{disturbance.output_labels[0]}"
+    if actuator is None:
+        u_out = f"{C}.u"
+        connections = [[f"{P}.u", u_out]]
+    else:
+        u_out = f"{actuator.name}.{actuator.output_labels[0]}"
+        connections = [[f"{P}.u", u_out],
+                       [f"{actuator.name}.{actuator.input_labels[0]}", f"{C}.u"]]
+    connections.append([f"{P}.d", d_out])
+    if sensor is None:
+        measured = [f"{P}.{x}" for x in xs]
+    else:
+        S = sensor.name
+        connections += [[f"{S}.{sensor.input_labels[i]}", f"{P}.{xs[i]}"] for i in range(n)]
+        measured = [f"{S}.{y}" for y in sensor.output_labels]
+    connections += [[f"{C}.x[{i}]", measured[i]] for i in range(n)]
     connections += [[f"{C}.yr[{k}]", f"{R}.{yrs[k]}"] for k in range(n + 1)]
     connections += [[f"{C}.alpha_hat", f"{Ad}.{adaptation.output_labels[0]}"],
                     [f"{Ad}.{adaptation.input_labels[0]}", f"{C}.phi_s_norm"]]
     outlist = ([f"{P}.{x}" for x in xs] + [f"{R}.{y}" for y in yrs]
-               + [f"{D}.{disturbance.output_labels[0]}", f"{C}.u", f"{C}.s",
-                  f"{C}.phi_s_norm", f"{Ad}.{adaptation.output_labels[0]}"])
+               + [d_out, u_out, f"{C}.s", f"{C}.phi_s_norm",
+                  f"{Ad}.{adaptation.output_labels[0]}"])
     outputs = (list(xs) + [f"yr[{k}]" for k in range(n + 1)]
                + ["d", "u", "s", "phi_s_norm", "alpha_hat"])
+    if actuator is not None:
+        outlist.append(f"{C}.u")
+        outputs.append("u_cmd")
+    if sensor is not None:
+        outlist += measured
+        outputs += [f"xm[{i}]" for i in range(n)]
     return ct.interconnect(
-        [plant, reference, disturbance, controller, adaptation],
-        connections=connections, inplist=[], outlist=outlist, outputs=outputs,
+        blocks, connections=connections, inplist=[], outlist=outlist, outputs=outputs,
         name=name)
 
 
