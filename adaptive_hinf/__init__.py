@@ -20,6 +20,8 @@ from .plants import (ControlAffinePlant, cart_pendulum, control_affine_plant,
                      paper_pole_mass)
 from .references import (drive_reference, function_reference, genesio_tesi_drive,
                          sinusoid_reference)
+from .sampled import (sampled_adaptation_law, sampled_closed_loop, sampled_controller,
+                      sampled_plant)
 from .signals import function_disturbance, sinusoid_disturbance, zero_disturbance
 from .simulate import simulate, tracking_error, tracking_metrics
 
@@ -34,7 +36,8 @@ __all__ = [
     "sinusoid_disturbance", "function_disturbance", "zero_disturbance",
     "hinf_controller", "adaptive_controller", "TrackingController",
     "adaptation_law", "saturation", "noisy_sensor", "sinusoidal_noise",
-    "closed_loop", "initial_state",
+    "closed_loop", "initial_state", "sampled_closed_loop", "sampled_controller",
+    "sampled_adaptation_law", "sampled_plant",
     "simulate", "tracking_error", "tracking_metrics",
 ]
 

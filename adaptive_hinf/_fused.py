@@ -31,7 +31,8 @@ class FusedSystem:
     Attributes
     ----------
     rhs : callable
-        ``rhs(t, x) -> dx`` (a new array).
+        ``rhs(t, x) -> dx`` (a new array); for a discrete-time system, the
+        next state.
     outputs : callable
         ``outputs(t, x) -> y``, the system's outputs.
     counter : list
@@ -46,18 +47,14 @@ class FusedSystem:
     source: str
 
 
-def _why_not(system) -> str | None:
+def _why_not(system, inputs) -> str | None:
     if not isinstance(system, ct.InterconnectedSystem):
         return f"{type(system).__name__} is not an InterconnectedSystem"
-    if not system.isctime():
-        return "the system is not continuous-time"
-    if system.ninputs:
+    if system.ninputs and not inputs:
         return "the system has external inputs"
     for block in system.syslist:
         if not isinstance(getattr(block, "_code", None), BlockCode):
             return f"block {block.name!r} ({type(block).__name__}) is not a block of this toolbox"
-        if not block.isctime():
-            return f"block {block.name!r} is not continuous-time"
     return None
 
 
@@ -69,8 +66,8 @@ def _vector(cmap, start, stop, codes, owner, yoff, xoff, ynames) -> str:
     cols = [np.flatnonzero(r) for r in rows]
     if all(len(c) == 1 for c in cols) and all(rows[k, c[0]] == 1.0 for k, c in enumerate(cols)):
         js = [int(c[0]) for c in cols]
-        i = owner[js[0]]
-        if (codes[i].state_outputs and all(owner[j] == i for j in js)
+        i = owner[js[0]] if all(j < len(owner) for j in js) else None
+        if (i is not None and codes[i].state_outputs and all(owner[j] == i for j in js)
                 and js == list(range(js[0], js[0] + len(js)))):
             a = xoff[i] + js[0] - yoff[i]
             return f"x[{a}:{a + len(js)}]"
@@ -87,14 +84,17 @@ def _sum_expr(row, names) -> str:
     return terms[0] if len(terms) == 1 else "(" + " + ".join(terms) + ")"
 
 
-def fuse(system, params: dict | None = None) -> tuple[FusedSystem | None, str | None]:
+def fuse(system, params: dict | None = None, *, inputs: bool = False
+         ) -> tuple[FusedSystem | None, str | None]:
     """Generate the fused right-hand side of ``system``.
 
     Returns ``(FusedSystem, None)``, or ``(None, reason)`` when the system
     cannot be fused (a block this module does not know, a discrete-time
-    block, external inputs, an algebraic loop).
+    block, external inputs, an algebraic loop).  With ``inputs=True`` a
+    system with external inputs is fused too, into ``rhs(t, x, u)`` and
+    ``outputs(t, x, u)``.
     """
-    reason = _why_not(system)
+    reason = _why_not(system, inputs)
     if reason:
         return None, reason
     system._update_params(params)
@@ -109,14 +109,16 @@ def fuse(system, params: dict | None = None) -> tuple[FusedSystem | None, str | 
         nx, nu, ny = nx + c.nstates, nu + c.ninputs, ny + c.noutputs
     ynames = [f"b{i}_y{k}" for i, c in enumerate(codes) for k in range(c.noutputs)]
     owner = [i for i, c in enumerate(codes) for _ in range(c.noutputs)]
-    cmap = np.asarray(system.connect_map)
+    nin = system.ninputs
+    unames_ext = [f"U_{j}" for j in range(nin)]
+    cmap = np.hstack([np.asarray(system.connect_map), np.asarray(system.input_map)])
 
     # Input expressions and dependencies.
     uexpr, deps = [], []
     for i, c in enumerate(codes):
         rows = cmap[uoff[i]:uoff[i] + c.ninputs]
-        uexpr.append([_sum_expr(r, ynames) for r in rows])
-        deps.append({owner[j] for r in rows for j in np.flatnonzero(r)})
+        uexpr.append([_sum_expr(r, ynames + unames_ext) for r in rows])
+        deps.append({owner[j] for r in rows for j in np.flatnonzero(r) if j < ny})
 
     # Dependency order: blocks without feed-through first, then the others
     # once everything they read is computed.
@@ -156,7 +158,8 @@ def fuse(system, params: dict | None = None) -> tuple[FusedSystem | None, str | 
 
         vec = "".join(
             f"{rename(v, mapping)} = "
-            f"{_vector(cmap, uoff[i] + a, uoff[i] + b, codes, owner, yoff, xoff, ynames)}\n"
+            + _vector(cmap, uoff[i] + a, uoff[i] + b, codes, owner, yoff, xoff,
+                      ynames + unames_ext) + "\n"
             for v, (a, b) in c.vectors.items())
         out_lines.append(vec + textwrap.dedent(rename(c.output, mapping)))
         if c.nstates:
@@ -167,17 +170,22 @@ def fuse(system, params: dict | None = None) -> tuple[FusedSystem | None, str | 
     dx_names = [f"b{i}_dx{k}" for i, c in enumerate(codes) for k in range(c.nstates)]
     unames = [e for i in range(len(codes)) for e in uexpr[i]]
     omap = np.asarray(system.output_map)
-    sys_out = [_sum_expr(row, ynames + unames) for row in omap]
+    omap = np.hstack([omap, np.zeros((omap.shape[0], nin))])
+    sys_out = [_sum_expr(row, ynames + unames + unames_ext) for row in omap]
 
     def body(lines):
         return "\n".join(_indent(block) for block in lines if block.strip())
 
     unpack = (f"    {', '.join(f'xs_{j}' for j in range(nx))}{',' if nx == 1 else ''}"
               " = x.tolist()\n") if nx else ""
+    if nin:
+        unpack += (f"    {', '.join(unames_ext)}{',' if nin == 1 else ''}"
+                   " = np.asarray(u, dtype=float).tolist()\n")
     head = unpack + body(x_lines) + ("\n" if x_lines else "")
     check = " + ".join(dx_names) if dx_names else "0.0"
+    args = "t, x, u" if nin else "t, x"
     src = (
-        "def _rhs(t, x):\n"
+        f"def _rhs({args}):\n"
         "    _counter[0] += 1\n"
         "    _counter[1] = t\n"
         "    _counter[2] = x\n"
@@ -187,7 +195,7 @@ def fuse(system, params: dict | None = None) -> tuple[FusedSystem | None, str | 
         f"        _nonfinite(t, x, [{', '.join(dx_names)}])\n"
         f"    return _array([{', '.join(dx_names)}])\n"
         "\n"
-        "def _outputs(t, x):\n"
+        f"def _outputs({args}):\n"
         f"{head}{body(out_lines)}\n"
         f"    return _array([{', '.join(sys_out)}])\n")
     counter = [0, None, None]

@@ -44,8 +44,8 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     system : control.NonlinearIOSystem
         A system with no inputs, e.g. from :func:`closed_loop`.
     timepts : float or array_like
-        Either the horizon T (then 2001 uniform samples on [0, T]) or the
-        increasing sample times.
+        Either the horizon T (then 2001 uniform samples on [0, T], or every
+        sample time for a discrete-time system) or the increasing sample times.
     initial_state : array_like
         Full state at ``timepts[0]`` (see :func:`initial_state`).
     params : dict, optional
@@ -100,7 +100,10 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
         T = float(timepts[0])
         if not (np.isfinite(T) and T > 0):
             raise ValueError(f"horizon T must be finite and > 0, got {T}")
-        timepts = np.linspace(0.0, T, DEFAULT_NPOINTS)
+        if system.isdtime(strict=True):
+            timepts = system.dt * np.arange(round(T / system.dt) + 1)
+        else:
+            timepts = np.linspace(0.0, T, DEFAULT_NPOINTS)
     if timepts.ndim != 1 or timepts.size < 2 or np.any(np.diff(timepts) <= 0) \
             or not np.all(np.isfinite(timepts)):
         raise ValueError("timepts must be finite and strictly increasing")
@@ -152,24 +155,47 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
 
 
 def _discrete(system, timepts, x0, params):
-    """A discrete-time system: python-control's own stepping, with a count."""
-    warnings.warn(f"simulate: {system.name} is discrete-time; using "
-                  "control.input_output_response", stacklevel=3)
-    original = system._rhs
-    count = 0
+    """A discrete-time system (e.g. :func:`sampled_closed_loop`): stepped with
+    the fused update when possible, else by :func:`control.input_output_response`;
+    ``rhs_evaluations`` counts the update calls."""
+    if system.dt is not True and not np.allclose(np.diff(timepts), system.dt,
+                                                 rtol=1e-9, atol=0.0):
+        raise ValueError(f"timepts must be spaced by the sample period dt = {system.dt}")
+    fused, _ = fuse(system, params)
+    start = _time.perf_counter()
+    if fused is None:
+        original = system._rhs
+        count = 0
 
-    def counted(t, x, u):
-        nonlocal count
-        count += 1
-        return original(t, x, u)
+        def counted(t, x, u):
+            nonlocal count
+            count += 1
+            return original(t, x, u)
 
-    system._rhs = counted
-    try:
-        start = _time.perf_counter()
-        response = ct.input_output_response(system, timepts, 0, x0, params=params)
+        system._rhs = counted
+        try:
+            response = ct.input_output_response(system, timepts, 0, x0, params=params)
+        finally:
+            del system._rhs
         wall = _time.perf_counter() - start
-    finally:
-        del system._rhs
+    else:
+        nt = timepts.size
+        xs = np.empty((system.nstates, nt))
+        ys = np.empty((system.noutputs, nt))
+        x = x0
+        step, out = fused.rhs, fused.outputs
+        for k in range(nt):
+            t = timepts[k]
+            xs[:, k] = x
+            ys[:, k] = out(t, x)
+            x = step(t, x)
+        count = fused.counter[0]
+        wall = _time.perf_counter() - start
+        response = ct.TimeResponseData(
+            timepts, ys, xs, np.zeros((0, nt)), params=params, issiso=False,
+            output_labels=system.output_labels, state_labels=system.state_labels,
+            input_labels=[], sysname=system.name,
+            title=f"Sampled-data response of {system.name}", success=True)
     response.rhs_evaluations = count
     response.wall_time_s = wall
     response.solver = "discrete-time"

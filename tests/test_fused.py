@@ -96,8 +96,7 @@ def test_discrete_time_system_falls_back_to_input_output_response():
     sys_d = ct.nlsys(lambda t, x, u, p: 0.5 * x, None, inputs=[], outputs=["y"],
                      states=["x"], dt=0.1, name="halving")
     tp = np.arange(0.0, 1.0001, 0.1)
-    with pytest.warns(UserWarning, match="discrete-time"):
-        r = ah.simulate(sys_d, tp, [1.0])
+    r = ah.simulate(sys_d, tp, [1.0])
     np.testing.assert_allclose(r.states[0], 0.5 ** np.arange(tp.size), rtol=1e-15)
     assert r.rhs_evaluations == tp.size
 
