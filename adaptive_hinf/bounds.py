@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._naming import check_positive
+from ._naming import as_real_array, check_positive
 
 __all__ = ["UncertaintyBounds", "cart_pendulum_bounds", "genesio_tesi_bounds"]
 
@@ -67,6 +67,8 @@ class UncertaintyBounds:
         p = self.n_params
         if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
             raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+        if not isinstance(self.description, str):
+            raise ValueError(f"description must be a string, got {self.description!r}")
         if self.evaluate is None:
             L, phi, b = self.L, self.phi, self.b
 
@@ -335,11 +337,17 @@ def audit(plant, bounds: UncertaintyBounds, box, *, T: float = 20.0,
         raise ValueError("plant must have f(X, t) and g(X, t) (a ControlAffinePlant)")
     if alpha is None and theta is None:
         raise ValueError("give alpha (the radius of Omega) or theta(t) (the true parameter)")
-    box = np.asarray(box, dtype=float)
+    box = as_real_array(box, "box")
     n = getattr(plant, "order", box.shape[0] if box.ndim == 2 else 0)
     if box.shape != (n, 2) or not np.all(np.isfinite(box)) or np.any(box[:, 1] < box[:, 0]):
         raise ValueError(f"box must be {n} finite (low, high) pairs")
     T = check_positive(T, "T")
+    if alpha is not None:
+        alpha = check_positive(alpha, "alpha", allow_zero=True)
+    if theta is not None and not callable(theta):
+        raise ValueError("theta must be a callable theta(t) -> array")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     for v, nm in ((n_states, "n_states"), (n_times, "n_times")):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise ValueError(f"{nm} must be an integer >= 1, got {v!r}")
@@ -351,9 +359,11 @@ def audit(plant, bounds: UncertaintyBounds, box, *, T: float = 20.0,
         corners = np.array(np.meshgrid(*box, indexing="ij")).reshape(n, -1).T
         parts.append(corners)
     if states is not None:
-        extra = np.atleast_2d(np.asarray(states, dtype=float))
-        if extra.shape[1] != n:
+        extra = np.atleast_2d(as_real_array(states, "states"))
+        if extra.ndim != 2 or extra.shape[1] != n:
             raise ValueError(f"states must have shape (m, {n}), got {extra.shape}")
+        if not np.all(np.isfinite(extra)):
+            raise ValueError("states must be finite")
         parts.append(extra)
     Xs = np.concatenate(parts)
     ts = np.linspace(0.0, T, n_times)

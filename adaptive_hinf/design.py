@@ -36,12 +36,15 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
-from ._naming import check_positive
+from ._naming import as_real_array, check_positive
 
 __all__ = ["companion", "closed_loop_matrix", "hurwitz_gain", "solve_lyapunov",
            "solve_riccati_inequality", "check_riccati_inequality",
            "check_lyapunov_inequality", "check_symmetric_positive_definite",
            "InequalityCheck", "hinf_norm", "lmi_synthesis", "smallest_attenuation"]
+
+
+_MAX_ORDER = 1000
 
 
 def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -59,6 +62,8 @@ def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"order n must be an integer >= 1, got {n!r}")
+    if n > _MAX_ORDER:
+        raise ValueError(f"order n must be at most {_MAX_ORDER}, got {n!r}")
     Lam = np.eye(n, k=1)
     B = np.zeros((n, 1))
     B[-1, 0] = 1.0
@@ -66,12 +71,14 @@ def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _as_gain(K, n: int | None = None) -> np.ndarray:
-    K = np.asarray(K, dtype=float)
+    K = as_real_array(K, "gain K")
     if K.ndim == 2 and 1 in K.shape:
         K = K.ravel()
     if K.ndim != 1 or (n is not None and K.shape[0] != n):
         want = f"({n},)" if n is not None else "(n,)"
         raise ValueError(f"gain K must have shape {want}, got {np.shape(K)}")
+    if K.shape[0] == 0:
+        raise ValueError("gain K must have at least one entry (one per state)")
     if not np.all(np.isfinite(K)):
         raise ValueError(f"gain K must be finite, got {K}")
     return K
@@ -116,7 +123,12 @@ def hurwitz_gain(n: int, poles) -> np.ndarray:
     array([2., 2.])
     """
     Lam, B = companion(n)
-    poles = np.atleast_1d(np.asarray(poles, dtype=complex))
+    if poles is None or isinstance(poles, str):
+        raise ValueError(f"poles must be {n} numbers, got {poles!r}")
+    try:
+        poles = np.atleast_1d(np.asarray(poles, dtype=complex))
+    except (TypeError, ValueError):
+        raise ValueError(f"poles must be {n} numbers, got {poles!r}") from None
     if poles.shape != (n,):
         raise ValueError(f"poles must hold {n} values, got {poles.shape[0]}")
     if not np.all(np.isfinite(poles)) or np.any(poles.real >= 0):
@@ -129,18 +141,35 @@ def hurwitz_gain(n: int, poles) -> np.ndarray:
 
 
 def _square(M, n: int | None, what: str) -> np.ndarray:
-    M = np.atleast_2d(np.asarray(M, dtype=float))
+    M = np.atleast_2d(as_real_array(M, what))
     if M.ndim != 2 or M.shape[0] != M.shape[1] or (n is not None and M.shape[0] != n):
         want = f"({n}, {n})" if n is not None else "square"
         raise ValueError(f"{what} must be {want}, got shape {np.shape(M)}")
+    if M.size == 0:
+        raise ValueError(f"{what} must not be empty")
     if not np.all(np.isfinite(M)):
         raise ValueError(f"{what} must be finite")
     return M
 
 
+def _input_matrix(B, n: int) -> np.ndarray:
+    """B as an n x m matrix (a vector of n values is a column), finite."""
+    B = as_real_array(B, "B")
+    if B.ndim <= 1:
+        B = B.reshape(-1, 1)
+    if B.ndim != 2 or B.shape[0] != n or B.shape[1] == 0:
+        raise ValueError(f"B must have shape ({n}, m) with m >= 1 (or be a vector of "
+                         f"{n} values), got shape {np.shape(B)}")
+    if not np.all(np.isfinite(B)):
+        raise ValueError("B must be finite")
+    return B
+
+
 def check_symmetric_positive_definite(M, what: str) -> np.ndarray:
     """Return M if it is symmetric positive definite, else raise ``ValueError``
     naming ``what``."""
+    if not isinstance(what, str):
+        raise ValueError(f"what must be a string naming the matrix, got {what!r}")
     M = _square(M, None, what)
     scale = max(1.0, float(np.abs(M).max()))
     if not np.allclose(M, M.T, rtol=0.0, atol=1e-12 * scale):
@@ -150,6 +179,18 @@ def check_symmetric_positive_definite(M, what: str) -> np.ndarray:
     if lam <= 0:
         raise ValueError(f"{what} must be positive definite: its smallest eigenvalue is {lam:.6g}")
     return M
+
+
+def _check_semidefinite(M, what: str) -> None:
+    """Refuse a non-symmetric or indefinite (beyond rounding) M."""
+    scale = max(1.0, float(np.abs(M).max()))
+    if not np.allclose(M, M.T, rtol=0.0, atol=1e-12 * scale):
+        raise ValueError(f"{what} must be symmetric: max |{what} - {what}^T| = "
+                         f"{np.abs(M - M.T).max():.6g}")
+    lam = float(np.linalg.eigvalsh(0.5 * (M + M.T)).min())
+    if lam < -1e-12 * scale:
+        raise ValueError(f"{what} must be positive semidefinite: its smallest eigenvalue "
+                         f"is {lam:.6g}")
 
 
 def _is_hurwitz(A) -> tuple[bool, float]:
@@ -309,8 +350,9 @@ def hinf_norm(A, B, Q, *, return_frequency: bool = False):
     """
     A = _square(A, None, "A")
     n = A.shape[0]
-    B = np.asarray(B, dtype=float).reshape(n, -1)
+    B = _input_matrix(B, n)
     Q = _square(Q, n, "Q")
+    _check_semidefinite(Q, "Q")
     _require_hurwitz(A)
     N, w = _hinf_norm(A, B, Q)
     return (N, w) if return_frequency else N
@@ -436,7 +478,7 @@ def solve_riccati_inequality(A, B, Q, rho: float, r: float) -> np.ndarray:
     """
     A = _square(A, None, "A")
     n = A.shape[0]
-    B = np.asarray(B, dtype=float).reshape(n, -1)
+    B = _input_matrix(B, n)
     Q = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
@@ -603,12 +645,13 @@ def check_riccati_inequality(P, A, B, Q, rho: float, r: float, *,
     A = _square(A, None, "A")
     n = A.shape[0]
     P = _square(P, n, "P")
-    B = np.asarray(B, dtype=float).reshape(n, -1)
+    B = _input_matrix(B, n)
     Q = _square(Q, n, "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
-    if tol is None or not (tol >= 0):
-        raise ValueError(f"tol must be >= 0, got {tol!r}")
+    if tol is None:
+        raise ValueError("tol must be a finite number >= 0, got None")
+    tol = check_positive(tol, "tol", allow_zero=True)
     coef = 1.0 / rho ** 2 - 1.0 / r
     sym = A.T @ P + P @ A
     quad = P @ B @ B.T @ P
@@ -655,9 +698,7 @@ def _import_lmi():
 def _design_inputs(A, B, Q, rho=None, r=None):
     A = _square(A, None, "A")
     n = A.shape[0]
-    B = np.asarray(B, dtype=float).reshape(n, -1)
-    if not np.all(np.isfinite(B)):
-        raise ValueError("B must be finite")
+    B = _input_matrix(B, n)
     Q = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
     Q = 0.5 * (Q + Q.T)
     if rho is not None:

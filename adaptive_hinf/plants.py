@@ -19,7 +19,7 @@ import control as ct
 import numpy as np
 
 from ._codegen import BlockCode, block_functions
-from ._naming import check_positive, state_names
+from ._naming import check_finite, check_name, check_positive, state_names
 
 __all__ = ["ControlAffinePlant", "control_affine_plant", "cart_pendulum",
            "genesio_tesi", "paper_cart_mass", "paper_pole_mass",
@@ -45,6 +45,13 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
 
     def __init__(self, f: ScalarFn, g: ScalarFn, n: int, *, name: str,
                  states: list[str], fg=None):
+        if not callable(f) or not callable(g):
+            raise ValueError("f and g must be callables f(X, t) and g(X, t)")
+        if fg is not None and not callable(fg):
+            raise ValueError("fg must be None or a callable fg(X, t) -> (f, g)")
+        n = _check_order(n)
+        check_name(name)
+        states = _check_states(states, n)
         self.f = f
         self.g = g
         self.order = n
@@ -99,35 +106,80 @@ def control_affine_plant(f: ScalarFn, g: ScalarFn, n: int, *,
     """
     if not callable(f) or not callable(g):
         raise ValueError("f and g must be callables f(X, t) and g(X, t)")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"plant order n must be an integer >= 1, got {n!r}")
-    n = int(n)
-    states = state_names(n) if states is None else list(states)
-    if len(states) != n:
-        raise ValueError(f"states must name {n} signals, got {len(states)}")
+    n = _check_order(n)
+    states = state_names(n) if states is None else _check_states(states, n)
     return ControlAffinePlant(f, g, n, name=name, states=states)
 
 
-def _as_function_of_time(value, what: str) -> Callable[[float], float]:
+_MAX_ORDER = 1000
+
+
+def _check_order(n) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"plant order n must be an integer >= 1, got {n!r}")
+    if n > _MAX_ORDER:
+        raise ValueError(f"plant order n must be at most {_MAX_ORDER}, got {n!r}")
+    return int(n)
+
+
+def _check_states(states, n: int) -> list[str]:
+    if isinstance(states, str) or not isinstance(states, (list, tuple)):
+        raise ValueError(f"states must be a list of {n} signal names, got {states!r}")
+    states = list(states)
+    if len(states) != n:
+        raise ValueError(f"states must name {n} signals, got {len(states)}")
+    if not all(isinstance(s, str) and s and "." not in s for s in states):
+        raise ValueError(f"states must be non-empty strings without '.', got {states!r}")
+    if len(set(states)) != n:
+        raise ValueError(f"states must be distinct, got {states!r}")
+    return states
+
+
+def _as_function_of_time(value, what: str, positive: bool = False, allow_zero: bool = False
+                         ) -> Callable[[float], float]:
     if callable(value):
         return value
-    v = float(value)
-    if not np.isfinite(v):
-        raise ValueError(f"{what} must be finite or a function of t, got {value!r}")
+    try:
+        v = (check_positive(value, what, allow_zero=allow_zero) if positive
+             else check_finite(value, what))
+    except ValueError as exc:
+        raise ValueError(f"{exc} (give a number or a function of t)") from None
     return lambda t: v
+
+
+def _check_time(t):
+    """t as given if it is a finite real number or array of them, else ValueError."""
+    if isinstance(t, float):
+        if not math.isfinite(t):
+            raise ValueError(f"t must be finite, got {t!r}")
+        return t
+    if isinstance(t, (bool, np.bool_, str)) or t is None:
+        raise ValueError(f"t must be a real number or array, got {t!r}")
+    try:
+        arr = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"t must be a real number or array, got {t!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"t must be finite, got {t!r}")
+    return t if isinstance(t, (int, np.integer, np.floating)) else arr
 
 
 # --- Cart-pendulum, Sect. 4.1 -------------------------------------------
 
 def paper_cart_mass(t: float) -> float:
     """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg)."""
+    t = _check_time(t)
     sin = math.sin if isinstance(t, float) else np.sin
     return 1.0 + 0.1 * sin(2.0 * t)
 
 
 def paper_pole_mass(t: float) -> float:
     """Pole mass of Sect. 4.1,
-    ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg)."""
+    ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg), for t >= 0
+    (the denominator vanishes near t = -0.361)."""
+    t = _check_time(t)
+    if not (np.min(t) >= 0 if not isinstance(t, float) else t >= 0.0):
+        raise ValueError(f"t must be >= 0 for the pole-mass profile, got {t!r}")
     return 0.15 + (t * t + 2.0 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3.0 * t + 1.0)
 
 
@@ -170,8 +222,9 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     """
     l = check_positive(length, "length")
     grav = check_positive(gravity, "gravity")
-    mc = _as_function_of_time(cart_mass, "cart_mass")
-    mp = _as_function_of_time(pole_mass, "pole_mass")
+    mc = _as_function_of_time(cart_mass, "cart_mass", positive=True)
+    mp = _as_function_of_time(pole_mass, "pole_mass", positive=True, allow_zero=True)
+    check_name(name)
 
     def fg(X, t):
         x1, x2 = X[0], X[1]
@@ -195,6 +248,7 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
 
 def paper_genesio_tesi_theta(t: float) -> np.ndarray:
     """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Sect. 4.2."""
+    t = _check_time(t)
     st = np.sin(t)
     return np.array([6.0 * st, 2.0 * (1.0 + np.cos(t)), 1.2 - st])
 
@@ -232,6 +286,7 @@ def genesio_tesi(*, a: Callable[[float], float] | float | None = None,
     >>> float(plant.f([1.0, 0.0, 0.0], 0.0))   # -a(0)*1 + 1^2 with a(0) = 0
     1.0
     """
+    check_name(name)
     given = [v is not None for v in (a, b, c)]
     if any(given) and not all(given):
         raise ValueError("give all of a, b, c, or none (for theta(t) of Sect. 4.2)")

@@ -14,7 +14,8 @@ import control as ct
 import numpy as np
 
 from ._codegen import BlockCode, block_functions
-from ._naming import check_positive, param_keys, reference_names, state_names
+from ._naming import (as_real_array, check_finite, check_name, check_positive, param_keys,
+                      reference_names, state_names)
 
 __all__ = ["sinusoid_reference", "function_reference", "drive_reference",
            "genesio_tesi_drive"]
@@ -28,9 +29,14 @@ def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
     return sys
 
 
+_MAX_ORDER = 1000
+
+
 def _check_order(n) -> int:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"reference order n must be an integer >= 1, got {n!r}")
+    if n > _MAX_ORDER:
+        raise ValueError(f"reference order n must be at most {_MAX_ORDER}, got {n!r}")
     return int(n)
 
 
@@ -71,13 +77,10 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
     array([ 0.12  ,  0.    , -0.1316])
     """
     n = _check_order(n)
-    A = float(amplitude)
-    if not np.isfinite(A):
-        raise ValueError(f"amplitude must be finite, got {amplitude!r}")
+    A = check_finite(amplitude, "amplitude")
     w = check_positive(frequency, "frequency")
-    ph = float(phase)
-    if not np.isfinite(ph):
-        raise ValueError(f"phase must be finite, got {phase!r}")
+    ph = check_finite(phase, "phase")
+    check_name(name)
     keys = param_keys(name, ["amplitude", "frequency", "phase"])
     kA, kw, kp = keys["amplitude"], keys["frequency"], keys["phase"]
 
@@ -118,10 +121,13 @@ def function_reference(fun: Callable[[float], np.ndarray], n: int, *,
     n = _check_order(n)
     if not callable(fun):
         raise ValueError("fun must be a callable fun(t) -> sequence of n + 1 values")
-    value = np.asarray(fun(0.0), dtype=float)
+    check_name(name)
+    value = as_real_array(fun(0.0), "fun(0.0)")
     if value.shape != (n + 1,):
         raise ValueError(f"fun(t) must return {n + 1} values (yr and its derivatives "
                          f"up to order {n}), got shape {value.shape}")
+    if not np.all(np.isfinite(value)):
+        raise ValueError(f"fun(t) must return finite values, got fun(0.0) = {value}")
 
     output = "_v = k_fun(t)\n" + "\n".join(f"y{k} = float(_v[{k}])" for k in range(n + 1))
     return _block(BlockCode(0, n + 1, 0, lambda params: {"k_fun": fun}, output,
@@ -161,6 +167,7 @@ def drive_reference(f: Callable[[np.ndarray, float], float], n: int, *,
     n = _check_order(n)
     if not callable(f):
         raise ValueError("f must be a callable f(X, t)")
+    check_name(name)
 
     output = "\n".join([f"y{k} = x{k}" for k in range(n)] + [f"y{n} = k_f(X, t)"])
     update = "\n".join([f"dx{k} = x{k + 1}" for k in range(n - 1)] + [f"dx{n - 1} = y{n}"])
@@ -185,9 +192,7 @@ def genesio_tesi_drive(*, a: float = 6.0, b: float = 2.92, c: float = 1.2,
     >>> drive.output(0.0, [0.0, -1.0, 1.0], [])   # x3' = 2.92 - 1.2
     array([ 0.  , -1.  ,  1.  ,  1.72])
     """
-    a, b, c = (float(v) for v in (a, b, c))
-    if not all(np.isfinite([a, b, c])):
-        raise ValueError("a, b and c must be finite")
+    a, b, c = (check_finite(v, nm) for v, nm in ((a, "a"), (b, "b"), (c, "c")))
 
     def f(X, t):
         x1 = X[0]

@@ -8,7 +8,7 @@ import control as ct
 import numpy as np
 
 from ._codegen import BlockCode, block_functions
-from ._naming import check_positive, param_keys
+from ._naming import check_finite, check_name, check_positive, param_keys
 
 __all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance"]
 
@@ -46,11 +46,10 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
     >>> dist.output(1.0, [], []).round(4)    # 2 e^-0.5 sin 5
     array([-1.1632])
     """
-    A = float(amplitude)
-    if not np.isfinite(A):
-        raise ValueError(f"amplitude must be finite, got {amplitude!r}")
+    A = check_finite(amplitude, "amplitude")
     w = check_positive(frequency, "frequency")
     lam = check_positive(decay, "decay", allow_zero=True)
+    check_name(name)
     keys = param_keys(name, ["amplitude", "frequency", "decay"])
     kA, kw, kl = keys["amplitude"], keys["frequency"], keys["decay"]
 
@@ -74,6 +73,13 @@ def function_disturbance(fun: Callable[[float], float], *,
     """
     if not callable(fun):
         raise ValueError("fun must be a callable fun(t) -> float")
+    check_name(name)
+    d0 = fun(0.0)
+    try:
+        check_finite(d0, "fun(0.0)")
+    except ValueError:
+        raise ValueError(f"fun(t) must return a finite real number, got fun(0.0) = "
+                         f"{d0!r}") from None
 
     return _block(BlockCode(0, 1, 0, lambda params: {"k_fun": fun}, "y0 = float(k_fun(t))",
                             feedthrough=False), name)
@@ -88,6 +94,7 @@ def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
     >>> ah.zero_disturbance().output(1.0, [], [])
     array([0.])
     """
+    check_name(name)
     return _block(BlockCode(0, 1, 0, lambda params: {}, "y0 = 0.0", feedthrough=False),
                   name)
 

@@ -1,0 +1,1029 @@
+"""Bad input to the public functions is refused where it is given.
+
+Every public entry point (``adaptive_hinf.__all__``, ``adaptive_hinf.design.__all__``,
+the scenario factories of ``adaptive_hinf.paper``, ``simulate``, ``initial_state``,
+``tracking_metrics``) must answer random bad input (NaN, inf, non-positive values
+where positive ones are required, wrong shapes, wrong types, non-symmetric
+matrices where symmetric ones are required) with a ``ValueError``, ``TypeError``
+or :class:`adaptive_hinf.SimulationError`
+
+* raised by the toolbox itself (the innermost frame of the traceback lies in
+  ``adaptive_hinf``: not a ``LinAlgError`` or ``IndexError`` from deep inside
+  numpy, scipy or python-control),
+* whose message names the offending argument,
+
+and never with a result (in particular not a silent NaN).
+
+Cases that the files owned by other engineers do not handle yet are marked
+``xfail(strict=True)`` with the file, function, input and a suggested check.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import re
+import signal
+import traceback
+import warnings
+from functools import lru_cache
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import array_shapes, arrays
+
+import adaptive_hinf as ah
+from adaptive_hinf import design
+
+PKG = os.path.dirname(os.path.abspath(ah.__file__))
+ALLOWED = (ValueError, TypeError, ah.SimulationError)
+NAN, INF = float("nan"), float("inf")
+
+FAST = settings(max_examples=25, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+FEW = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+# Paper values (Sect. 4.1), written here once.
+K2 = np.array([2.0, 2.0])
+P2 = np.array([[20.0, 2.0], [2.0, 6.0]])
+Q2 = 2.0 * np.eye(2)
+A2 = np.array([[0.0, 1.0], [-2.0, -2.0]])
+B2 = np.array([[0.0], [1.0]])
+K3 = np.array([2.0, 2.0, 2.0])
+A3 = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-2.0, -2.0, -2.0]])
+
+
+# --- the refusal criterion ----------------------------------------------------
+
+def refused(fn, *names):
+    """Call ``fn()``; it must raise one of ALLOWED from inside the toolbox with a
+    message naming one of ``names`` (whole words).  Returns the exception."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            result = fn()
+    except ALLOWED as exc:
+        frame = traceback.extract_tb(exc.__traceback__)[-1]
+        where = os.path.abspath(frame.filename)
+        assert where.startswith(PKG), (
+            f"{type(exc).__name__} raised from {frame.filename}:{frame.lineno}, not by the "
+            f"toolbox's own argument check: {exc}")
+        msg = str(exc)
+        assert any(re.search(rf"(?<!\w){re.escape(nm)}(?!\w)", msg) for nm in names), (
+            f"the message does not name {names}: {msg!r}")
+        return exc
+    except Exception as exc:   # noqa: BLE001 - any other exception is the bug
+        pytest.fail(f"{type(exc).__name__} instead of a clear refusal naming {names}: {exc}")
+    if isinstance(result, (float, np.ndarray)) and not np.all(np.isfinite(result)):
+        pytest.fail(f"silent non-finite result {result!r} instead of a refusal naming {names}")
+    pytest.fail(f"accepted, returned {type(result).__name__}: {str(result)[:200]}")
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float):
+    """Fail (TimeoutError) instead of hanging: bad parameters can make a
+    solver crawl."""
+    def handler(signum, frame):
+        raise TimeoutError(f"still running after {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def test_the_criterion_can_fail():
+    """``refused`` fails on acceptance, on a NaN answer, on an error from inside
+    numpy, and on a message that does not name the argument."""
+    with pytest.raises(pytest.fail.Exception, match="accepted"):
+        refused(lambda: 1.0, "x")
+    with pytest.raises(pytest.fail.Exception, match="non-finite"):
+        refused(lambda: float("nan"), "x")
+    with pytest.raises(AssertionError, match="not by the toolbox"):
+        refused(lambda: np.linalg.inv(np.zeros((2, 2, 3))), "x")
+    with pytest.raises(AssertionError, match="does not name"):
+        refused(lambda: ah.adaptation_law(-1.0), "delta1")
+    with pytest.raises(pytest.fail.Exception, match="KeyError"):
+        refused(lambda: {}["x"], "x")
+
+
+# --- strategies -----------------------------------------------------------------
+
+NONFINITE = st.sampled_from([NAN, INF, -INF])
+NOT_A_NUMBER = st.sampled_from([None, "abc", "", 1j, 1.0 + 2.0j, [1.0, 2.0], (0.5,),
+                                True, False, {}, np.array([0.5, 0.5])])
+NUMERIC_STRING = st.sampled_from(["0.5", "1", "nan"])
+BAD_REAL = st.one_of(NONFINITE, NOT_A_NUMBER, NUMERIC_STRING)
+NONPOSITIVE = st.one_of(BAD_REAL, st.floats(max_value=0.0), st.integers(-10, 0))
+NEGATIVE = st.one_of(BAD_REAL, st.floats(max_value=0.0, exclude_max=True),
+                     st.integers(-10, -1))
+BAD_NAME = st.sampled_from([None, 5, "", "a.b", ["plant"], 1.5])
+BAD_ORDER = st.one_of(st.integers(max_value=0), st.sampled_from(
+    [1.0, 2.5, "2", None, True, NAN, INF, [2]]))
+NOT_ARRAYS = st.sampled_from([None, "abc", [[1.0, 2.0], [3.0]], [1j, 2.0], object(),
+                              {"a": 1}, [[None, 1.0], [1.0, 1.0]]])
+
+
+@st.composite
+def bad_array(draw, shape, ok_shape=None, kinds=("nonfinite", "shape", "type")):
+    """Not an array of ``shape`` with finite real entries: a NaN/inf entry, a
+    shape ``ok_shape`` rejects, or not an array of reals at all."""
+    ok_shape = ok_shape or (lambda s: s == shape)
+    kind = draw(st.sampled_from(kinds))
+    if kind == "nonfinite":
+        M = draw(arrays(np.float64, shape, elements=st.floats(-10, 10)))
+        idx = tuple(draw(st.integers(0, k - 1)) for k in shape)
+        M[idx] = draw(NONFINITE)
+        return M
+    if kind == "shape":
+        s = draw(array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=4)
+                 .filter(lambda s: not ok_shape(s)))
+        return draw(arrays(np.float64, s, elements=st.floats(-10, 10)))
+    return draw(NOT_ARRAYS)
+
+
+def square_ok(s):
+    """Shapes a square matrix of any size may be given in (a scalar is 1 x 1)."""
+    return (len(s) <= 1 and int(np.prod(s)) == 1) or (len(s) == 2 and s[0] == s[1] >= 1)
+
+
+def gain_shape_ok(s):
+    """Shapes any gain vector may have: (n,), (n, 1), (1, n), n >= 1."""
+    return (len(s) == 1 and s[0] >= 1) or (len(s) == 2 and 1 in s and min(s) >= 1)
+
+
+@st.composite
+def nonsymmetric_pd(draw, n):
+    """A matrix whose symmetric part is positive definite but which is not
+    symmetric (by far more than rounding)."""
+    G = draw(arrays(np.float64, (n, n), elements=st.floats(-3, 3)))
+    S = G @ G.T + np.eye(n)
+    i, j = draw(st.sampled_from([(i, j) for i in range(n) for j in range(n) if i < j]))
+    e = draw(st.floats(0.1, 5.0)) * draw(st.sampled_from([-1.0, 1.0]))
+    S[i, j] += e
+    S[j, i] -= e
+    return S
+
+
+# --- adaptive_hinf.design -----------------------------------------------------------
+
+@FAST
+@given(n=BAD_ORDER)
+def test_companion_refuses_bad_order(n):
+    refused(lambda: design.companion(n), "n")
+
+
+@pytest.mark.parametrize("call", [
+    lambda n: design.companion(n), lambda n: design.hurwitz_gain(n, -np.arange(1.0, 3.0)),
+    lambda n: ah.control_affine_plant(_f, _g, n), lambda n: ah.sinusoid_reference(1, 1, n),
+    lambda n: ah.drive_reference(_f, n)])
+def test_absurd_orders_are_refused_before_allocating(call):
+    """n = 10^9 would ask for n x n matrices (or n signals): refused at once."""
+    refused(lambda: call(10 ** 9), "n")
+
+
+@FAST
+@given(K=bad_array((2,), ok_shape=gain_shape_ok))
+def test_closed_loop_matrix_refuses_bad_gain(K):
+    refused(lambda: design.closed_loop_matrix(K), "K")
+
+
+@FAST
+@given(poles=st.one_of(
+    bad_array((2,), ok_shape=lambda s: s in ((2,), (2, 1), (1, 2))),
+    st.lists(st.floats(0.0, 10.0), min_size=2, max_size=2),     # not Hurwitz
+    st.sampled_from(["ab", None, [-1.0, "x"], [-1.0, None]])))
+def test_hurwitz_gain_refuses_bad_poles(poles):
+    refused(lambda: design.hurwitz_gain(2, poles), "poles")
+
+
+@FAST
+@given(n=BAD_ORDER)
+def test_hurwitz_gain_refuses_bad_order(n):
+    refused(lambda: design.hurwitz_gain(n, [-1.0, -2.0]), "n")
+
+
+@FAST
+@given(which=st.sampled_from(["A", "W"]), data=st.data())
+def test_solve_lyapunov_refuses_bad_matrices(which, data):
+    if which == "A":
+        A = data.draw(bad_array((2, 2), ok_shape=square_ok))
+        refused(lambda: design.solve_lyapunov(A, np.eye(2)), "A")
+    else:
+        W = data.draw(st.one_of(bad_array((2, 2)), nonsymmetric_pd(2),
+                                st.just(-np.eye(2)), st.just(np.diag([1.0, 0.0]))))
+        refused(lambda: design.solve_lyapunov(A2, W), "W")
+
+
+def test_solve_lyapunov_refuses_non_hurwitz_A():
+    refused(lambda: design.solve_lyapunov(np.eye(2), np.eye(2)), "A")
+
+
+def _riccati_args(which, value):
+    args = {"A": A2, "B": B2, "Q": Q2, "rho": 0.3, "r": 0.09}
+    args[which] = value
+    return args
+
+
+@st.composite
+def bad_riccati_argument(draw):
+    which = draw(st.sampled_from(["A", "B", "Q", "rho", "r"]))
+    if which == "A":
+        v = draw(bad_array((2, 2), ok_shape=square_ok))
+    elif which == "B":
+        v = draw(bad_array((2, 1), ok_shape=lambda s: s == (2,) or (len(s) == 2 and s[0] == 2
+                                                                    and s[1] >= 1)))
+    elif which == "Q":
+        v = draw(st.one_of(bad_array((2, 2)), nonsymmetric_pd(2)))
+    else:
+        v = draw(NONPOSITIVE)
+    return which, v
+
+
+@FAST
+@given(arg=bad_riccati_argument())
+def test_solve_riccati_inequality_refuses_bad_input(arg):
+    which, v = arg
+    refused(lambda: design.solve_riccati_inequality(**_riccati_args(which, v)), which)
+
+
+@FAST
+@given(arg=bad_riccati_argument())
+def test_check_riccati_inequality_refuses_bad_input(arg):
+    which, v = arg
+    if which == "Q" and np.shape(v) == (2, 2) and np.all(np.isfinite(v)):
+        v = np.full((3, 3), 1.0)      # a non-symmetric Q is judged, not refused
+    refused(lambda: design.check_riccati_inequality(P2, **_riccati_args(which, v)), which)
+
+
+@FAST
+@given(P=bad_array((2, 2)))
+def test_check_riccati_inequality_refuses_bad_P(P):
+    refused(lambda: design.check_riccati_inequality(P, A2, B2, Q2, 0.3, 0.09), "P")
+
+
+@FAST
+@given(tol=st.one_of(NEGATIVE, st.just(None), st.just(INF)))
+def test_check_riccati_inequality_refuses_bad_tol(tol):
+    refused(lambda: design.check_riccati_inequality(P2, A2, B2, Q2, 0.3, 0.09, tol=tol),
+            "tol")
+
+
+@FAST
+@given(P=nonsymmetric_pd(2))
+def test_check_riccati_inequality_judges_a_nonsymmetric_P(P):
+    """Where symmetry is what is being checked, a non-symmetric P does not hold
+    (and the reason says why); it is not refused."""
+    check = design.check_riccati_inequality(P, A2, B2, Q2, 0.3, 0.09)
+    assert not check.holds and not check.symmetric and "symmetric" in check.reason
+
+
+@FAST
+@given(which=st.sampled_from(["P", "A"]), data=st.data())
+def test_check_lyapunov_inequality_refuses_bad_input(which, data):
+    if which == "P":
+        P = data.draw(bad_array((3, 3)))
+        refused(lambda: design.check_lyapunov_inequality(P, A3), "P")
+    else:
+        A = data.draw(bad_array((3, 3), ok_shape=square_ok))
+        refused(lambda: design.check_lyapunov_inequality(np.eye(3), A), "A")
+
+
+@FAST
+@given(M=st.one_of(bad_array((2, 2), ok_shape=square_ok),
+                   nonsymmetric_pd(2), nonsymmetric_pd(3), st.just(-np.eye(2))))
+def test_check_symmetric_positive_definite_refuses(M):
+    refused(lambda: design.check_symmetric_positive_definite(M, "M"), "M")
+
+
+@FAST
+@given(which=st.sampled_from(["A", "B", "Q"]), data=st.data())
+def test_hinf_norm_refuses_bad_input(which, data):
+    args = {"A": A2, "B": B2, "Q": Q2}
+    if which == "A":
+        args["A"] = data.draw(st.one_of(
+            bad_array((2, 2), ok_shape=square_ok), st.just(np.eye(2))))
+    elif which == "B":
+        args["B"] = data.draw(bad_array((2, 1), ok_shape=lambda s: s == (2,) or (
+            len(s) == 2 and s[0] == 2 and s[1] >= 1)))
+    else:   # Q must be symmetric positive semidefinite
+        args["Q"] = data.draw(st.one_of(bad_array((2, 2)), nonsymmetric_pd(2),
+                                        st.just(-Q2), st.just(np.diag([1.0, -1.0]))))
+    refused(lambda: design.hinf_norm(**args), which)
+
+
+@FAST
+@given(arg=bad_riccati_argument())
+def test_smallest_attenuation_refuses_bad_input(arg):
+    which, v = arg
+    if which == "rho":
+        which, v = "r", v
+    args = _riccati_args(which, v)
+    del args["rho"]
+    refused(lambda: design.smallest_attenuation(method="hamiltonian", **args), which)
+
+
+@FAST
+@given(method=st.sampled_from(["LMI", "", None, 3, "riccati"]))
+def test_smallest_attenuation_refuses_bad_method(method):
+    refused(lambda: design.smallest_attenuation(A2, B2, Q2, 0.09, method=method), "method")
+
+
+@FAST
+@given(arg=bad_riccati_argument())
+def test_lmi_synthesis_refuses_bad_input(arg):
+    pytest.importorskip("cvxpy")
+    which, v = arg
+    refused(lambda: design.lmi_synthesis(**_riccati_args(which, v)), which)
+
+
+@FAST
+@given(which=st.sampled_from(["objective", "margin", "p_max"]), data=st.data())
+def test_lmi_synthesis_refuses_bad_options(which, data):
+    pytest.importorskip("cvxpy")
+    kwargs = {"objective": "max_margin"}
+    if which == "objective":
+        kwargs["objective"] = data.draw(st.sampled_from(["min", None, 1, "MIN_TRACE"]))
+    elif which == "margin":
+        margin = data.draw(NEGATIVE)
+        kwargs = {"margin": -1.0 if margin is None else margin}   # None: the default
+    else:
+        kwargs["p_max"] = data.draw(NONPOSITIVE)
+    refused(lambda: design.lmi_synthesis(A2, B2, Q2, 0.3, 0.05, **kwargs), which)
+
+
+# --- plants ---------------------------------------------------------------------------
+
+def _f(X, t):
+    return -X[0]
+
+
+def _g(X, t):
+    return 1.0
+
+
+@FAST
+@given(which=st.sampled_from(["f", "g", "n", "states", "name"]), data=st.data())
+def test_control_affine_plant_refuses_bad_input(which, data):
+    args = {"f": _f, "g": _g, "n": 2}
+    if which in ("f", "g"):
+        args[which] = data.draw(st.sampled_from([None, 1.0, "f", [_f]]))
+    elif which == "n":
+        args["n"] = data.draw(BAD_ORDER)
+    elif which == "states":
+        args["states"] = data.draw(st.sampled_from(
+            ["ab", ["a"], ["a", "b", "c"], [1, 2], ["a", "a"], ["a", "b.c"], None]
+        ).filter(lambda v: v is not None))
+    else:
+        args["name"] = data.draw(BAD_NAME)
+    refused(lambda: ah.control_affine_plant(**args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["n", "name", "states", "f"]), data=st.data())
+def test_ControlAffinePlant_refuses_bad_input(which, data):
+    args = {"n": 2, "name": "plant", "states": ["x[0]", "x[1]"]}
+    f = _f
+    if which == "n":
+        args["n"] = data.draw(BAD_ORDER)
+    elif which == "name":
+        args["name"] = data.draw(BAD_NAME)
+    elif which == "states":
+        args["states"] = data.draw(st.sampled_from(["ab", ["a"], [1, 2], None]))
+    else:
+        f = data.draw(st.sampled_from([None, 1.0]))
+    refused(lambda: ah.ControlAffinePlant(f, _g, **args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["length", "gravity", "cart_mass", "pole_mass", "name"]),
+       data=st.data())
+def test_cart_pendulum_refuses_bad_input(which, data):
+    if which in ("length", "gravity", "cart_mass"):
+        v = data.draw(NONPOSITIVE)
+    elif which == "pole_mass":
+        v = data.draw(NEGATIVE)
+    else:
+        v = data.draw(BAD_NAME)
+    refused(lambda: ah.cart_pendulum(**{which: v}), which)
+
+
+@FAST
+@given(which=st.sampled_from(["a", "b", "c"]), v=BAD_REAL)
+def test_genesio_tesi_refuses_bad_coefficients(which, v):
+    args = {"a": 6.0, "b": 2.92, "c": 1.2}
+    args[which] = v
+    refused(lambda: ah.genesio_tesi(**args), which)
+
+
+@FAST
+@given(name=BAD_NAME)
+def test_genesio_tesi_refuses_bad_name(name):
+    refused(lambda: ah.genesio_tesi(name=name), "name")
+
+
+@FAST
+@given(fn=st.sampled_from([ah.paper_cart_mass, ah.paper_pole_mass,
+                           ah.paper_genesio_tesi_theta]),
+       t=st.one_of(NONFINITE, st.sampled_from(["abc", None, [0.0, NAN], np.array([1.0, INF]),
+                                               True])))
+def test_paper_profiles_refuse_bad_time(fn, t):
+    """The paper's mass and parameter profiles: no NaN out for a NaN t."""
+    refused(lambda: fn(t), "t")
+
+
+@FAST
+@given(t=st.one_of(st.floats(max_value=0.0, exclude_max=True, allow_infinity=False),
+                   st.just(-0.3611)))
+def test_paper_pole_mass_refuses_negative_time(t):
+    """The denominator of m_p(t) vanishes near t = -0.361: the profile is for t >= 0."""
+    refused(lambda: ah.paper_pole_mass(t), "t")
+
+
+# --- bounds -----------------------------------------------------------------------------
+
+@FAST
+@given(which=st.sampled_from(["L", "phi", "b", "n_params", "evaluate", "description"]),
+       data=st.data())
+def test_UncertaintyBounds_refuses_bad_input(which, data):
+    args = {"L": _g, "phi": _g, "b": _g, "n_params": 1}
+    if which == "n_params":
+        args["n_params"] = data.draw(BAD_ORDER)
+    elif which == "description":
+        args["description"] = data.draw(st.sampled_from([None, 3, ["a"]]))
+    else:
+        args[which] = data.draw(st.sampled_from([1.0, "L", [_g]]))
+    refused(lambda: ah.UncertaintyBounds(**args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["length", "gravity", "m_max"]), v=NONPOSITIVE)
+def test_cart_pendulum_bounds_refuses_bad_input(which, v):
+    refused(lambda: ah.cart_pendulum_bounds(**{which: v}), which)
+
+
+@FEW
+@given(which=st.sampled_from(["box", "T", "alpha", "n_states", "states", "theta", "seed"]),
+       data=st.data())
+def test_audit_refuses_bad_input(which, data):
+    args = {"box": [(-1.0, 1.0), (-2.0, 2.0)], "alpha": 0.5, "n_states": 5, "n_times": 3}
+    if which == "box":
+        args["box"] = data.draw(st.one_of(bad_array((2, 2)), st.just([(1.0, -1.0), (0, 1)])))
+    elif which == "T":
+        args["T"] = data.draw(NONPOSITIVE)
+    elif which == "alpha":
+        args["alpha"] = data.draw(NEGATIVE)
+    elif which == "n_states":
+        args["n_states"] = data.draw(BAD_ORDER)
+    elif which == "states":
+        args["states"] = data.draw(bad_array((4, 2), ok_shape=lambda s: (
+            len(s) == 2 and s[1] == 2) or s == (2,)))
+    elif which == "theta":
+        args["theta"] = data.draw(st.sampled_from([1.0, "theta"]))
+    else:
+        args["seed"] = data.draw(st.sampled_from([-1, 1.5, "s", None]))
+    refused(lambda: ah.bounds.audit(ah.cart_pendulum(), ah.cart_pendulum_bounds(), **args),
+            which)
+
+
+# --- references and disturbances -----------------------------------------------------------
+
+@FAST
+@given(which=st.sampled_from(["amplitude", "frequency", "phase", "n", "name"]), data=st.data())
+def test_sinusoid_reference_refuses_bad_input(which, data):
+    args = {"amplitude": 0.12, "frequency": 1.0, "n": 2}
+    args[which] = data.draw({"amplitude": BAD_REAL, "frequency": NONPOSITIVE,
+                             "phase": BAD_REAL, "n": BAD_ORDER, "name": BAD_NAME}[which])
+    refused(lambda: ah.sinusoid_reference(**args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["fun", "n", "name"]), data=st.data())
+def test_function_reference_refuses_bad_input(which, data):
+    args = {"fun": lambda t: [0.0, 0.0, 0.0], "n": 2}
+    if which == "fun":
+        out = data.draw(st.sampled_from([[NAN, 0.0, 0.0], [0.0, INF, 0.0], ["a", 0.0, 0.0],
+                                         [0.0, 0.0], None, [[0.0], [0.0], [0.0]]]))
+        args["fun"] = data.draw(st.sampled_from([None, 1.0, lambda t: out]))
+    elif which == "n":
+        args["n"] = data.draw(BAD_ORDER)
+    else:
+        args["name"] = data.draw(BAD_NAME)
+    refused(lambda: ah.function_reference(**args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["f", "n", "name"]), data=st.data())
+def test_drive_reference_refuses_bad_input(which, data):
+    args = {"f": _f, "n": 2}
+    args[which] = data.draw({"f": st.sampled_from([None, 1.0, "f"]), "n": BAD_ORDER,
+                             "name": BAD_NAME}[which])
+    refused(lambda: ah.drive_reference(**args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["a", "b", "c", "name"]), data=st.data())
+def test_genesio_tesi_drive_refuses_bad_input(which, data):
+    v = data.draw(BAD_NAME if which == "name" else BAD_REAL)
+    refused(lambda: ah.genesio_tesi_drive(**{which: v}), which)
+
+
+@FAST
+@given(which=st.sampled_from(["amplitude", "frequency", "decay", "name"]), data=st.data())
+def test_sinusoid_disturbance_refuses_bad_input(which, data):
+    args = {"amplitude": 2.0, "frequency": 5.0}
+    args[which] = data.draw({"amplitude": BAD_REAL, "frequency": NONPOSITIVE,
+                             "decay": NEGATIVE, "name": BAD_NAME}[which])
+    refused(lambda: ah.sinusoid_disturbance(**args), which)
+
+
+@FAST
+@given(which=st.sampled_from(["fun", "name"]), data=st.data())
+def test_function_disturbance_refuses_bad_input(which, data):
+    if which == "fun":
+        out = data.draw(st.sampled_from([NAN, INF, "a", None, [1.0, 2.0], 1j]))
+        fun = data.draw(st.sampled_from([None, 1.0, lambda t: out]))
+        refused(lambda: ah.function_disturbance(fun), "fun")
+    else:
+        name = data.draw(BAD_NAME)
+        refused(lambda: ah.function_disturbance(lambda t: 0.0, name=name), "name")
+
+
+@FAST
+@given(name=BAD_NAME)
+def test_zero_disturbance_refuses_bad_name(name):
+    refused(lambda: ah.zero_disturbance(name=name), "name")
+
+
+# --- controllers and adaptation law ------------------------------------------------------
+
+@lru_cache(maxsize=None)
+def _bounds():
+    return ah.cart_pendulum_bounds()
+
+
+@st.composite
+def bad_controller_argument(draw, theorem):
+    names = ["bounds", "K", "P", "delta1", "delta2", "sigma1", "sigma2", "smoothing_floor"]
+    if theorem == 1:
+        names.append("r")
+    which = draw(st.sampled_from(names))
+    if which == "bounds":
+        v = draw(st.sampled_from([None, "bounds", 1.0, lambda X: 0.0]))
+    elif which == "K":
+        v = draw(st.one_of(bad_array((2,), ok_shape=gain_shape_ok),
+                           st.just(np.array([-1.0, 2.0])),       # A not Hurwitz
+                           st.just(np.array([0.0, 0.0]))))
+    elif which == "P":
+        v = draw(st.one_of(bad_array((2, 2)), nonsymmetric_pd(2), st.just(-P2),
+                           st.just(np.diag([1.0, 0.0]))))
+    elif which.startswith("delta") or which == "r":
+        v = draw(NONPOSITIVE)
+    elif which.startswith("sigma"):
+        v = draw(NEGATIVE)
+    else:
+        v = draw(st.one_of(NEGATIVE, st.floats(1.0, 100.0, exclude_min=True)))
+    return which, v
+
+
+@FAST
+@given(arg=bad_controller_argument(1))
+def test_hinf_controller_refuses_bad_input(arg):
+    which, v = arg
+    args = {"bounds": _bounds(), "K": K2, "P": P2, "r": 0.09}
+    args[which] = v
+    names = (which, "A") if which == "K" else (which,)
+    refused(lambda: ah.hinf_controller(**args), *names)
+
+
+@FAST
+@given(arg=bad_controller_argument(2))
+def test_adaptive_controller_refuses_bad_input(arg):
+    which, v = arg
+    args = {"bounds": _bounds(), "K": K2, "P": P2}
+    args[which] = v
+    names = (which, "A") if which == "K" else (which,)
+    refused(lambda: ah.adaptive_controller(**args), *names)
+
+
+@FAST
+@given(P=nonsymmetric_pd(2), fn=st.sampled_from([ah.hinf_controller, ah.adaptive_controller]))
+def test_controllers_refuse_a_nonsymmetric_P(P, fn):
+    kwargs = {"r": 0.09} if fn is ah.hinf_controller else {}
+    exc = refused(lambda: fn(_bounds(), K2, P, **kwargs), "P")
+    assert "symmetric" in str(exc)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "controllers.py hinf_controller/adaptive_controller: name is not checked; "
+    "name=5 or None gives a TypeError from re/python-control internals"))
+@FEW
+@given(name=st.sampled_from([5, None, 1.5]),
+       fn=st.sampled_from([ah.hinf_controller, ah.adaptive_controller]))
+def test_controllers_refuse_bad_name(name, fn):
+    kwargs = {"r": 0.09} if fn is ah.hinf_controller else {}
+    refused(lambda: fn(_bounds(), K2, P2, name=name, **kwargs), "name")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "controllers.py TrackingController.__init__: theorem is not checked; "
+    "TrackingController(3, ...) builds a block"))
+def test_TrackingController_refuses_bad_theorem():
+    refused(lambda: ah.TrackingController(3, _bounds(), K2, P2, 0.09, (0.5, 0.1, 0.5, 0.1),
+                                          1e-3, name="controller"), "theorem")
+
+
+@FAST
+@given(which=st.sampled_from(["gamma", "leakage", "alpha_max"]), data=st.data())
+def test_adaptation_law_refuses_bad_input(which, data):
+    v = data.draw(NEGATIVE if which == "leakage" else NONPOSITIVE)
+    if which == "alpha_max" and v is None:   # None: no projection, the default
+        v = -1.0
+    args = {"gamma": 0.5, which: v}
+    refused(lambda: ah.adaptation_law(**args), which)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "adaptation.py adaptation_law: name is not checked; name=5 gives a TypeError "
+    "from re/python-control internals"))
+@FEW
+@given(name=st.sampled_from([5, None, 1.5]))
+def test_adaptation_law_refuses_bad_name(name):
+    refused(lambda: ah.adaptation_law(0.5, name=name), "name")
+
+
+# --- closed loop, initial state ------------------------------------------------------------
+
+@lru_cache(maxsize=None)
+def _scenario():
+    return ah.paper.cart_pendulum_scenario(case=1, rho=1.0)
+
+
+@FAST
+@given(which=st.sampled_from(["plant", "reference", "controller", "adaptation",
+                              "disturbance"]),
+       v=st.sampled_from([1.0, "plant", np.eye(2), None]))
+def test_closed_loop_refuses_non_blocks(which, v):
+    if which == "disturbance" and v is None:   # None: d = 0, the default
+        v = 1.0
+    blocks = dict(_scenario().blocks)
+    blocks[which] = v
+    refused(lambda: ah.closed_loop(**blocks), which)
+
+
+def test_closed_loop_refuses_mismatched_blocks():
+    blocks = dict(_scenario().blocks, plant=ah.genesio_tesi())
+    refused(lambda: ah.closed_loop(**blocks), "plant")
+    blocks = dict(_scenario().blocks, reference=ah.sinusoid_reference(1.0, 1.0, 3))
+    refused(lambda: ah.closed_loop(**blocks), "reference")
+
+
+@FAST
+@given(v=st.one_of(st.sampled_from([[NAN, 0.0], [0.0, INF], [1.0, 2.0, 3.0], [[1.0, 2.0]]]),
+                   st.lists(st.floats(-1, 1), min_size=3, max_size=5)))
+def test_initial_state_refuses_bad_values(v):
+    refused(lambda: ah.initial_state(_scenario().system, {"plant": v}), "plant")
+
+
+def test_initial_state_refuses_unknown_block():
+    refused(lambda: ah.initial_state(_scenario().system, {"plnt": [0.0, 0.0]}), "plnt")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "closed_loop.py initial_state: values is not checked to be a dict, nor each "
+    "value to be numeric: values=None gives 'NoneType' object is not iterable, "
+    "{'plant': 'abc'} a numpy ValueError that does not name the block"))
+@FEW
+@given(values=st.sampled_from([None, 1.0, {"plant": "abc"}, {"plant": None},
+                               {"plant": [1j, 0.0]}]))
+def test_initial_state_refuses_bad_values_type(values):
+    refused(lambda: ah.initial_state(_scenario().system, values), "values", "plant")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "closed_loop.py initial_state: system is not checked; None gives an "
+    "AttributeError ('NoneType' object has no attribute 'syslist')"))
+@FEW
+@given(system=st.sampled_from([None, 1.0, "closed_loop"]))
+def test_initial_state_refuses_bad_system(system):
+    refused(lambda: ah.initial_state(system, {}), "system")
+
+
+# --- simulate ---------------------------------------------------------------------------------
+
+SHORT = np.linspace(0.0, 0.01, 3)
+
+
+@FEW
+@given(timepts=st.one_of(NONFINITE, st.floats(max_value=0.0),
+                         st.sampled_from([[0.0, 1.0, 0.5], [0.0, 0.0], [0.0], [0.0, NAN],
+                                          [[0.0, 1.0], [2.0, 3.0]], [1.0, INF]])))
+def test_simulate_refuses_bad_timepts(timepts):
+    s = _scenario()
+    refused(lambda: ah.simulate(s.system, timepts, s.initial_state), "timepts", "T")
+
+
+@FEW
+@given(x0=st.sampled_from([[NAN, 0.0, 0.0], [0.0, INF, 0.0], [0.0, 0.0], [0.0] * 4]))
+def test_simulate_refuses_bad_initial_state(x0):
+    s = _scenario()
+    refused(lambda: ah.simulate(s.system, SHORT, x0), "initial_state")
+
+
+def test_simulate_refuses_an_open_loop():
+    refused(lambda: ah.simulate(ah.cart_pendulum(), SHORT, [0.0, 0.0]), "inputs")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py simulate: timepts and initial_state are converted with "
+    "np.asarray(dtype=float) unguarded; a string gives numpy's 'could not convert "
+    "string to float', which does not name the argument"))
+@FEW
+@given(which=st.sampled_from(["timepts", "initial_state"]),
+       v=st.sampled_from(["abc", None, [0.0, "x"]]))
+def test_simulate_refuses_non_numeric_arrays(which, v):
+    s = _scenario()
+    args = {"timepts": SHORT, "initial_state": s.initial_state, which: v}
+    refused(lambda: ah.simulate(s.system, **args), which)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py simulate: system is not checked; None or a number gives an "
+    "AttributeError ('NoneType' object has no attribute 'ninputs')"))
+@FEW
+@given(system=st.sampled_from([None, 1.0, "closed_loop"]))
+def test_simulate_refuses_bad_system(system):
+    refused(lambda: ah.simulate(system, SHORT, [0.0, 0.0, 0.0]), "system")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py simulate: rtol and atol are not checked; NaN or inf runs "
+    "(ending in an unrelated b(X) <= 0 SimulationError or a result), a negative "
+    "rtol only gives scipy's warning"))
+@FEW
+@given(which=st.sampled_from(["rtol", "atol"]),
+       v=st.sampled_from([NAN, INF, -1.0, 0.0, "1e-6", None]))
+def test_simulate_refuses_bad_tolerances(which, v):
+    s = _scenario()
+    with time_limit(10.0):
+        refused(lambda: ah.simulate(s.system, SHORT, s.initial_state, **{which: v}), which)
+
+
+# The parameters a user may override at simulation time, with the values the
+# block factories refuse.
+PARAM_CASES = [
+    ("adaptation.gamma", -0.5), ("adaptation.gamma", 0.0), ("adaptation.gamma", NAN),
+    ("adaptation.gamma", "0.5"),
+    ("controller.delta1", -0.5), ("controller.delta2", 0.0), ("controller.delta1", INF),
+    ("controller.sigma1", -5.0), ("controller.sigma2", NAN),
+    ("controller.r", 0.0), ("controller.r", -1.0), ("controller.r", NAN),
+    ("controller.smoothing_floor", -1.0),
+    ("reference.frequency", INF), ("reference.amplitude", NAN),
+    ("disturbance.decay", -1.0), ("disturbance.amplitude", NAN),
+]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py simulate: params overrides are not validated against the "
+    "blocks' own checks: a negative gamma or sigma runs silently, delta <= 0 makes "
+    "the solver crawl (hangs for minutes on 1 s), r = 0 raises ZeroDivisionError "
+    "from controllers.py setup, NaN ends in a SimulationError naming the state "
+    "but not the parameter, a string a TypeError from the generated code"))
+@pytest.mark.parametrize("key,value", PARAM_CASES)
+def test_simulate_refuses_bad_params(key, value):
+    s = _scenario()
+    with time_limit(3.0):
+        refused(lambda: ah.simulate(s.system, SHORT, s.initial_state, params={key: value}),
+                key)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py simulate: params keys are not checked; a misspelt key "
+    "('adaptation.gama') is silently ignored, a non-dict (a list) gives a "
+    "TypeError from python-control's nlsys"))
+@pytest.mark.parametrize("params", [{"adaptation.gama": 1.0}, {"gamma": 1.0}, [1.0]])
+def test_simulate_refuses_unknown_params(params):
+    s = _scenario()
+    refused(lambda: ah.simulate(s.system, SHORT, s.initial_state, params=params),
+            "params", "adaptation.gama", "gamma")
+
+
+# --- tracking metrics -----------------------------------------------------------------------
+
+@lru_cache(maxsize=None)
+def _response():
+    s = _scenario()
+    return ah.simulate(s.system, np.linspace(0.0, 0.5, 11), s.initial_state)
+
+
+@FEW
+@given(components=st.sampled_from([[5], [-1]]))
+def test_tracking_metrics_refuses_out_of_range_components(components):
+    refused(lambda: ah.tracking_metrics(_response(), components), "yr[5]", "yr[-1]",
+            "components")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py tracking_error/tracking_metrics: a component index n (= 2 for "
+    "the cart-pendulum, whose error has components 0 and 1) is accepted and "
+    "returns outputs[2] - yr[2], i.e. yr[0] - yr[2], silently meaningless; "
+    "suggested check: 0 <= k < n for every component"))
+@pytest.mark.parametrize("fn", [ah.tracking_metrics, ah.tracking_error])
+def test_tracking_error_refuses_component_n(fn):
+    refused(lambda: fn(_response(), [2]), "components")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py tracking_metrics/tracking_error: components is not checked: "
+    "'a' gives numpy's IndexError, an int 'int' object is not iterable, [0.5] a "
+    "numpy IndexError"))
+@FEW
+@given(components=st.sampled_from(["a", 0, [0.5], [None], [True]]))
+def test_tracking_metrics_refuses_bad_components(components):
+    refused(lambda: ah.tracking_metrics(_response(), components), "components")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "simulate.py tracking_metrics: response is not checked; None gives an "
+    "AttributeError ('NoneType' object has no attribute 'time')"))
+@FEW
+@given(response=st.sampled_from([None, 1.0, np.zeros((3, 3))]))
+def test_tracking_metrics_refuses_bad_response(response):
+    refused(lambda: ah.tracking_metrics(response), "response")
+
+
+# --- paper scenarios --------------------------------------------------------------------------
+
+@FEW
+@given(case=st.sampled_from([0, 3, -1, "1", None, True, 1.5, NAN]))
+def test_cart_pendulum_scenario_refuses_bad_case(case):
+    refused(lambda: ah.paper.cart_pendulum_scenario(case=case), "case")
+
+
+@FEW
+@given(rho=st.one_of(NONFINITE, st.floats(max_value=0.0), st.sampled_from(
+    [None, "abc", 1j, [0.3]])))
+def test_cart_pendulum_scenario_refuses_bad_rho(rho):
+    refused(lambda: ah.paper.cart_pendulum_scenario(rho=rho), "rho")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "paper.py _check_rho: rho = 1e-200 or 1e200 is accepted by the check, and "
+    "r = rho^2 underflows to 0 or overflows to inf: the error then names r, which "
+    "the user did not pass; a string '0.3' and True are accepted as numbers"))
+@pytest.mark.parametrize("rho", [1e-200, 1e200, "0.3", True])
+def test_cart_pendulum_scenario_names_rho(rho):
+    refused(lambda: ah.paper.cart_pendulum_scenario(rho=rho), "rho")
+
+
+@FEW
+@given(P=st.one_of(bad_array((3, 3), kinds=("nonfinite", "shape")),
+                   st.sampled_from(["printed", "", "LYAPUNOV"]),
+                   nonsymmetric_pd(3), st.just(-np.eye(3))))
+def test_genesio_tesi_scenario_refuses_bad_P(P):
+    refused(lambda: ah.paper.genesio_tesi_scenario(P=P), "P")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "paper.py genesio_tesi_scenario: a matrix P of non-numbers goes to "
+    "np.asarray(dtype=float) unguarded (numpy's 'could not convert string to float')"))
+def test_genesio_tesi_scenario_refuses_non_numeric_P():
+    refused(lambda: ah.paper.genesio_tesi_scenario(P=[["a"] * 3] * 3), "P")
+
+
+@FEW
+@given(name=st.sampled_from(["cart", "", "GENESIO_TESI", 3, None]))
+def test_scenario_refuses_unknown_name(name):
+    refused(lambda: ah.paper.scenario(name), "scenario")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "paper.py scenario: name is looked up in a dict unguarded; an unhashable name "
+    "(a list) gives TypeError: unhashable type: 'list'"))
+def test_scenario_refuses_unhashable_name():
+    refused(lambda: ah.paper.scenario(["genesio_tesi"]), "scenario")
+
+
+# --- actuators, sensors and sampled-data loops -----------------------------------------------
+
+@FAST
+@given(which=st.sampled_from(["limit", "lower"]), data=st.data())
+def test_saturation_refuses_bad_limits(which, data):
+    if which == "limit":
+        refused(lambda: ah.saturation(data.draw(NONPOSITIVE)), "limit")
+    else:
+        lower = data.draw(st.one_of(NONFINITE, st.floats(1.0, 1e6)))
+        refused(lambda: ah.saturation(1.0, lower=lower), "lower")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "actuators.py saturation: lower is converted with float() unguarded ('x' "
+    "gives 'could not convert string to float', a list a TypeError that names no "
+    "argument), and name is not checked (5 gives a TypeError from re)"))
+@pytest.mark.parametrize("kwargs", [{"lower": "x"}, {"lower": [0.0]}, {"name": 5}])
+def test_saturation_refuses_non_numeric_lower_and_bad_name(kwargs):
+    refused(lambda: ah.saturation(1.0, **kwargs), *kwargs)
+
+
+@FAST
+@given(which=st.sampled_from(["amplitude", "n", "band"]), data=st.data())
+def test_sinusoidal_noise_refuses_bad_input(which, data):
+    args = {"amplitude": 0.1, "n": 2}
+    if which == "amplitude":
+        args["amplitude"] = data.draw(st.sampled_from([NAN, INF, -0.1, [0.1, NAN]]))
+    elif which == "n":
+        args["n"] = data.draw(st.sampled_from([0, -1, 1.5, "2", None, True]))
+    else:
+        args["band"] = data.draw(st.sampled_from([(0.0, 1.0), (2.0, 1.0), (1.0, INF),
+                                                  (NAN, 1.0), (-1.0, 1.0)]))
+    refused(lambda: ah.sinusoidal_noise(**args), which)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "actuators.py sinusoidal_noise: terms is not checked (0: ZeroDivisionError, "
+    "-1: numpy 'negative dimensions'), seed not checked (numpy's bit_generator "
+    "errors), band of the wrong length or type and a non-numeric or "
+    "wrong-length amplitude give numpy/unpacking errors that name no argument"))
+@pytest.mark.parametrize("kwargs", [{"terms": 0}, {"terms": -1}, {"seed": -1}, {"seed": "a"},
+                                    {"band": (1.0,)}, {"band": "ab"}, {"amplitude": "x"},
+                                    {"amplitude": [0.1, 0.1, 0.1]}])
+def test_sinusoidal_noise_refuses_bad_options(kwargs):
+    args = dict({"amplitude": 0.1, "n": 2}, **kwargs)
+    refused(lambda: ah.sinusoidal_noise(**args), *kwargs)
+
+
+@FAST
+@given(which=st.sampled_from(["n", "noise"]), data=st.data())
+def test_noisy_sensor_refuses_bad_input(which, data):
+    if which == "n":
+        refused(lambda: ah.noisy_sensor(data.draw(BAD_ORDER), lambda t: np.zeros(2)), "n")
+    else:
+        noise = data.draw(st.sampled_from([None, 1.0, lambda t: np.zeros(3)]))
+        refused(lambda: ah.noisy_sensor(2, noise), "noise")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "actuators.py noisy_sensor: noise(0) is checked for its length but not for "
+    "finiteness; a noise returning NaN is accepted (the loop then fails later "
+    "naming the state, not the sensor)"))
+def test_noisy_sensor_refuses_nan_noise():
+    refused(lambda: ah.noisy_sensor(2, lambda t: np.array([NAN, 0.0])), "noise")
+
+
+@FAST
+@given(fn=st.sampled_from(["controller", "adaptation", "plant", "loop"]), dt=NONPOSITIVE)
+def test_sampled_blocks_refuse_bad_dt(fn, dt):
+    b = _scenario().blocks
+    call = {"controller": lambda: ah.sampled_controller(b["controller"], dt),
+            "adaptation": lambda: ah.sampled_adaptation_law(b["adaptation"], dt),
+            "plant": lambda: ah.sampled_plant(b["plant"], b["reference"], b["disturbance"],
+                                              dt),
+            "loop": lambda: ah.sampled_closed_loop(**b, dt=dt)}[fn]
+    refused(call, "dt")
+
+
+@FEW
+@given(substeps=st.sampled_from([0, -1, 1.5, "2", True]))
+def test_sampled_plant_refuses_bad_substeps(substeps):
+    b = _scenario().blocks
+    refused(lambda: ah.sampled_plant(b["plant"], b["reference"], b["disturbance"], 0.01,
+                                     substeps=substeps), "substeps")
+
+
+def test_sampled_controller_refuses_a_non_controller():
+    refused(lambda: ah.sampled_controller(None, 0.01), "controller")
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "sampled.py sampled_adaptation_law / sampled_plant / sampled_closed_loop: "
+    "the blocks are not checked; None gives an AttributeError ('NoneType' object "
+    "has no attribute 'name')"))
+@pytest.mark.parametrize("which", ["adaptation", "plant", "loop"])
+def test_sampled_blocks_refuse_non_blocks(which):
+    b = _scenario().blocks
+    call = {"adaptation": lambda: ah.sampled_adaptation_law(None, 0.01),
+            "plant": lambda: ah.sampled_plant(None, b["reference"], b["disturbance"], 0.01),
+            "loop": lambda: ah.sampled_closed_loop(**dict(b, plant=None), dt=0.01)}[which]
+    refused(call, "adaptation", "plant")
+
+
+# --- every public callable is covered ----------------------------------------------------------
+
+def test_every_public_callable_is_exercised():
+    """A new public function must get a bad-input test here."""
+    source = open(__file__).read()
+    public = [n for n in ah.__all__ if callable(getattr(ah, n)) and not isinstance(
+        getattr(ah, n), type(ah))]
+    public += [n for n in design.__all__ if callable(getattr(design, n))]
+    public += ["cart_pendulum_scenario", "genesio_tesi_scenario", "scenario"]
+    exempt = {"citation", "SimulationError", "InequalityCheck", "genesio_tesi_bounds",
+              "tracking_error"}   # no arguments / exception and result types
+    missing = [n for n in public if n not in exempt
+               and not re.search(rf"\b(ah|design|ah\.paper)\.{re.escape(n)}\b", source)]
+    assert not missing, f"public callables without a bad-input test: {missing}"
