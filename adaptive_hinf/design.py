@@ -358,6 +358,18 @@ def hinf_norm(A, B, Q, *, return_frequency: bool = False):
     return (N, w) if return_frequency else N
 
 
+def _coefficient(rho: float, r: float) -> float:
+    """``1/rho^2 - 1/r``, or ``ValueError`` naming rho or r when a term
+    overflows (rho or r so small that the inequality has no finite meaning)."""
+    with np.errstate(over="ignore", divide="ignore"):
+        a, b = np.float64(1.0) / np.float64(rho) ** 2, np.float64(1.0) / np.float64(r)
+    if not np.isfinite(a):
+        raise ValueError(f"rho = {rho!r} is too small: 1/rho^2 overflows")
+    if not np.isfinite(b):
+        raise ValueError(f"r = {r!r} is too small: 1/r overflows")
+    return 1.0 / rho ** 2 - 1.0 / r
+
+
 def _rho_min(N: float, r: float) -> float:
     """Smallest rho for which (6) is feasible, given ``N = ||G||_inf`` and r."""
     return float(np.sqrt(r * N * N / (r + N * N))) if N > 0 else 0.0
@@ -482,6 +494,7 @@ def solve_riccati_inequality(A, B, Q, rho: float, r: float) -> np.ndarray:
     Q = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
+    _coefficient(rho, r)
     _require_hurwitz(A)
     if np.isclose(r, rho * rho, rtol=1e-12, atol=0.0):
         P = solve_lyapunov(A, Q)
@@ -652,12 +665,16 @@ def check_riccati_inequality(P, A, B, Q, rho: float, r: float, *,
     if tol is None:
         raise ValueError("tol must be a finite number >= 0, got None")
     tol = check_positive(tol, "tol", allow_zero=True)
-    coef = 1.0 / rho ** 2 - 1.0 / r
-    sym = A.T @ P + P @ A
-    quad = P @ B @ B.T @ P
-    lhs = sym + Q + coef * quad
-    scale = (np.linalg.norm(sym, 2) + np.linalg.norm(Q, 2)
-             + abs(coef) * np.linalg.norm(quad, 2))
+    coef = _coefficient(rho, r)
+    with np.errstate(over="ignore", invalid="ignore"):
+        sym = A.T @ P + P @ A
+        quad = P @ B @ B.T @ P
+        lhs = sym + Q + coef * quad
+        if not (np.all(np.isfinite(lhs)) and np.all(np.isfinite(quad))):
+            raise ValueError("the left side of (6) overflows: the entries of P, A, B or Q "
+                             "are too large (scale the problem)")
+        scale = (np.linalg.norm(sym, 2) + np.linalg.norm(Q, 2)
+                 + abs(coef) * np.linalg.norm(quad, 2))
     return _judge(P, lhs, tol, "(6)", scale=float(scale))
 
 

@@ -262,6 +262,26 @@ def test_check_riccati_inequality_refuses_bad_input(arg):
     refused(lambda: design.check_riccati_inequality(P2, **_riccati_args(which, v)), which)
 
 
+@pytest.mark.parametrize("fn", [design.check_riccati_inequality, design.solve_riccati_inequality])
+@pytest.mark.parametrize("rho,r,name", [(1e-160, 1.0, "rho"), (0.3, 1e-320, "r"),
+                                        (5e-324, 1.0, "rho")])
+def test_riccati_refuses_rho_r_whose_coefficient_overflows(fn, rho, r, name):
+    """1/rho^2 - 1/r must be a finite number: rho = 1e-160 made it inf, and the
+    check answered with a NaN eigenvalue."""
+    args = (P2, A2, B2, Q2) if fn is design.check_riccati_inequality else (A2, B2, Q2)
+    refused(lambda: fn(*args, rho, r), name)
+
+
+@FAST
+@given(scale=st.floats(1e160, 1e300))
+def test_check_riccati_inequality_refuses_overflowing_matrices(scale):
+    """Entries of P so large that P B B^T P overflows: refused, not a NaN or
+    inf eigenvalue (nor an overflow warning)."""
+    exc = refused(lambda: design.check_riccati_inequality(
+        P2 * scale, A2, B2, Q2, 0.3, 0.09), "P")
+    assert "overflow" in str(exc)
+
+
 @FAST
 @given(P=bad_array((2, 2)))
 def test_check_riccati_inequality_refuses_bad_P(P):
@@ -354,7 +374,8 @@ def test_lmi_synthesis_refuses_bad_options(which, data):
         margin = data.draw(NEGATIVE)
         kwargs = {"margin": -1.0 if margin is None else margin}   # None: the default
     else:
-        kwargs["p_max"] = data.draw(NONPOSITIVE)
+        p_max = data.draw(NONPOSITIVE)
+        kwargs["p_max"] = -1.0 if p_max is None else p_max   # None: the default
     refused(lambda: design.lmi_synthesis(A2, B2, Q2, 0.3, 0.05, **kwargs), which)
 
 
