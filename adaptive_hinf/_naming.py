@@ -100,6 +100,54 @@ def as_real_array(value, what: str) -> np.ndarray:
     return arr
 
 
+def _rule_fraction(value, what):
+    v = check_positive(value, what, allow_zero=True)
+    if v > 1:
+        raise ValueError(f"{what} must be in [0, 1], got {value!r}")
+    return v
+
+
+def _rule_alpha_max(value, what):
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and value == math.inf:
+        return math.inf
+    return check_positive(value, what)
+
+
+#: What each block parameter (by the name after the block's) must be.
+PARAM_RULES = {
+    "gamma": check_positive, "leakage": lambda v, w: check_positive(v, w, allow_zero=True),
+    "alpha_max": _rule_alpha_max,
+    "delta1": check_positive, "delta2": check_positive, "r": check_positive,
+    "sigma1": lambda v, w: check_positive(v, w, allow_zero=True),
+    "sigma2": lambda v, w: check_positive(v, w, allow_zero=True),
+    "smoothing_floor": _rule_fraction,
+    "frequency": check_positive, "decay": lambda v, w: check_positive(v, w, allow_zero=True),
+}
+
+
+def check_params(params, known) -> dict:
+    """Check parameter overrides given at simulation time against the system's
+    parameters ``known`` (a dict): every key must exist, every value obey the
+    rule of its parameter (finite real numbers at least); ``ValueError``
+    naming the key otherwise."""
+    if params is None:
+        return {}
+    if not isinstance(params, dict):
+        raise ValueError(f"params must be a dict of '<block>.<parameter>': value, "
+                         f"got {type(params).__name__}")
+    out = {}
+    for key, value in params.items():
+        if key not in known:
+            raise ValueError(f"params: unknown parameter {key!r}; the system's parameters "
+                             f"are {sorted(known)}")
+        if not isinstance(known[key], (int, float, np.floating, np.integer)):
+            out[key] = value      # a non-numeric parameter: the block's own business
+            continue
+        rule = PARAM_RULES.get(key.rsplit(".", 1)[-1], check_finite)
+        out[key] = rule(value, key)
+    return out
+
+
 class SimulationError(RuntimeError):
     """A simulation could not go on; the message names the time, the
     offending quantity and the state."""

@@ -8,9 +8,16 @@ import control as ct
 import numpy as np
 
 from ._codegen import BlockCode, block_functions
-from ._naming import check_positive, param_keys, state_names
+from ._naming import (as_real_array, check_finite, check_name, check_positive, param_keys,
+                      state_names)
 
 __all__ = ["saturation", "noisy_sensor", "sinusoidal_noise"]
+
+
+def _check_count(value, what: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
+    return int(value)
 
 
 def saturation(limit: float, *, lower: float | None = None, name: str = "actuator"
@@ -42,10 +49,11 @@ def saturation(limit: float, *, lower: float | None = None, name: str = "actuato
     >>> float(sat.output(0.0, [], [25.0])[0]), float(sat.output(0.0, [], [-3.0])[0])
     (10.0, -3.0)
     """
+    check_name(name)
     hi = check_positive(limit, "limit")
-    lo = -hi if lower is None else float(lower)
-    if not (np.isfinite(lo) and lo < hi):
-        raise ValueError(f"lower must be finite and < limit = {hi}, got {lower!r}")
+    lo = -hi if lower is None else check_finite(lower, "lower")
+    if not lo < hi:
+        raise ValueError(f"lower must be < limit = {hi}, got {lower!r}")
     keys = param_keys(name, ["lower", "upper"])
 
     def setup(params):
@@ -80,14 +88,20 @@ def sinusoidal_noise(amplitude, n: int, *, terms: int = 30, band=(20.0, 200.0),
     >>> round(float(np.sqrt(np.mean(np.array([v(ti)[0] for ti in t]) ** 2))), 3)
     0.01
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be an integer >= 1, got {n!r}")
-    amp = np.broadcast_to(np.asarray(amplitude, dtype=float), (n,)).copy()
+    n = _check_count(n, "n")
+    terms = _check_count(terms, "terms")
+    amp = as_real_array(amplitude, "amplitude")
+    if amp.ndim > 1 or amp.size not in (1, n):
+        raise ValueError(f"amplitude must be one value or {n} values, got {amplitude!r}")
+    amp = np.broadcast_to(amp.reshape(-1), (n,)).copy()
     if not np.all(np.isfinite(amp)) or np.any(amp < 0):
         raise ValueError(f"amplitude must be finite and >= 0, got {amplitude!r}")
-    lo, hi = (float(b) for b in band)
-    if not (0 < lo < hi < np.inf):
-        raise ValueError(f"band must be 0 < low < high, got {band!r}")
+    b = as_real_array(band, "band")
+    if b.shape != (2,) or not (0 < b[0] < b[1] < np.inf):
+        raise ValueError(f"band must be (low, high) with 0 < low < high < inf, got {band!r}")
+    lo, hi = float(b[0]), float(b[1])
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
     w = rng.uniform(lo, hi, (n, terms))
     ph = rng.uniform(0, 2 * np.pi, (n, terms))
@@ -127,12 +141,15 @@ def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "s
     >>> sensor.output(0.0, [], [1.0, 2.0])
     array([1.1, 1.9])
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be an integer >= 1, got {n!r}")
+    n = _check_count(n, "n")
+    check_name(name)
     if not callable(noise):
         raise ValueError("noise must be a callable noise(t) -> n values")
-    if np.shape(noise(0.0)) != (n,):
-        raise ValueError(f"noise(t) must return {n} values, got shape {np.shape(noise(0.0))}")
+    v0 = as_real_array(noise(0.0), "noise(0)")
+    if v0.shape != (n,):
+        raise ValueError(f"noise(t) must return {n} values, got shape {v0.shape}")
+    if not np.all(np.isfinite(v0)):
+        raise ValueError(f"noise(t) must be finite, got noise(0) = {v0}")
     output = "_v = k_noise(t)\n" + "\n".join(f"y{i} = u{i} + float(_v[{i}])" for i in range(n))
     code = BlockCode(n, n, 0, lambda params: {"k_noise": noise}, output)
     outfcn = block_functions(code, name)[1]

@@ -7,7 +7,7 @@ import math
 import control as ct
 
 from ._codegen import BlockCode, block_functions
-from ._naming import check_positive, param_keys
+from ._naming import check_name, check_positive, param_keys
 
 __all__ = ["adaptation_law"]
 
@@ -61,6 +61,7 @@ def adaptation_law(gamma: float, *, leakage: float = 0.0, alpha_max: float | Non
     >>> ah.adaptation_law(0.5, alpha_max=3.0).dynamics(0.0, [3.0], [2.0])
     array([0.])
     """
+    check_name(name)
     g = check_positive(gamma, "gamma")
     leak = check_positive(leakage, "leakage", allow_zero=True)
     amax = math.inf if alpha_max is None else check_positive(alpha_max, "alpha_max")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from ._naming import as_real_array
 from .controllers import TrackingController
 from .signals import zero_disturbance
 
@@ -172,6 +173,12 @@ def initial_state(system: ct.InterconnectedSystem, values: dict) -> np.ndarray:
     >>> ah.initial_state(loop, {"plant": [0.05, 0.0]})
     array([0.05, 0.  , 0.  ])
     """
+    if not isinstance(system, ct.InterconnectedSystem):
+        raise ValueError(f"system must be a control.InterconnectedSystem (e.g. from "
+                         f"closed_loop), got {type(system).__name__}")
+    if not isinstance(values, dict):
+        raise ValueError(f"values must be a dict of block name -> initial state, "
+                         f"got {type(values).__name__}")
     known = {b.name: b for b in system.syslist}
     unknown = set(values) - set(known)
     if unknown:
@@ -183,7 +190,8 @@ def initial_state(system: ct.InterconnectedSystem, values: dict) -> np.ndarray:
             if block.name in values:
                 raise ValueError(f"block {block.name!r} has no states")
             continue
-        v = np.atleast_1d(np.asarray(values.get(block.name, 0.0), dtype=float))
+        v = np.atleast_1d(as_real_array(values.get(block.name, 0.0),
+                                        f"initial state of block {block.name!r}"))
         if v.shape == (1,) and block.nstates > 1 and block.name not in values:
             v = np.zeros(block.nstates)
         if v.shape != (block.nstates,):

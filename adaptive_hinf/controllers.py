@@ -27,7 +27,8 @@ import control as ct
 import numpy as np
 
 from ._codegen import BlockCode, block_functions
-from ._naming import SimulationError, check_positive, param_keys, reference_names, state_names
+from ._naming import (SimulationError, check_name, check_positive, param_keys,
+                      reference_names, state_names)
 from .bounds import UncertaintyBounds
 from .design import _as_gain, _square, check_symmetric_positive_definite, closed_loop_matrix
 
@@ -60,6 +61,11 @@ class TrackingController(ct.NonlinearIOSystem):
     """
 
     def __init__(self, theorem, bounds, K, P, r, smoothing, floor, *, name):
+        if theorem not in (1, 2) or isinstance(theorem, bool):
+            raise ValueError(f"theorem must be 1 or 2, got {theorem!r}")
+        name = check_name(name)
+        K = _as_gain(K)
+        P = _square(P, K.shape[0], "P")
         n = K.shape[0]
         self.theorem = theorem
         self.bounds = bounds
@@ -157,7 +163,8 @@ def _floor(smoothing_floor, strict) -> float:
     return fl
 
 
-def _prepare(bounds, K, P, smoothing, validate):
+def _prepare(bounds, K, P, smoothing, validate, name):
+    check_name(name)
     if not isinstance(bounds, UncertaintyBounds):
         raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
     K = _as_gain(K)
@@ -235,7 +242,8 @@ def hinf_controller(bounds: UncertaintyBounds, K, P, *, r: float,
     ['u', 's', 'phi_s_norm']
     """
     r = check_positive(r, "r")
-    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate)
+    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
+                         name)
     return TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),
                               name=name)
 
@@ -285,6 +293,7 @@ def adaptive_controller(bounds: UncertaintyBounds, K, P, *,
     >>> ctrl.theorem
     2
     """
-    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate)
+    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
+                         name)
     return TrackingController(2, bounds, K, P, None, sm, _floor(smoothing_floor, strict),
                               name=name)

@@ -792,6 +792,7 @@ def lmi_synthesis(A, B, Q, rho: float, r: float, objective: str = "min_trace", *
     ValueError: the LMI of (6) for rho = 0.3, r = 1 is infeasible ...
     """
     lmi = _import_lmi()
+    rho, r = check_positive(rho, "rho"), check_positive(r, "r")
     A, B, Q, rho, r = _design_inputs(A, B, Q, rho, r)
     if objective not in ("min_trace", "max_margin"):
         raise ValueError(f"objective must be 'min_trace' or 'max_margin', got {objective!r}")

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
+from ._naming import as_real_array, check_positive
 from .adaptation import adaptation_law
 from .bounds import cart_pendulum_bounds, genesio_tesi_bounds
 from .closed_loop import closed_loop, initial_state
@@ -110,12 +111,11 @@ class Scenario:
 
 
 def _check_rho(rho) -> float:
-    try:
-        rho = float(rho)
-    except (TypeError, ValueError):
-        raise ValueError(f"rho must be a positive number, got {rho!r}") from None
-    if not (np.isfinite(rho) and rho > 0):
-        raise ValueError(f"rho must be finite and > 0, got {rho!r}")
+    rho = check_positive(rho, "rho")
+    r = rho * rho
+    if not (0 < r < np.inf and 0 < 1.0 / r < np.inf):
+        raise ValueError(f"rho = {rho!r} is out of range: r = rho^2 = {r!r} under- or "
+                         "overflows")
     return rho
 
 
@@ -221,7 +221,7 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         else:
             raise ValueError(f"P must be 'lyapunov', 'paper' or a 3 x 3 matrix, got {P!r}")
     else:
-        Pm, label = np.asarray(P, dtype=float), "given"
+        Pm, label = as_real_array(P, "P"), "given"
         if Pm.shape != (3, 3) or not np.all(np.isfinite(Pm)):
             raise ValueError(f"P must be a finite 3 x 3 matrix, got shape {Pm.shape}")
     check = check_lyapunov_inequality(Pm, A)
@@ -282,7 +282,6 @@ def scenario(name: str) -> Scenario:
     >>> ah.paper.scenario("genesio_tesi").T
     60.0
     """
-    try:
-        return SCENARIOS[name]()
-    except KeyError:
-        raise ValueError(f"unknown scenario {name!r}; choose from {list(SCENARIOS)}") from None
+    if not isinstance(name, str) or name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; choose from {list(SCENARIOS)}")
+    return SCENARIOS[name]()

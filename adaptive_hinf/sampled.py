@@ -71,6 +71,9 @@ def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
     array([1.01])
     """
     dt = _check_dt(dt)
+    if not isinstance(adaptation, ct.NonlinearIOSystem):
+        raise ValueError("adaptation must come from adaptive_hinf.adaptation_law, got "
+                         f"{type(adaptation).__name__}")
     name = adaptation.name
     try:
         p = adaptation.params
@@ -118,6 +121,11 @@ def sampled_plant(plant, reference, disturbance, dt: float, *, substeps: int | N
         the plant and the reference.
     """
     dt = _check_dt(dt)
+    for block, what in ((plant, "plant"), (reference, "reference"),
+                        (disturbance, "disturbance")):
+        if not isinstance(block, ct.NonlinearIOSystem):
+            raise ValueError(f"{what} must be a control.NonlinearIOSystem, got "
+                             f"{type(block).__name__}")
     if substeps is None:
         substeps = max(1, math.ceil(dt / 1e-3 - 1e-9))
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:

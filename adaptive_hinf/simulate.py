@@ -10,7 +10,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ._fused import fuse
-from ._naming import SimulationError
+from ._naming import SimulationError, as_real_array, check_params, check_positive
 
 __all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
            "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_NPOINTS"]
@@ -92,10 +92,17 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     >>> resp.outputs.shape
     (10, 2001)
     """
+    if not isinstance(system, ct.NonlinearIOSystem):
+        raise ValueError(f"system must be a control.NonlinearIOSystem (e.g. from "
+                         f"closed_loop), got {type(system).__name__}")
     if system.ninputs:
         raise ValueError(f"{system.name} has {system.ninputs} inputs; simulate runs "
                          "closed loops without external inputs")
-    timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
+    timepts = np.atleast_1d(as_real_array(timepts, "timepts"))
+    initial_state = as_real_array(initial_state, "initial_state")
+    rtol = check_positive(rtol, "rtol")
+    atol = check_positive(atol, "atol")
+    params = check_params(params, system.params)
     if timepts.size == 1:
         T = float(timepts[0])
         if not (np.isfinite(T) and T > 0):
@@ -260,9 +267,26 @@ def tracking_error(response, components=None) -> np.ndarray:
     numpy.ndarray
         Shape (len(components), number of samples).
     """
+    if not isinstance(response, ct.TimeResponseData):
+        raise ValueError(f"response must be a control.TimeResponseData, got "
+                         f"{type(response).__name__}")
     labels = list(response.output_labels)
     n = sum(1 for lab in labels if lab.startswith("yr[")) - 1
-    comps = range(n) if components is None else components
+    if n < 1:
+        raise ValueError("response has no reference outputs yr[0..n]: not a closed loop "
+                         "of this toolbox")
+    if components is None:
+        comps = range(n)
+    else:
+        if isinstance(components, (str, bytes)) or not hasattr(components, "__iter__"):
+            raise ValueError(f"components must be a sequence of indices in 0..{n - 1}, "
+                             f"got {components!r}")
+        comps = list(components)
+        for k in comps:
+            if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) \
+                    or not 0 <= k < n:
+                raise ValueError(f"components must be indices in 0..{n - 1} (the error "
+                                 f"E has {n} components), got {components!r}")
     return np.array([np.asarray(response.outputs)[i] - _signal(response, f"yr[{i}]")
                      for i in comps])
 
@@ -280,8 +304,8 @@ def tracking_metrics(response, components=None) -> dict:
     * ``max_abs_u``: the largest ``|u|``;
     * ``rhs_evaluations`` and ``wall_time_s`` when the response has them.
     """
-    t = np.asarray(response.time)
     e = tracking_error(response, components)
+    t = np.asarray(response.time)
     T = float(t[-1])
     late = t >= T - 5.0
     out = {

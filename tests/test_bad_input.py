@@ -641,9 +641,6 @@ def test_controllers_refuse_a_nonsymmetric_P(P, fn):
     assert "symmetric" in str(exc)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "controllers.py hinf_controller/adaptive_controller: name is not checked; "
-    "name=5 or None gives a TypeError from re/python-control internals"))
 @FEW
 @given(name=st.sampled_from([5, None, 1.5]),
        fn=st.sampled_from([ah.hinf_controller, ah.adaptive_controller]))
@@ -652,9 +649,6 @@ def test_controllers_refuse_bad_name(name, fn):
     refused(lambda: fn(_bounds(), K2, P2, name=name, **kwargs), "name")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "controllers.py TrackingController.__init__: theorem is not checked; "
-    "TrackingController(3, ...) builds a block"))
 def test_TrackingController_refuses_bad_theorem():
     refused(lambda: ah.TrackingController(3, _bounds(), K2, P2, 0.09, (0.5, 0.1, 0.5, 0.1),
                                           1e-3, name="controller"), "theorem")
@@ -670,9 +664,6 @@ def test_adaptation_law_refuses_bad_input(which, data):
     refused(lambda: ah.adaptation_law(**args), which)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "adaptation.py adaptation_law: name is not checked; name=5 gives a TypeError "
-    "from re/python-control internals"))
 @FEW
 @given(name=st.sampled_from([5, None, 1.5]))
 def test_adaptation_law_refuses_bad_name(name):
@@ -716,10 +707,6 @@ def test_initial_state_refuses_unknown_block():
     refused(lambda: ah.initial_state(_scenario().system, {"plnt": [0.0, 0.0]}), "plnt")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "closed_loop.py initial_state: values is not checked to be a dict, nor each "
-    "value to be numeric: values=None gives 'NoneType' object is not iterable, "
-    "{'plant': 'abc'} a numpy ValueError that does not name the block"))
 @FEW
 @given(values=st.sampled_from([None, 1.0, {"plant": "abc"}, {"plant": None},
                                {"plant": [1j, 0.0]}]))
@@ -727,9 +714,6 @@ def test_initial_state_refuses_bad_values_type(values):
     refused(lambda: ah.initial_state(_scenario().system, values), "values", "plant")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "closed_loop.py initial_state: system is not checked; None gives an "
-    "AttributeError ('NoneType' object has no attribute 'syslist')"))
 @FEW
 @given(system=st.sampled_from([None, 1.0, "closed_loop"]))
 def test_initial_state_refuses_bad_system(system):
@@ -761,10 +745,6 @@ def test_simulate_refuses_an_open_loop():
     refused(lambda: ah.simulate(ah.cart_pendulum(), SHORT, [0.0, 0.0]), "inputs")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py simulate: timepts and initial_state are converted with "
-    "np.asarray(dtype=float) unguarded; a string gives numpy's 'could not convert "
-    "string to float', which does not name the argument"))
 @FEW
 @given(which=st.sampled_from(["timepts", "initial_state"]),
        v=st.sampled_from(["abc", None, [0.0, "x"]]))
@@ -774,19 +754,12 @@ def test_simulate_refuses_non_numeric_arrays(which, v):
     refused(lambda: ah.simulate(s.system, **args), which)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py simulate: system is not checked; None or a number gives an "
-    "AttributeError ('NoneType' object has no attribute 'ninputs')"))
 @FEW
 @given(system=st.sampled_from([None, 1.0, "closed_loop"]))
 def test_simulate_refuses_bad_system(system):
     refused(lambda: ah.simulate(system, SHORT, [0.0, 0.0, 0.0]), "system")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py simulate: rtol and atol are not checked; NaN or inf runs "
-    "(ending in an unrelated b(X) <= 0 SimulationError or a result), a negative "
-    "rtol only gives scipy's warning"))
 @FEW
 @given(which=st.sampled_from(["rtol", "atol"]),
        v=st.sampled_from([NAN, INF, -1.0, 0.0, "1e-6", None]))
@@ -810,12 +783,6 @@ PARAM_CASES = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py simulate: params overrides are not validated against the "
-    "blocks' own checks: a negative gamma or sigma runs silently, delta <= 0 makes "
-    "the solver crawl (hangs for minutes on 1 s), r = 0 raises ZeroDivisionError "
-    "from controllers.py setup, NaN ends in a SimulationError naming the state "
-    "but not the parameter, a string a TypeError from the generated code"))
 @pytest.mark.parametrize("key,value", PARAM_CASES)
 def test_simulate_refuses_bad_params(key, value):
     s = _scenario()
@@ -824,10 +791,6 @@ def test_simulate_refuses_bad_params(key, value):
                 key)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py simulate: params keys are not checked; a misspelt key "
-    "('adaptation.gama') is silently ignored, a non-dict (a list) gives a "
-    "TypeError from python-control's nlsys"))
 @pytest.mark.parametrize("params", [{"adaptation.gama": 1.0}, {"gamma": 1.0}, [1.0]])
 def test_simulate_refuses_unknown_params(params):
     s = _scenario()
@@ -850,29 +813,17 @@ def test_tracking_metrics_refuses_out_of_range_components(components):
             "components")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py tracking_error/tracking_metrics: a component index n (= 2 for "
-    "the cart-pendulum, whose error has components 0 and 1) is accepted and "
-    "returns outputs[2] - yr[2], i.e. yr[0] - yr[2], silently meaningless; "
-    "suggested check: 0 <= k < n for every component"))
 @pytest.mark.parametrize("fn", [ah.tracking_metrics, ah.tracking_error])
 def test_tracking_error_refuses_component_n(fn):
     refused(lambda: fn(_response(), [2]), "components")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py tracking_metrics/tracking_error: components is not checked: "
-    "'a' gives numpy's IndexError, an int 'int' object is not iterable, [0.5] a "
-    "numpy IndexError"))
 @FEW
 @given(components=st.sampled_from(["a", 0, [0.5], [None], [True]]))
 def test_tracking_metrics_refuses_bad_components(components):
     refused(lambda: ah.tracking_metrics(_response(), components), "components")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "simulate.py tracking_metrics: response is not checked; None gives an "
-    "AttributeError ('NoneType' object has no attribute 'time')"))
 @FEW
 @given(response=st.sampled_from([None, 1.0, np.zeros((3, 3))]))
 def test_tracking_metrics_refuses_bad_response(response):
@@ -894,10 +845,6 @@ def test_cart_pendulum_scenario_refuses_bad_rho(rho):
     refused(lambda: ah.paper.cart_pendulum_scenario(rho=rho), "rho")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "paper.py _check_rho: rho = 1e-200 or 1e200 is accepted by the check, and "
-    "r = rho^2 underflows to 0 or overflows to inf: the error then names r, which "
-    "the user did not pass; a string '0.3' and True are accepted as numbers"))
 @pytest.mark.parametrize("rho", [1e-200, 1e200, "0.3", True])
 def test_cart_pendulum_scenario_names_rho(rho):
     refused(lambda: ah.paper.cart_pendulum_scenario(rho=rho), "rho")
@@ -911,9 +858,6 @@ def test_genesio_tesi_scenario_refuses_bad_P(P):
     refused(lambda: ah.paper.genesio_tesi_scenario(P=P), "P")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "paper.py genesio_tesi_scenario: a matrix P of non-numbers goes to "
-    "np.asarray(dtype=float) unguarded (numpy's 'could not convert string to float')"))
 def test_genesio_tesi_scenario_refuses_non_numeric_P():
     refused(lambda: ah.paper.genesio_tesi_scenario(P=[["a"] * 3] * 3), "P")
 
@@ -924,9 +868,6 @@ def test_scenario_refuses_unknown_name(name):
     refused(lambda: ah.paper.scenario(name), "scenario")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "paper.py scenario: name is looked up in a dict unguarded; an unhashable name "
-    "(a list) gives TypeError: unhashable type: 'list'"))
 def test_scenario_refuses_unhashable_name():
     refused(lambda: ah.paper.scenario(["genesio_tesi"]), "scenario")
 
@@ -943,10 +884,6 @@ def test_saturation_refuses_bad_limits(which, data):
         refused(lambda: ah.saturation(1.0, lower=lower), "lower")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "actuators.py saturation: lower is converted with float() unguarded ('x' "
-    "gives 'could not convert string to float', a list a TypeError that names no "
-    "argument), and name is not checked (5 gives a TypeError from re)"))
 @pytest.mark.parametrize("kwargs", [{"lower": "x"}, {"lower": [0.0]}, {"name": 5}])
 def test_saturation_refuses_non_numeric_lower_and_bad_name(kwargs):
     refused(lambda: ah.saturation(1.0, **kwargs), *kwargs)
@@ -966,11 +903,6 @@ def test_sinusoidal_noise_refuses_bad_input(which, data):
     refused(lambda: ah.sinusoidal_noise(**args), which)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "actuators.py sinusoidal_noise: terms is not checked (0: ZeroDivisionError, "
-    "-1: numpy 'negative dimensions'), seed not checked (numpy's bit_generator "
-    "errors), band of the wrong length or type and a non-numeric or "
-    "wrong-length amplitude give numpy/unpacking errors that name no argument"))
 @pytest.mark.parametrize("kwargs", [{"terms": 0}, {"terms": -1}, {"seed": -1}, {"seed": "a"},
                                     {"band": (1.0,)}, {"band": "ab"}, {"amplitude": "x"},
                                     {"amplitude": [0.1, 0.1, 0.1]}])
@@ -989,10 +921,6 @@ def test_noisy_sensor_refuses_bad_input(which, data):
         refused(lambda: ah.noisy_sensor(2, noise), "noise")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "actuators.py noisy_sensor: noise(0) is checked for its length but not for "
-    "finiteness; a noise returning NaN is accepted (the loop then fails later "
-    "naming the state, not the sensor)"))
 def test_noisy_sensor_refuses_nan_noise():
     refused(lambda: ah.noisy_sensor(2, lambda t: np.array([NAN, 0.0])), "noise")
 
@@ -1021,10 +949,6 @@ def test_sampled_controller_refuses_a_non_controller():
     refused(lambda: ah.sampled_controller(None, 0.01), "controller")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "sampled.py sampled_adaptation_law / sampled_plant / sampled_closed_loop: "
-    "the blocks are not checked; None gives an AttributeError ('NoneType' object "
-    "has no attribute 'name')"))
 @pytest.mark.parametrize("which", ["adaptation", "plant", "loop"])
 def test_sampled_blocks_refuse_non_blocks(which):
     b = _scenario().blocks

@@ -534,7 +534,9 @@ class TestAdaptationLaw:
         assert law.input_labels == ["phi_s_norm"]
         assert law.output_labels == ["alpha_hat"]
         assert law.state_labels == ["alpha_hat"]
-        assert law.params == {"adaptation.gamma": 0.5}
+        # the paper's law: no leakage, no projection bound
+        assert law.params == {"adaptation.gamma": 0.5, "adaptation.leakage": 0.0,
+                              "adaptation.alpha_max": float("inf")}
         # alpha_hat' = gamma * input = 0.5 * 2 = 1
         np.testing.assert_allclose(law.dynamics(0.0, [3.0], [2.0]), [1.0])
         np.testing.assert_allclose(law.output(0.0, [3.0], [2.0]), [3.0])
@@ -543,7 +545,8 @@ class TestAdaptationLaw:
 
     def test_named(self):
         law = ah.adaptation_law(0.2, name="adapt2")
-        assert law.params == {"adapt2.gamma": 0.2}
+        assert law.params == {"adapt2.gamma": 0.2, "adapt2.leakage": 0.0,
+                              "adapt2.alpha_max": float("inf")}
         np.testing.assert_allclose(law.dynamics(1.0, [0.0], [5.0]), [1.0])
 
     @pytest.mark.parametrize("gamma", [0.0, -1.0, float("nan")])
