@@ -36,7 +36,8 @@ class FusedSystem:
     outputs : callable
         ``outputs(t, x) -> y``, the system's outputs.
     counter : list
-        ``[number of rhs calls, last t, last x]``.
+        ``[number of rhs calls, last t, last x, budget]``: past the budget of
+        calls the right-hand side raises :class:`SimulationError`.
     source : str
         The generated code, for inspection.
     """
@@ -187,6 +188,8 @@ def fuse(system, params: dict | None = None, *, inputs: bool = False
     src = (
         f"def _rhs({args}):\n"
         "    _counter[0] += 1\n"
+        "    if _counter[0] > _counter[3]:\n"
+        "        _over_budget(t, x)\n"
         "    _counter[1] = t\n"
         "    _counter[2] = x\n"
         f"{head}{body(out_lines)}\n{body(upd_lines)}\n"
@@ -198,11 +201,20 @@ def fuse(system, params: dict | None = None, *, inputs: bool = False
         f"def _outputs({args}):\n"
         f"{head}{body(out_lines)}\n"
         f"    return _array([{', '.join(sys_out)}])\n")
-    counter = [0, None, None]
+    counter = [0, None, None, float("inf")]
     ns["_counter"] = counter
+    ns["_over_budget"] = _over_budget_factory(system, counter)
     ns["_nonfinite"] = _nonfinite_factory(system.state_labels)
     exec(compile(src, f"<fused {system.name}>", "exec"), ns)  # noqa: S102
     return FusedSystem(ns["_rhs"], ns["_outputs"], counter, src), None
+
+
+def _over_budget_factory(system, counter):
+    def _over_budget(t, x):
+        from .simulate import _budget_error
+        raise _budget_error(system, counter[3], t, x)
+
+    return _over_budget
 
 
 def _nonfinite_factory(labels):

@@ -13,18 +13,20 @@ from ._fused import fuse
 from ._naming import SimulationError, as_real_array, check_params, check_positive
 
 __all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
-           "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_NPOINTS"]
+           "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_NPOINTS", "DEFAULT_MAX_EVALUATIONS"]
 
 DEFAULT_METHOD = "LSODA"
 DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-9
 DEFAULT_NPOINTS = 2001
+DEFAULT_MAX_EVALUATIONS = 2_000_000
 
 
 def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
              params: dict | None = None, method: str = DEFAULT_METHOD,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-             fast: bool = True, **solve_ivp_options) -> ct.TimeResponseData:
+             fast: bool = True, max_evaluations: int = DEFAULT_MAX_EVALUATIONS,
+             **solve_ivp_options) -> ct.TimeResponseData:
     """Simulate a closed loop with no external inputs.
 
     The same experiment as ``control.input_output_response(system, timepts,
@@ -68,6 +70,12 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
     fast : bool, optional
         Use the fused right-hand side when possible (default); ``False``
         always uses python-control's evaluation.
+    max_evaluations : int, optional
+        Budget of right-hand-side evaluations (default 2,000,000, about half a
+        minute): a solver grinding through a nearly discontinuous law is
+        stopped with a :class:`SimulationError` naming the time, the cause and
+        the remedy instead of running for hours.  The paper's scenarios need
+        at most 0.8 million for 1000 s.
     **solve_ivp_options
         Passed to :func:`scipy.integrate.solve_ivp` (e.g. ``max_step``).
 
@@ -100,6 +108,9 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
                          "closed loops without external inputs")
     timepts = np.atleast_1d(as_real_array(timepts, "timepts"))
     initial_state = as_real_array(initial_state, "initial_state")
+    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, (int, np.integer)) \
+            or max_evaluations < 1:
+        raise ValueError(f"max_evaluations must be an integer >= 1, got {max_evaluations!r}")
     rtol = check_positive(rtol, "rtol")
     atol = check_positive(atol, "atol")
     params = check_params(params, system.params)
@@ -133,6 +144,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
         rhs, out, counter = fused.rhs, fused.outputs, fused.counter
     labels = system.state_labels
     counter[1], counter[2] = timepts[0], x0
+    counter[3] = max_evaluations
 
     start = _time.perf_counter()
     soln = solve_ivp(rhs, (timepts[0], timepts[-1]), x0, method=method, t_eval=timepts,
@@ -215,10 +227,12 @@ def _python_control_path(system, params):
     u0 = np.zeros(0)
     rhs_sys, out_sys = system._rhs, system._out
     labels = system.state_labels
-    counter = [0, None, None]
+    counter = [0, None, None, float("inf")]
 
     def rhs(t, x):
         counter[0] += 1
+        if counter[0] > counter[3]:
+            raise _budget_error(system, counter[3], t, x)
         counter[1], counter[2] = t, x
         dx = rhs_sys(t, x, u0)
         if not np.isfinite(dx).all():
@@ -231,6 +245,17 @@ def _python_control_path(system, params):
         return out_sys(t, x, u0)
 
     return rhs, out, counter
+
+
+def _budget_error(system, budget, t, x) -> SimulationError:
+    causes = [c for c in (_diagnose(b, t) for b in getattr(system, "syslist", ())) if c]
+    return SimulationError(
+        f"the solver used up its budget of {budget} right-hand-side evaluations at "
+        f"t = {t:.6g} s, state {_describe(system.state_labels, x)}"
+        + "".join(f"; cause: {c}" for c in causes)
+        + ("; or raise max_evaluations" if causes else
+           "; remedy: find why the loop is so stiff (a noisy or discontinuous signal, "
+           "the tolerances), or raise max_evaluations"))
 
 
 def _diagnose(block, t):

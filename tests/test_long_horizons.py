@@ -59,3 +59,21 @@ def test_singular_state_is_refused_with_b_time_and_state():
         s.simulate(X0=[1.6, 0.0])
     msg = str(err.value)
     assert "b(X)" in msg and "t = 0 s" in msg and "1.6" in msg
+
+
+def test_grinding_solver_is_stopped_by_the_evaluation_budget():
+    # Measured: the strict Genesio-Tesi law does not make LSODA fail; it grinds
+    # (2 million evaluations reach only t = 117 s).  The budget stops it with the cause.
+    s = ah.paper.genesio_tesi_scenario(strict=True)
+    with pytest.raises(ah.SimulationError) as err:
+        s.simulate(T=150.0, max_evaluations=300_000)
+    msg = str(err.value)
+    assert "budget of 300000" in msg and "smoothing terms" in msg
+    assert "max_evaluations" in msg and "t = " in msg
+
+
+def test_budget_is_checked():
+    s = ah.paper.cart_pendulum_scenario(1, 1.0)
+    for bad in (0, -5, 1.5, True):
+        with pytest.raises(ValueError, match="max_evaluations"):
+            s.simulate(T=1.0, max_evaluations=bad)
