@@ -58,13 +58,13 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
         atol 1e-9, every paper scenario): the smoothing terms
         ``delta_i e^{-sigma_i t}`` shrink and the loop stiffens, so the
         explicit methods need far more evaluations: on the cart-pendulum
-        (20 s) RK45, python-control's default, needed 90k-155k, DOP853
-        110k-165k and RK23 60k-100k against 3.8k-5.2k for LSODA, and on
-        Genesio-Tesi (60 s) RK45 and DOP853 had not finished after 10^6
-        against 11.8k for LSODA.  Of the implicit methods, BDF needed about as
-        many evaluations as LSODA but took longer, and Radau twice as many.
-        Against a Radau reference at rtol 1e-10, LSODA's largest state error
-        was 3e-6 to 1.4e-5 on the cart-pendulum and 8e-4 on Genesio-Tesi.
+        (20 s) RK45, python-control's default, needed 90k-153k, DOP853
+        110k-164k and RK23 63k-98k against 3.5k-5.2k for LSODA, and on
+        Genesio-Tesi (60 s) all three had not finished after 10^6 against
+        11.9k-14.6k for LSODA.  BDF needed about as many evaluations as LSODA
+        but took 2-4 times as long, Radau twice as many.  Against a Radau
+        reference at rtol 1e-10, LSODA's largest state error was 2e-6 to
+        1.4e-5 on the cart-pendulum and 8e-4 to 1.4e-3 on Genesio-Tesi.
     rtol, atol : float, optional
         Tolerances, default 1e-6 and 1e-9.
     fast : bool, optional
@@ -151,12 +151,10 @@ def simulate(system: ct.NonlinearIOSystem, timepts, initial_state, *,
                      rtol=rtol, atol=atol, **solve_ivp_options)
     wall = _time.perf_counter() - start
     if not soln.success:
-        causes = [c for c in (_diagnose(b, counter[1]) for b in getattr(system, "syslist", ()))
-                  if c]
         raise SimulationError(
             f"solver {method} stopped at t = {counter[1]:.6g} s of {timepts[-1]:g} s: "
             f"{soln.message}; state {_describe(labels, counter[2])}"
-            + "".join(f"; cause: {c}" for c in causes))
+            + "".join(f"; cause: {c}" for c in _causes(system, counter[1])))
     count = counter[0]
 
     y = np.empty((system.noutputs, soln.t.size))
@@ -248,7 +246,7 @@ def _python_control_path(system, params):
 
 
 def _budget_error(system, budget, t, x) -> SimulationError:
-    causes = [c for c in (_diagnose(b, t) for b in getattr(system, "syslist", ())) if c]
+    causes = _causes(system, t)
     return SimulationError(
         f"the solver used up its budget of {budget} right-hand-side evaluations at "
         f"t = {t:.6g} s, state {_describe(system.state_labels, x)}"
@@ -258,9 +256,15 @@ def _budget_error(system, budget, t, x) -> SimulationError:
            "the tolerances), or raise max_evaluations"))
 
 
-def _diagnose(block, t):
-    diagnose = getattr(block, "diagnose", None)
-    return diagnose(t, block._current_params) if diagnose else None
+def _causes(system, t) -> list[str]:
+    """What the blocks that can tell say about a solver stop at t."""
+    causes = []
+    for block in getattr(system, "syslist", ()):
+        diagnose = getattr(block, "diagnose", None)
+        cause = diagnose(t, block._current_params) if diagnose else None
+        if cause:
+            causes.append(cause)
+    return causes
 
 
 def _describe(labels, values) -> str:
