@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["BlockCode", "MATH", "block_functions", "rename"]
+__all__ = ["BlockCode", "MATH", "block_functions", "make_block", "rename"]
 
 #: Names every template may use.
 MATH = {"sin": math.sin, "cos": math.cos, "exp": math.exp, "sqrt": math.sqrt,
@@ -149,3 +149,15 @@ def block_functions(code: BlockCode, name: str):
         return compiled(params)[2](t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
 
     return (updfcn if nx else None), outfcn
+
+
+def make_block(code: BlockCode, name: str, **kwargs):
+    """A :class:`control.NonlinearIOSystem` whose functions come from ``code``
+    (``kwargs``: python-control's ``inputs``, ``outputs``, ``states``,
+    ``params``, ``dt``), carrying ``code`` for :func:`adaptive_hinf._fused.fuse`."""
+    import control as ct
+
+    updfcn, outfcn = block_functions(code, name)
+    sys = ct.nlsys(updfcn, outfcn, name=name, **kwargs)
+    sys._code = code
+    return sys

@@ -7,7 +7,7 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
-from ._codegen import BlockCode, block_functions
+from ._codegen import BlockCode, make_block
 from ._naming import (as_real_array, check_finite, check_name, check_positive, param_keys,
                       state_names)
 
@@ -61,11 +61,8 @@ def saturation(limit: float, *, lower: float | None = None, name: str = "actuato
 
     code = BlockCode(1, 1, 0, setup,
                      "y0 = k_hi if u0 > k_hi else (k_lo if u0 < k_lo else u0)")
-    outfcn = block_functions(code, name)[1]
-    sys = ct.nlsys(None, outfcn, inputs=["u_cmd"], outputs=["u"], name=name,
-                   params={keys["lower"]: lo, keys["upper"]: hi})
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=["u_cmd"], outputs=["u"],
+                      params={keys["lower"]: lo, keys["upper"]: hi})
 
 
 def sinusoidal_noise(amplitude, n: int, *, terms: int = 30, band=(20.0, 200.0),
@@ -152,8 +149,4 @@ def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "s
         raise ValueError(f"noise(t) must be finite, got noise(0) = {v0}")
     output = "_v = k_noise(t)\n" + "\n".join(f"y{i} = u{i} + float(_v[{i}])" for i in range(n))
     code = BlockCode(n, n, 0, lambda params: {"k_noise": noise}, output)
-    outfcn = block_functions(code, name)[1]
-    sys = ct.nlsys(None, outfcn, inputs=state_names(n), outputs=state_names(n, "xm"),
-                   name=name)
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=state_names(n), outputs=state_names(n, "xm"))

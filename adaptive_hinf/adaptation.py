@@ -6,7 +6,7 @@ import math
 
 import control as ct
 
-from ._codegen import BlockCode, block_functions
+from ._codegen import BlockCode, make_block
 from ._naming import check_name, check_positive, param_keys
 
 __all__ = ["adaptation_law"]
@@ -75,8 +75,5 @@ def adaptation_law(gamma: float, *, leakage: float = 0.0, alpha_max: float | Non
                      "_r = k_gamma * (u0 - k_leak * x0)\n"
                      "dx0 = _r if (x0 < k_amax or _r < 0.0) else 0.0",
                      feedthrough=False, state_outputs=True)
-    updfcn, outfcn = block_functions(code, name)
-    sys = ct.nlsys(updfcn, outfcn, inputs=["phi_s_norm"], outputs=["alpha_hat"],
-                   states=["alpha_hat"], name=name, params={kg: g, kl: leak, km: amax})
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=["phi_s_norm"], outputs=["alpha_hat"],
+                      states=["alpha_hat"], params={kg: g, kl: leak, km: amax})

@@ -873,6 +873,7 @@ def smallest_attenuation(A, B, Q, r: float, *, method: str = "lmi",
     >>> round(ah.design.smallest_attenuation(A, B, Q, 0.09), 4)
     0.2846
     """
+    r = check_positive(r, "r")
     A, B, Q, _, r = _design_inputs(A, B, Q, None, r)
     if method == "hamiltonian":
         N, _ = _hinf_norm(A, B, Q)

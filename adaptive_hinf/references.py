@@ -13,7 +13,7 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
-from ._codegen import BlockCode, block_functions
+from ._codegen import BlockCode, make_block
 from ._naming import (as_real_array, check_finite, check_name, check_positive, param_keys,
                       reference_names, state_names)
 
@@ -22,11 +22,7 @@ __all__ = ["sinusoid_reference", "function_reference", "drive_reference",
 
 
 def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
-    """A NonlinearIOSystem whose functions come from ``code``."""
-    updfcn, outfcn = block_functions(code, name)
-    sys = ct.nlsys(updfcn, outfcn, inputs=[], name=name, **kwargs)
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=[], **kwargs)
 
 
 _MAX_ORDER = 1000

@@ -17,7 +17,7 @@ import math
 import control as ct
 import numpy as np
 
-from ._codegen import BlockCode, block_functions
+from ._codegen import BlockCode, make_block
 from ._fused import fuse
 from ._naming import SimulationError, check_positive
 from .controllers import TrackingController
@@ -97,12 +97,9 @@ def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
                      "dx0 = _n if not (_n > k_amax and _n > x0) else "
                      "(x0 if x0 > k_amax else k_amax)",
                      feedthrough=False, state_outputs=True)
-    update, output = block_functions(code, name)
-    sys = ct.nlsys(update, output, inputs=adaptation.input_labels,
-                   outputs=adaptation.output_labels, states=adaptation.state_labels,
-                   params=dict(p), dt=dt, name=name)
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=adaptation.input_labels,
+                      outputs=adaptation.output_labels, states=adaptation.state_labels,
+                      params=dict(p), dt=dt)
 
 
 def sampled_plant(plant, reference, disturbance, dt: float, *, substeps: int | None = None,
@@ -182,11 +179,8 @@ def sampled_plant(plant, reference, disturbance, dt: float, *, substeps: int | N
         "_xn = k_step(t, X, np.array([u0]))\n"
         + "\n".join(f"dx{i} = float(_xn[{i}])" for i in range(nx)),
         feedthrough=False)
-    update, output = block_functions(code, name)
-    sys = ct.nlsys(update, output, inputs=["u"], outputs=labels, states=cont.state_labels,
-                   params=dict(cont.params), dt=dt, name=name)
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=["u"], outputs=labels, states=cont.state_labels,
+                      params=dict(cont.params), dt=dt)
 
 
 def sampled_closed_loop(plant, reference, controller: TrackingController, adaptation,

@@ -7,7 +7,7 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
-from ._codegen import BlockCode, block_functions
+from ._codegen import BlockCode, make_block
 from ._naming import check_finite, check_name, check_positive, param_keys
 
 __all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance"]
@@ -100,7 +100,4 @@ def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
 
 
 def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
-    updfcn, outfcn = block_functions(code, name)
-    sys = ct.nlsys(None, outfcn, inputs=[], outputs=["d"], name=name, **kwargs)
-    sys._code = code
-    return sys
+    return make_block(code, name, inputs=[], outputs=["d"], **kwargs)

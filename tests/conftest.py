@@ -8,10 +8,19 @@ from ``Scenario.simulate()``.  Each costs about 0.7 s (cart, 20 s) or 1.5 s
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import adaptive_hinf as ah
+
+# In CI the property tests draw the same examples every run, so that a run is
+# reproducible; locally they explore new examples each time.
+settings.register_profile("ci", derandomize=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 # Paper values (Sect. 4.1), written here once, independent of the toolbox.
 CART_P = np.array([[20.0, 2.0], [2.0, 6.0]])

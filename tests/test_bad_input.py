@@ -225,6 +225,15 @@ def test_solve_lyapunov_refuses_non_hurwitz_A():
     refused(lambda: design.solve_lyapunov(np.eye(2), np.eye(2)), "A")
 
 
+def _is_finite_square(v, n) -> bool:
+    """Whether v is an n x n array of finite reals (False for ragged or non-numeric v)."""
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return a.shape == (n, n) and bool(np.all(np.isfinite(a)))
+
+
 def _riccati_args(which, value):
     args = {"A": A2, "B": B2, "Q": Q2, "rho": 0.3, "r": 0.09}
     args[which] = value
@@ -257,7 +266,7 @@ def test_solve_riccati_inequality_refuses_bad_input(arg):
 @given(arg=bad_riccati_argument())
 def test_check_riccati_inequality_refuses_bad_input(arg):
     which, v = arg
-    if which == "Q" and np.shape(v) == (2, 2) and np.all(np.isfinite(v)):
+    if which == "Q" and _is_finite_square(v, 2):
         v = np.full((3, 3), 1.0)      # a non-symmetric Q is judged, not refused
     refused(lambda: design.check_riccati_inequality(P2, **_riccati_args(which, v)), which)
 
@@ -503,8 +512,9 @@ def test_audit_refuses_bad_input(which, data):
     elif which == "n_states":
         args["n_states"] = data.draw(BAD_ORDER)
     elif which == "states":
-        args["states"] = data.draw(bad_array((4, 2), ok_shape=lambda s: (
+        v = data.draw(bad_array((4, 2), ok_shape=lambda s: (
             len(s) == 2 and s[1] == 2) or s == (2,)))
+        args["states"] = "none" if v is None else v   # None: no extra states, the default
     elif which == "theta":
         args["theta"] = data.draw(st.sampled_from([1.0, "theta"]))
     else:
