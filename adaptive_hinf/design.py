@@ -269,7 +269,6 @@ def _hinf_norm(A, B, Q, rtol: float = 1e-10) -> tuple[float, float]:
     generously (eigenvalues near the axis): an extra candidate only splits an
     interval, whose midpoints still lie inside it, so the bound stays valid.
     """
-    n = A.shape[0]
     if not np.any(B) or not np.any(Q):
         return 0.0, 0.0
     Qh = _weight_sqrt(Q)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import control as ct
-import numpy as np
 
 from ._codegen import BlockCode, make_block
 from ._naming import check_finite, check_name, check_positive, param_keys
