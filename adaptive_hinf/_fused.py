@@ -70,6 +70,8 @@ def _vector(cmap, start, stop, codes, owner, yoff, xoff, ynames) -> str:
         i = owner[js[0]] if all(j < len(owner) for j in js) else None
         if (i is not None and codes[i].state_outputs and all(owner[j] == i for j in js)
                 and js == list(range(js[0], js[0] + len(js)))):
+            if codes[i].uses_X and js[0] == yoff[i] and len(js) == codes[i].nstates:
+                return f"b{i}_X"          # the view the owner block already made
             a = xoff[i] + js[0] - yoff[i]
             return f"x[{a}:{a + len(js)}]"
     return "np.array([" + ", ".join(_sum_expr(r, ynames) for r in rows) + "])"

@@ -9,7 +9,7 @@ import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._fused import fuse
+from ._fused import _nonfinite_factory, fuse
 from ._naming import SimulationError, as_real_array, check_params, check_positive
 
 __all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
@@ -224,7 +224,7 @@ def _python_control_path(system, params):
     system._update_params(params)
     u0 = np.zeros(0)
     rhs_sys, out_sys = system._rhs, system._out
-    labels = system.state_labels
+    nonfinite = _nonfinite_factory(system.state_labels)
     counter = [0, None, None, float("inf")]
 
     def rhs(t, x):
@@ -234,9 +234,7 @@ def _python_control_path(system, params):
         counter[1], counter[2] = t, x
         dx = rhs_sys(t, x, u0)
         if not np.isfinite(dx).all():
-            raise SimulationError(
-                f"non-finite state derivative at t = {t:.6g} s: "
-                f"{_describe(labels, x)} -> {_describe(labels, dx)}")
+            nonfinite(t, x, dx)
         return dx
 
     def out(t, x):

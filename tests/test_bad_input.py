@@ -21,7 +21,6 @@ Cases that the files owned by other engineers do not handle yet are marked
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import re
 import signal

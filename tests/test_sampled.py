@@ -48,7 +48,7 @@ def test_sampled_plant_integrates_the_continuous_plant():
                           0.01)
     x0 = np.array([0.1, -0.2])
     nxt = sp.dynamics(0.3, x0, [0.0])
-    f, g = s.blocks["plant"].f, s.blocks["plant"].g
+    f = s.blocks["plant"].f
     sol = solve_ivp(lambda t, x: [x[1], f(x, t) + 2 * np.exp(-0.5 * t) * np.sin(5 * t)],
                     (0.3, 0.31), x0, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(nxt, sol.y[:, -1], rtol=0, atol=1e-10)
