@@ -16,11 +16,53 @@ from hypothesis import settings
 
 import adaptive_hinf as ah
 
+# The notebooks' long sweeps and tuning runs take their reduced size in the suite
+# (each notebook reads ADAPTIVE_HINF_NOTEBOOKS; the kernels nbmake starts inherit this
+# process's environment).  Their stored outputs, which the documentation shows, are
+# the full-size runs: ``ADAPTIVE_HINF_NOTEBOOKS=full python -m pytest --nbmake
+# --overwrite notebooks/NAME.ipynb`` (CONTRIBUTING.md).
+os.environ.setdefault("ADAPTIVE_HINF_NOTEBOOKS", "reduced")
+
 # In CI the property tests draw the same examples every run, so that a run is
 # reproducible; locally they explore new examples each time.
 settings.register_profile("ci", derandomize=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+def pytest_report_header(config):
+    """What the run ran with, so that a red run says what moved: the releases of the
+    numerical dependencies, the processor and the SIMD kernels numpy dispatches to
+    (the last bits of ``sin``, ``cos`` and powers, and with them an adaptive
+    integrator's step count, follow the processor family)."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    def ver(name):
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return "not installed"
+
+    deps = ", ".join(f"{name} {ver(name)}"
+                     for name in ("numpy", "scipy", "control", "matplotlib", "numba"))
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            cpu = next((line.split(":", 1)[1].strip() for line in info
+                        if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__
+        simd = " ".join(k for k, v in __cpu_features__.items()
+                        if v and k.startswith(("AVX", "FMA", "X86_V", "NEON", "ASIMD", "SVE")))
+    except ImportError:
+        simd = "unknown"
+    return [f"adaptive_hinf suite with {deps}",
+            f"processor: {cpu} ({platform.machine()}); numpy SIMD: {simd or 'baseline only'}; "
+            f"python {platform.python_version()}"]
+
 
 # Paper values (Sect. 4.1), written here once, independent of the toolbox.
 CART_P = np.array([[20.0, 2.0], [2.0, 6.0]])
