@@ -362,30 +362,7 @@ def test_flexible_joint_end_to_end(runs):
     assert report["(16) corrected"].holds and report["(11) corrected"].holds
 
 
-# --- the README's gallery table -------------------------------------------------------
-
-def test_readme_gallery_table_matches_the_runs(runs):
-    """Every deterministic number of the README's gallery table (printed by
-    ``python -m adaptive_hinf reproduce --out results --gallery --no-plots``)."""
-    import re
-    from pathlib import Path
-
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    block = re.search(r"```\n\$ python -m adaptive_hinf reproduce --out results --gallery"
-                      r".*?```", readme, re.DOTALL).group(0)
-    rows = [line.split() for line in block.splitlines()[4:-1]]
-    assert [row[0] for row in rows] == list(gallery.SCENARIOS)
-    for name, T, emax, frac, umax, ahat, verdict, nfev, _wall in rows:
-        s, r = runs[name]
-        m = s.metrics(r)
-        assert float(T) == m["T"]
-        assert f"{m['max_abs_error_last_5s']:.3e}" == emax, name
-        assert f"{m['max_abs_error_last_5s'] / s.design['amplitude']:.4f}" == frac, name
-        assert f"{m['max_abs_u']:.4g}" == umax, name
-        assert f"{m['alpha_hat_final']:.4g}" == ahat, name
-        assert int(nfev) == m["rhs_evaluations"], name
-        assert verdict == "hold"
-
+# --- the README's gallery table: tests/test_readme.py (tests/readme_tables.py) ----------
 
 def test_reproduce_gallery_writes_every_task_beside_the_paper(tmp_path, capsys):
     """``python -m adaptive_hinf reproduce --gallery``: the gallery's tasks into

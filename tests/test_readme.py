@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import matplotlib
 import pytest
+
+import readme_tables
 
 matplotlib.use("Agg")
 
@@ -38,24 +37,11 @@ def test_quick_start_holds_exactly_two_commands_and_ci_runs_the_second():
     assert cmds[1] in ci.splitlines()
 
 
-def _readme_table() -> dict:
-    block = re.search(r"```\nscenario .*?```", README, re.S).group(0)
-    rows = {}
-    for line in block.splitlines()[3:-1]:
-        name, *vals = line.split()
-        rows[name] = vals
-    return rows
-
-
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
-    """Run the first Quick start command's job (without figures) in a subprocess."""
-    out = tmp_path_factory.mktemp("results")
-    proc = subprocess.run(
-        [sys.executable, "-m", "adaptive_hinf", "reproduce", "--out", str(out),
-         "--no-plots"], capture_output=True, text=True, cwd=ROOT, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    return json.loads((out / "metrics.json").read_text()), proc.stdout
+    """Run the first Quick start command's job, with the gallery and without figures
+    (``python -m adaptive_hinf reproduce --no-plots --gallery``), in a subprocess."""
+    return readme_tables.run_command(tmp_path_factory.mktemp("results"))
 
 
 def test_metrics_json_has_every_scenario_and_field(reproduced):
@@ -70,21 +56,43 @@ def test_metrics_json_has_every_scenario_and_field(reproduced):
         assert set(m) == fields
 
 
-def test_readme_table_matches_a_fresh_reproduction(reproduced):
-    """Every deterministic number of the README's table, to its printed digits."""
+@pytest.mark.parametrize("table", readme_tables.TABLES, ids=lambda t: t.name)
+def test_readme_table_matches_a_fresh_reproduction(reproduced, table):
+    """Every physical number of the README's tables against a fresh run of the command
+    that printed them, within what another machine may change (tests/readme_tables.py:
+    the horizon and the verdicts exactly; errors, alpha_hat and max|u| within the
+    spread of the same runs at other tolerances; counts and wall times not at all)."""
     metrics, stdout = reproduced
-    table = _readme_table()
-    assert set(table) == set(metrics["scenarios"])
-    for name, vals in table.items():
-        m = metrics["scenarios"][name]
-        T, emax, erms, alpha, umax, nfev, _wall = vals
-        assert float(T) == m["T"]
-        assert f"{m['max_abs_error_last_5s']:.3e}" == emax, name
-        assert f"{m['rms_error']:.3e}" == erms, name
-        assert f"{m['alpha_hat_final']:.4f}" == alpha, name
-        assert f"{m['max_abs_u']:.3f}" == umax, name
-        assert int(nfev) == m["rhs_evaluations"], name
+    cells = readme_tables.compare(table, metrics)
+    assert {c.row for c in cells} == set(readme_tables.fresh_metrics(table, metrics))
+    assert {c.field for c in cells} == {f for f in table.columns if f}
+    bad = [str(c) for c in cells if not c.ok]
+    assert not bad, ("README numbers outside their tolerance (rerun "
+                     "`python tests/readme_tables.py --write` if a change meant to move "
+                     "them):\n" + "\n".join(bad))
     assert "max|e| last 5s" in stdout
+    if table is readme_tables.GALLERY:
+        assert all(c.printed == "hold" for c in cells if c.field == "verdict")
+
+
+def test_readme_tables_are_what_the_command_prints_but_counts_and_times(reproduced):
+    """``python tests/readme_tables.py --write`` (the command that rewrites the tables)
+    changes the README's tables and nothing else; a table it writes reads back."""
+    _, stdout = reproduced
+    written = readme_tables.write(stdout, README)
+    for table in readme_tables.TABLES:
+        assert table.block(written).group(1) in stdout
+        rows = readme_tables.readme_rows(table, written)
+        assert list(rows) == list(readme_tables.readme_rows(table))
+    assert re.sub(r"```.*?```", "", README, flags=re.S) == re.sub(r"```.*?```", "", written,
+                                                                  flags=re.S)
+    # the columns left uncompared still say what they are: counts and wall times
+    for table in readme_tables.TABLES:
+        header = table.block(README).group(1).splitlines()[0]
+        assert header.rstrip().endswith("rhs evals  wall [s]")
+        for line in table.block(README).group(1).splitlines()[2:]:
+            nfev, wall = line.split()[-2:]
+            assert int(nfev) > 0 and float(wall) >= 0.0
 
 
 def test_readme_python_blocks_run():
