@@ -1,5 +1,6 @@
 """Command line: ``python -m adaptive_hinf reproduce --out DIR``,
-``python -m adaptive_hinf sweep --scenario NAME -n N --seed S --out DIR``."""
+``python -m adaptive_hinf sweep --scenario NAME -n N --seed S --out DIR``,
+``python -m adaptive_hinf tune [--actuator-lag W] [--out DIR]``."""
 
 from __future__ import annotations
 
@@ -221,6 +222,45 @@ def sweep(scenario_name: str, n: int, seed: int, out: str | os.PathLike, *,
     return res
 
 
+def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = None) -> dict:
+    """The baselines' tuning rule at full size (:func:`adaptive_hinf.baselines.tune` on
+    :data:`~adaptive_hinf.baselines.TUNING_GRID`), every tuned baseline: prints the gain
+    the rule chooses beside the stored one (:data:`~adaptive_hinf.baselines.TUNED_GAINS`,
+    or :data:`~adaptive_hinf.baselines.TUNED_GAINS_LAGGED` behind ``actuator_lag``) and
+    the stored gain's late error over the grid's best, and writes ``out/tuning.json``.
+
+    The test suite re-derives the tuning on a reduced grid; this is the full run (about
+    a minute behind the actuator).  Returns ``{(plant, controller): result of tune}``.
+    """
+    from . import baselines as bl
+
+    stored = bl.TUNED_GAINS if actuator_lag is None else bl.TUNED_GAINS_LAGGED
+    print(f"tuning rule on {len(bl.TUNING_GRID)} values from {bl.TUNING_GRID[0]:g} to "
+          f"{bl.TUNING_GRID[-1]:g}, " + ("ideal actuator" if actuator_lag is None else
+                                         f"behind 1/(1 + s/{actuator_lag:g})"))
+    print(f"{'plant':14s} {'controller':22s} {'knob':15s} {'chosen':>9s} {'stored':>9s} "
+          f"{'late error':>11s} {'stored/best':>11s} {'max|u|':>8s} {'budget':>8s} saturated")
+    results = {}
+    for (plant, controller), gain in stored.items():
+        res = bl.tune(plant, controller, actuator_lag=actuator_lag)
+        runs = {g: e for g, _, e in (res["tried_saturated"] or res["tried"])}
+        ratio = runs[gain] / res["max_abs_error_last_5s"]
+        print(f"{plant:14s} {controller:22s} {bl.TUNING_KNOBS[controller]:15s} "
+              f"{res['gain']:9.3g} {gain:9.3g} {res['max_abs_error_last_5s']:11.4g} "
+              f"{ratio:11.4g} {res['max_abs_u']:8.4g} {res['target']:8.4g} "
+              f"{'yes' if res['u_max'] is not None else 'no'}")
+        results[(plant, controller)] = res
+    if out is not None:
+        path = Path(out)
+        path.mkdir(parents=True, exist_ok=True)
+        payload = {"actuator_lag": actuator_lag, "grid": list(bl.TUNING_GRID),
+                   "runs": [{"plant": p, "controller": c, "stored": stored[(p, c)], **r}
+                            for (p, c), r in results.items()]}
+        (path / "tuning.json").write_text(json.dumps(payload, indent=2) + "\n")
+        print(f"\nwrote {path / 'tuning.json'}")
+    return results
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m adaptive_hinf",
@@ -249,9 +289,20 @@ def main(argv=None) -> int:
                      help="continue the sweep in DIR/sweep.jsonl (only the missing runs)")
     swp.add_argument("--no-plots", action="store_true", help="skip the figures")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tun = sub.add_parser("tune", help="the baselines' tuning rule at full size "
+                         "(adaptive_hinf.baselines.tune), chosen against stored gains")
+    tun.add_argument("--actuator-lag", type=float, default=None,
+                     help="tune behind a first-order actuator of this corner frequency "
+                     "[rad/s] (the stored TUNED_GAINS_LAGGED: 20)")
+    tun.add_argument("--out", default=None, help="directory for tuning.json")
     args = parser.parse_args(argv)
     if args.command == "reproduce":
         reproduce(args.out, args.scenario, plots=not args.no_plots, gallery=args.gallery)
+    elif args.command == "tune":
+        try:
+            tune(args.out, actuator_lag=args.actuator_lag)
+        except ValueError as exc:
+            parser.error(str(exc))
     elif args.command == "sweep":
         try:
             sweep(args.scenario, args.n, args.seed, args.out, workers=args.workers, T=args.T,

@@ -76,7 +76,8 @@ __all__ = ["BaselineController", "Regressor", "cart_pendulum_regressor",
            "linear_hinf_controller", "frozen_adaptation", "comparison_scenario", "compare",
            "ComparisonResult", "tune", "CONTROLLERS", "DISTURBANCES", "TUNING_KNOBS",
            "TUNING_GRID", "TUNED_GAINS", "TUNED_LIMITS", "ACTUATOR_LAG",
-           "TUNED_GAINS_LAGGED", "DEFAULT_OMEGA", "COMPARE_MAX_EVALUATIONS"]
+           "TUNED_GAINS_LAGGED", "TUNING_MAX_EVALUATIONS", "DEFAULT_OMEGA",
+           "COMPARE_MAX_EVALUATIONS"]
 
 
 def _singular(what):
@@ -930,14 +931,23 @@ ACTUATOR_LAG = 20.0
 #: (``TUNING_GRID[k]``; ``tests/test_baselines.py`` runs the tuning again):
 #: behind the actuator every baseline keeps within the budget unsaturated
 #: and no gain sits at the grid's edge.  With an ideal actuator the
-#: sliding modes' thinnest layer wins; behind this one it chatters.
+#: sliding modes' thinnest layer wins; behind this one it chatters, and a
+#: thinner layer needs more evaluations: on Genesio-Tesi 153,000 at 10^-2.4,
+#: 210,000 at 10^-2.6 and 346,000 at 10^-3.  10^-2.6 sits at the tuning's
+#: budget (:data:`TUNING_MAX_EVALUATIONS`), so it finishes within it on some
+#: processors and not on others; the stored layer is the thinnest that
+#: finishes with a margin, 10^-2.4.
 TUNED_GAINS_LAGGED: dict[tuple[str, str], float] = {
     ("cart_pendulum", "certainty_equivalence"): TUNING_GRID[31],   # kd = 10^2.2
     ("cart_pendulum", "sliding_mode"): TUNING_GRID[3],             # boundary layer 10^-3.4
     ("cart_pendulum", "linear_hinf"): TUNING_GRID[13],             # rho = 10^-1.4
     ("genesio_tesi", "certainty_equivalence"): TUNING_GRID[34],    # kd = 10^2.8
-    ("genesio_tesi", "sliding_mode"): TUNING_GRID[7],              # boundary layer 10^-2.6
+    ("genesio_tesi", "sliding_mode"): TUNING_GRID[8],              # boundary layer 10^-2.4
 }
+
+#: The evaluation budget of each tuning run: a run that needs more (a boundary
+#: layer too thin for the actuator, which chatters) does not succeed.
+TUNING_MAX_EVALUATIONS = 200_000
 
 
 def _tuning_runs(plant, controller, values, u_max, lag):
@@ -948,7 +958,7 @@ def _tuning_runs(plant, controller, values, u_max, lag):
         try:
             with warnings.catch_warnings():   # a diverging run overflows: it is recorded
                 warnings.simplefilter("ignore", RuntimeWarning)
-                m = s.metrics(s.simulate(max_evaluations=200_000))
+                m = s.metrics(s.simulate(max_evaluations=TUNING_MAX_EVALUATIONS))
             tried.append((g, m["max_abs_u"], m["max_abs_error_last_5s"]))
         except SimulationError:
             tried.append((g, math.nan, math.nan))
@@ -963,8 +973,9 @@ def tune(plant: str, controller: str, *, target: float | None = None,
     The paper's case is :func:`comparison_scenario` with its defaults (the
     cart-pendulum's Case 1; Genesio-Tesi as in Sect. 4.2).  Every value of
     ``grid`` is run there, without a saturation; among the runs that succeed
-    with a peak ``|u|`` at most ``target`` (default: the peak ``|u|`` of
-    Theorem 1, ``rho = 0.3``, or of Theorem 2 on the same case), the one with
+    (within :data:`TUNING_MAX_EVALUATIONS` evaluations) with a peak ``|u|`` at
+    most ``target`` (default: the peak ``|u|`` of Theorem 1, ``rho = 0.3``, or
+    of Theorem 2 on the same case), the one with
     the smallest late error (``max_abs_error_last_5s``) is chosen: the best
     the baseline does within the same effort.  When no value keeps within the
     budget, the budget is imposed: every value is run again with the control

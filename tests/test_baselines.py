@@ -319,22 +319,60 @@ def test_random_theta_stays_within_its_amplitude():
         assert abs(a) <= 6.0
 
 
-def test_the_tuning_rule_gives_the_stored_gains():
-    for (plant, ctrl), gain in bl.TUNED_GAINS.items():
-        res = bl.tune(plant, ctrl)
-        assert res["gain"] == gain, (plant, ctrl, res)
-        saturated = (plant, ctrl) in bl.TUNED_LIMITS
-        assert res["within_budget"] == (not saturated)
-        assert res["max_abs_u"] <= res["target"]
-        assert res["at_edge"] == (gain in (bl.TUNING_GRID[0], bl.TUNING_GRID[-1]))
-        if saturated:
-            # the stored limit is the budget rounded down (3 decimals)
-            assert res["u_max"] == res["target"]
-            assert res["target"] - 1e-3 < bl.TUNED_LIMITS[(plant, ctrl)] <= res["target"]
-            # no unsaturated value kept within the budget: that is why it is saturated
-            assert all(not u <= res["target"] for _, u, _ in res["tried"])
-        else:
-            assert res["u_max"] is None and res["tried_saturated"] == []
+def _reduced_grid(gain: float) -> list[float]:
+    """The stored gain and its three neighbours on each side on the tuning grid: the
+    suite's size of the tuning (seven runs, against 36; the grid's far ends chatter to
+    the evaluation budget and cost most); ``python -m adaptive_hinf tune
+    [--actuator-lag 20]`` runs the whole grid."""
+    k = bl.TUNING_GRID.index(gain)
+    return list(bl.TUNING_GRID[max(0, k - 3):k + 4])
+
+
+#: A stored gain stays right while its late error is at most this factor times the best
+#: on the grid: it allows the neighbour of the best and refuses a gain two steps away.
+#: One step of the grid is 10^0.2, over which a sliding mode's late error, about
+#: proportional to its layer, moves by 1.585 (two steps: 2.51).  Which of two neighbours
+#: wins can follow the solver's last bits: where their late errors nearly tie, or where a
+#: run sits at the tuning's evaluation budget (behind the actuator, on Genesio-Tesi, the
+#: layer 10^-2.6 needs about TUNING_MAX_EVALUATIONS and finishes on some processors
+#: only, so that 10^-2.6 or the stored 10^-2.4 wins).
+NEAR_TIE = 2.0
+
+
+@pytest.mark.parametrize("lag", [None, bl.ACTUATOR_LAG], ids=["ideal", "lagged"])
+@pytest.mark.parametrize("pair", list(bl.TUNED_GAINS), ids="/".join)
+def test_the_stored_gains_are_what_the_tuning_rule_chooses(pair, lag):
+    """The rule checked on what it optimises, on a reduced grid: the stored gain meets
+    the rule's constraints (the run succeeds within the budget, or saturated at it where
+    no value keeps within it), its late error is within NEAR_TIE of the best, and the
+    rule's choice is the smallest late error among the runs that meet them."""
+    plant, ctrl = pair
+    gain = (bl.TUNED_GAINS if lag is None else bl.TUNED_GAINS_LAGGED)[pair]
+    res = bl.tune(plant, ctrl, grid=_reduced_grid(gain), actuator_lag=lag)
+    saturated = lag is None and pair in bl.TUNED_LIMITS
+    assert res["within_budget"] == (not saturated)
+    runs = res["tried_saturated"] if saturated else res["tried"]
+    ok = {g: e for g, u, e in runs if math.isfinite(e) and (saturated or u <= res["target"])}
+    assert gain in ok, (pair, lag, runs)                       # the constraints
+    assert res["max_abs_error_last_5s"] == min(ok.values())    # the rule
+    assert ok[gain] <= NEAR_TIE * res["max_abs_error_last_5s"], (pair, lag, ok)
+    assert res["max_abs_u"] <= res["target"]
+    # the window holds the rule's optimum: its choice is at the window's edge only where
+    # that is the whole grid's edge (the ideal sliding modes' thinnest layer)
+    window = _reduced_grid(gain)
+    assert res["at_edge"] == (res["gain"] in (window[0], window[-1]))
+    whole = (bl.TUNING_GRID[0], bl.TUNING_GRID[-1])
+    assert not res["at_edge"] or res["gain"] in whole, (pair, lag, runs)
+    if lag is not None:
+        assert res["gain"] not in whole
+    if saturated:
+        # the stored limit is the budget rounded down (3 decimals)
+        assert res["u_max"] == res["target"]
+        assert res["target"] - 1e-3 < bl.TUNED_LIMITS[pair] <= res["target"]
+        # no unsaturated value kept within the budget: that is why it is saturated
+        assert all(not u <= res["target"] for _, u, _ in res["tried"])
+    else:
+        assert res["u_max"] is None and res["tried_saturated"] == []
 
 
 def test_cart_sliding_mode_demands_k_over_b_at_t0():
@@ -448,14 +486,6 @@ def test_compare_applies_one_saturation_to_every_controller():
 
 
 # --- behind an actuator ---------------------------------------------------------------------
-
-def test_the_tuning_behind_the_actuator_gives_the_stored_gains():
-    for (plant, ctrl), gain in bl.TUNED_GAINS_LAGGED.items():
-        res = bl.tune(plant, ctrl, actuator_lag=bl.ACTUATOR_LAG)
-        assert res["gain"] == gain, (plant, ctrl, res)
-        assert res["within_budget"] and not res["at_edge"]
-        assert res["max_abs_u"] <= res["target"]
-
 
 def test_actuator_lag_is_a_first_order_lag_between_controller_and_plant():
     """The plant's input u obeys u' = w (u_cmd - u): checked on the states of
