@@ -222,7 +222,8 @@ def sweep(scenario_name: str, n: int, seed: int, out: str | os.PathLike, *,
     return res
 
 
-def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = None) -> dict:
+def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = None,
+         pairs=None, grid=None) -> dict:
     """The baselines' tuning rule at full size (:func:`adaptive_hinf.baselines.tune` on
     :data:`~adaptive_hinf.baselines.TUNING_GRID`), every tuned baseline: prints the gain
     the rule chooses beside the stored one (:data:`~adaptive_hinf.baselines.TUNED_GAINS`,
@@ -230,19 +231,24 @@ def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = N
     the stored gain's late error over the grid's best, and writes ``out/tuning.json``.
 
     The test suite re-derives the tuning on a reduced grid; this is the full run (about
-    a minute behind the actuator).  Returns ``{(plant, controller): result of tune}``.
+    a minute behind the actuator).  ``pairs`` (``(plant, controller)`` keys of the
+    stored gains) and ``grid`` (values that hold the stored gains) make it smaller.
+    Returns ``{(plant, controller): result of tune}``.
     """
     from . import baselines as bl
 
     stored = bl.TUNED_GAINS if actuator_lag is None else bl.TUNED_GAINS_LAGGED
-    print(f"tuning rule on {len(bl.TUNING_GRID)} values from {bl.TUNING_GRID[0]:g} to "
-          f"{bl.TUNING_GRID[-1]:g}, " + ("ideal actuator" if actuator_lag is None else
-                                         f"behind 1/(1 + s/{actuator_lag:g})"))
+    pairs = list(stored) if pairs is None else [tuple(p) for p in pairs]
+    grid = bl.TUNING_GRID if grid is None else tuple(grid)
+    print(f"tuning rule on {len(grid)} values from {grid[0]:g} to {grid[-1]:g}, "
+          + ("ideal actuator" if actuator_lag is None else
+             f"behind 1/(1 + s/{actuator_lag:g})"))
     print(f"{'plant':14s} {'controller':22s} {'knob':15s} {'chosen':>9s} {'stored':>9s} "
           f"{'late error':>11s} {'stored/best':>11s} {'max|u|':>8s} {'budget':>8s} saturated")
     results = {}
-    for (plant, controller), gain in stored.items():
-        res = bl.tune(plant, controller, actuator_lag=actuator_lag)
+    for plant, controller in pairs:
+        gain = stored[(plant, controller)]
+        res = bl.tune(plant, controller, grid=grid, actuator_lag=actuator_lag)
         runs = {g: e for g, _, e in (res["tried_saturated"] or res["tried"])}
         ratio = runs[gain] / res["max_abs_error_last_5s"]
         print(f"{plant:14s} {controller:22s} {bl.TUNING_KNOBS[controller]:15s} "
@@ -253,7 +259,7 @@ def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = N
     if out is not None:
         path = Path(out)
         path.mkdir(parents=True, exist_ok=True)
-        payload = {"actuator_lag": actuator_lag, "grid": list(bl.TUNING_GRID),
+        payload = {"actuator_lag": actuator_lag, "grid": list(grid),
                    "runs": [{"plant": p, "controller": c, "stored": stored[(p, c)], **r}
                             for (p, c), r in results.items()]}
         (path / "tuning.json").write_text(json.dumps(payload, indent=2) + "\n")

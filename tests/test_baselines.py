@@ -375,6 +375,34 @@ def test_the_stored_gains_are_what_the_tuning_rule_chooses(pair, lag):
         assert res["u_max"] is None and res["tried_saturated"] == []
 
 
+def test_the_tune_command_prints_chosen_and_stored_gains(tmp_path, capsys):
+    """``python -m adaptive_hinf tune``, here on one pair and its window: the rule's
+    choice, the stored gain, the stored gain's late error over the best (1 when they are
+    the same), and tuning.json with every run."""
+    import json
+
+    from adaptive_hinf.__main__ import main, tune
+
+    pair = ("cart_pendulum", "linear_hinf")
+    gain = bl.TUNED_GAINS[pair]
+    res = tune(tmp_path, pairs=[pair], grid=_reduced_grid(gain))
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.startswith("cart_pendulum"))
+    fields = row.split()
+    assert fields[:3] == ["cart_pendulum", "linear_hinf", "rho"]
+    assert float(fields[3]) == pytest.approx(res[pair]["gain"], rel=1e-2)
+    assert float(fields[4]) == pytest.approx(gain, rel=1e-2)
+    ratio = dict((g, e) for g, _, e in res[pair]["tried"])[gain] / res[pair][
+        "max_abs_error_last_5s"]
+    assert float(fields[6]) == pytest.approx(ratio, rel=1e-3) and ratio >= 1.0
+    payload = json.loads((tmp_path / "tuning.json").read_text())
+    assert payload["actuator_lag"] is None and payload["grid"] == _reduced_grid(gain)
+    assert payload["runs"][0]["stored"] == gain and len(payload["runs"][0]["tried"]) == 7
+    with pytest.raises(SystemExit):
+        main(["tune", "--actuator-lag", "-1"])
+    assert "actuator_lag" in capsys.readouterr().err
+
+
 def test_cart_sliding_mode_demands_k_over_b_at_t0():
     """Why the cart's sliding mode needs the saturation: at t = 0 |s| exceeds
     any layer below 0.65, so u = k/b, computed here from the bounds (27)."""
