@@ -1,0 +1,47 @@
+"""The notebook runs (nbmake): a kernel that dies while it starts is started again.
+
+jupyter_client picks the kernel's five TCP ports in this process (bind to port 0,
+read the number, close), writes them to the connection file and starts the kernel,
+which binds them once it has imported ipykernel: seconds later on a loaded machine.
+A port that any other process takes in that window (another kernel's ports, any
+outgoing connection's ephemeral port) stops the kernel in ``init_sockets`` with
+``ZMQError: Address already in use``, and nbclient raises "Kernel died before
+replying to kernel_info" (or, for the iopub port, the kernel hangs and nbclient
+raises "Kernel didn't respond in 60 seconds"), which nbmake reports as
+"NBMAKE INTERNAL ERROR".  jupyter_client documents the race (LocalPortCache,
+jupyter/jupyter_client#487).  No cell has run when either error is raised, so the
+notebook cannot have caused it, and the run is repeated in a fresh kernel (at most
+twice, saying so on stderr).  Any other failure, including every failure after the
+kernel replied, is reported as it is.
+"""
+
+from __future__ import annotations
+
+import sys
+
+_STARTUP_FAILURES = ("Kernel died before replying to kernel_info", "Kernel didn't respond in ")
+_ATTEMPTS = 3
+
+
+def pytest_configure(config):
+    try:
+        from nbmake.nb_run import NotebookRun
+    except ImportError:
+        return
+    if getattr(NotebookRun.execute, "_retries_kernel_start", False):
+        return
+    execute = NotebookRun.execute
+
+    def execute_with_kernel_start_retry(self):
+        for attempt in range(1, _ATTEMPTS + 1):
+            try:
+                return execute(self)
+            except RuntimeError as exc:
+                if attempt == _ATTEMPTS or not str(exc).startswith(_STARTUP_FAILURES):
+                    raise
+                print(f"{self.filename.name}: the kernel failed to start ({exc}); "
+                      f"starting a fresh kernel (attempt {attempt + 1} of {_ATTEMPTS})",
+                      file=sys.stderr)
+
+    execute_with_kernel_start_retry._retries_kernel_start = True
+    NotebookRun.execute = execute_with_kernel_start_retry
