@@ -1,4 +1,15 @@
-"""The notebook runs (nbmake): a kernel that dies while it starts is started again.
+"""The notebook runs (nbmake): their environment, and a kernel that dies while it
+starts is started again.
+
+The kernels nbmake starts inherit this process's environment, set here before any of
+them starts:
+
+* ``ADAPTIVE_HINF_NOTEBOOKS=reduced``: each notebook runs its long sweeps and tuning
+  at a reduced size.  Their stored outputs, which the documentation shows, are the
+  full-size runs: ``ADAPTIVE_HINF_NOTEBOOKS=full python -m pytest --nbmake
+  --overwrite notebooks/NAME.ipynb`` (CONTRIBUTING.md);
+* ``PYTHONFAULTHANDLER=1``: a kernel that dies on a signal prints its threads'
+  stacks into the item's captured stderr, so that a kernel's death says where.
 
 jupyter_client picks the kernel's five TCP ports in this process (bind to port 0,
 read the number, close), writes them to the connection file and starts the kernel,
@@ -17,7 +28,11 @@ kernel replied, is reported as it is.
 
 from __future__ import annotations
 
+import os
 import sys
+
+os.environ.setdefault("ADAPTIVE_HINF_NOTEBOOKS", "reduced")
+os.environ.setdefault("PYTHONFAULTHANDLER", "1")
 
 _STARTUP_FAILURES = ("Kernel died before replying to kernel_info", "Kernel didn't respond in ")
 _ATTEMPTS = 3

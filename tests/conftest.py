@@ -16,13 +16,6 @@ from hypothesis import settings
 
 import adaptive_hinf as ah
 
-# The notebooks' long sweeps and tuning runs take their reduced size in the suite
-# (each notebook reads ADAPTIVE_HINF_NOTEBOOKS; the kernels nbmake starts inherit this
-# process's environment).  Their stored outputs, which the documentation shows, are
-# the full-size runs: ``ADAPTIVE_HINF_NOTEBOOKS=full python -m pytest --nbmake
-# --overwrite notebooks/NAME.ipynb`` (CONTRIBUTING.md).
-os.environ.setdefault("ADAPTIVE_HINF_NOTEBOOKS", "reduced")
-
 # In CI the property tests draw the same examples every run, so that a run is
 # reproducible; locally they explore new examples each time.
 settings.register_profile("ci", derandomize=True)
