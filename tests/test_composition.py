@@ -317,8 +317,10 @@ def test_output_feedback_tracks_within_twice_state_feedback():
     1e-10): max|e| over the last 5 s within 2x of the state-feedback run's
     (2.511e-3, the README table) and |u| below 12 N.  Where 12 N comes from:
     notebook 08 integrates the same loop at rtol 1e-11 with 1 ms samples and
-    prints a peak of 10.953 N (3.753 N with state feedback); at python-control's
-    rtol 1e-6 the late oscillation of u is missed."""
+    prints a peak of 10.938 N on one processor, 10.953 N on another (10.954 N at
+    rtol 1e-10; 3.753 N with state feedback); at python-control's rtol 1e-6 the
+    late oscillation of u is resolved on some processors and missed on others
+    (peaks of 9.104 N and 3.753 N), hence the fine tolerances here."""
     s = ah.paper.cart_pendulum_scenario(1, 0.3)
     state_fb = ah.tracking_metrics(s.simulate(), [0])
     out_fb = ah.tracking_metrics(
