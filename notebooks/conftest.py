@@ -34,6 +34,10 @@ import sys
 os.environ.setdefault("ADAPTIVE_HINF_NOTEBOOKS", "reduced")
 os.environ.setdefault("PYTHONFAULTHANDLER", "1")
 
+# Not a module to collect (``--doctest-modules``): it would be imported as ``conftest``
+# beside tests/conftest.py, and pytest refuses two modules of one name.
+collect_ignore = ["conftest.py"]
+
 _STARTUP_FAILURES = ("Kernel died before replying to kernel_info", "Kernel didn't respond in ")
 _ATTEMPTS = 3
 

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
 import pytest
 from hypothesis import settings
 
 import adaptive_hinf as ah
+
+# Not a module to collect (``--doctest-modules``): beside notebooks/conftest.py, pytest
+# would import it as a second module named ``conftest`` and refuse it.
+collect_ignore = ["conftest.py"]
 
 # In CI the property tests draw the same examples every run, so that a run is
 # reproducible; locally they explore new examples each time.
@@ -55,30 +58,6 @@ def pytest_report_header(config):
     return [f"adaptive_hinf suite with {deps}",
             f"processor: {cpu} ({platform.machine()}); numpy SIMD: {simd or 'baseline only'}; "
             f"python {platform.python_version()}"]
-
-
-# Paper values (Sect. 4.1), written here once, independent of the toolbox.
-CART_P = np.array([[20.0, 2.0], [2.0, 6.0]])
-CART_K = np.array([2.0, 2.0])
-CART_Q = 2.0 * np.eye(2)
-A_CART = np.array([[0.0, 1.0], [-2.0, -2.0]])   # Lambda - B K^T with K = [2, 2]
-B2 = np.array([[0.0], [1.0]])
-# Genesio-Tesi (Sect. 4.2): K = [2, 2, 2]
-A_GT = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-2.0, -2.0, -2.0]])
-GT_PRINTED_P = np.array([[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [10.0, 0.0, 5.0]])
-
-
-def output(response, label):
-    """One output signal of a response, by label."""
-    return np.asarray(response.outputs)[list(response.output_labels).index(label)]
-
-
-def window_max_abs(t, e, a, b):
-    """max |e| over the samples with a <= t <= b (e may be 1-D or (k, N))."""
-    e = np.atleast_2d(e)
-    mask = (t >= a) & (t <= b)
-    assert mask.any()
-    return float(np.abs(e[:, mask]).max())
 
 
 @pytest.fixture(scope="session")

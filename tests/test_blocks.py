@@ -10,7 +10,7 @@ import pytest
 
 import adaptive_hinf as ah
 
-from conftest import CART_P, GT_PRINTED_P
+from paper_values import CART_P, GT_PRINTED_P
 
 RNG_SEED = 20240611
 

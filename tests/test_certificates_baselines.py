@@ -22,7 +22,7 @@ import adaptive_hinf as ah
 from adaptive_hinf import baselines as bl
 from adaptive_hinf.certificates import check
 
-from conftest import output
+from paper_values import output
 
 T = 5.0
 ELL, G0 = 0.3, 9.8            # the cart-pendulum's half-length and gravity (Sect. 4.1)

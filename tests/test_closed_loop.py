@@ -13,7 +13,7 @@ from scipy.linalg import solve_continuous_lyapunov
 
 import adaptive_hinf as ah
 
-from conftest import A_GT, CART_P, output
+from paper_values import A_GT, CART_P, output
 
 TIGHT = dict(rtol=1e-10, atol=1e-12)
 

@@ -11,7 +11,7 @@ from scipy.linalg import solve_continuous_lyapunov
 import adaptive_hinf as ah
 from adaptive_hinf import design
 
-from conftest import A_CART, A_GT, B2, CART_P, CART_Q, GT_PRINTED_P
+from paper_values import A_CART, A_GT, B2, CART_P, CART_Q, GT_PRINTED_P
 
 
 def test_companion_and_closed_loop_matrix():

@@ -22,7 +22,7 @@ import pytest
 
 import adaptive_hinf as ah
 
-from conftest import CART_P, GT_PRINTED_P, output, window_max_abs
+from paper_values import CART_P, GT_PRINTED_P, output, window_max_abs
 
 # --- scenario construction ---------------------------------------------------
 
