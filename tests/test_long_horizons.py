@@ -33,7 +33,8 @@ def test_floor_keeps_the_smoothing_terms_above_it():
 
 
 def test_strict_law_stops_with_time_cause_and_remedy():
-    # Measured: the strict cart case 1, rho = 1 run stops near t = 116 s (LSODA).
+    # Measured: the strict cart case 1, rho = 1 run stops at t = 104 s on one processor,
+    # 116 s on another (LSODA; where it stops follows the last bits of the arithmetic).
     s = ah.paper.cart_pendulum_scenario(1, 1.0, strict=True)
     with pytest.warns(UserWarning), pytest.raises(ah.SimulationError) as err:
         s.simulate(T=300.0)
