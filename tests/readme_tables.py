@@ -45,12 +45,15 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 
 #: The runs that estimate how far another machine's run of the command may land: the
-#: same scenario at its default tolerances times each factor (others step sequences,
-#: as another processor's last bits give; 1/100 is nearly the exact value).
-FACTORS = (0.5, 2.0, 0.01)
+#: same scenario at its default tolerances times each factor (other step sequences, as
+#: another processor's last bits give; 1/100 is nearly the exact value).  Eight of them:
+#: where a run is sensitive (Genesio-Tesi with the printed P does not synchronise, and
+#: its max|u| took 103.82, 104.00 and 104.27 at factors 1, 0.9 and 1.25 on one machine
+#: and 103.82 on another), a few runs can all land on one side.
+FACTORS = (0.5, 0.7, 0.8, 0.9, 1.1, 1.25, 2.0, 0.01)
 #: The README's run is one more step sequence: the tolerance allows it this many times
 #: the spread of the fresh run and those of :data:`FACTORS` about each other.
-SAFETY = 3.0
+SAFETY = 2.0
 #: A floor, relative, for a spread that is zero by luck (the same sample decides every
 #: run, e.g. max|u| at t = 0): five times the default rtol; and for max|u|, the largest
 #: of the 2001 samples of u, 1e-3: where the peak sits on a fast swing of the robust
