@@ -48,8 +48,8 @@ README = ROOT / "README.md"
 #: same scenario at its default tolerances times each factor (other step sequences, as
 #: another processor's last bits give; 1/100 is nearly the exact value).  Eight of them:
 #: where a run is sensitive (Genesio-Tesi with the printed P does not synchronise, and
-#: its max|u| took 103.82, 104.00 and 104.27 at factors 1, 0.9 and 1.25 on one machine
-#: and 103.82 on another), a few runs can all land on one side.
+#: its max|u| took 104.00, 103.82 and 104.27 at factors 1, 0.9 and 1.25 on one machine
+#: and 103.82 at factor 1 on another), a few runs can all land on one side.
 FACTORS = (0.5, 0.7, 0.8, 0.9, 1.1, 1.25, 2.0, 0.01)
 #: The README's run is one more step sequence: the tolerance allows it this many times
 #: the spread of the fresh run and those of :data:`FACTORS` about each other.
@@ -58,7 +58,7 @@ SAFETY = 2.0
 #: run, e.g. max|u| at t = 0): five times the default rtol; and for max|u|, the largest
 #: of the 2001 samples of u, 1e-3: where the peak sits on a fast swing of the robust
 #: term, its sampled value moves more than the states do (Genesio-Tesi: 80.163 on the
-#: machine that wrote the table, 80.2027 on another, 80.2022 by Radau at rtol 1e-10).
+#: machine that wrote the table first, 80.2027 on another, 80.2022 by Radau at rtol 1e-10).
 FLOOR = {"max_abs_u": 1e-3}
 FLOOR_DEFAULT = 1e-6
 
