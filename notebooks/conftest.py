@@ -42,14 +42,9 @@ _STARTUP_FAILURES = ("Kernel died before replying to kernel_info", "Kernel didn'
 _ATTEMPTS = 3
 
 
-def pytest_configure(config):
-    try:
-        from nbmake.nb_run import NotebookRun
-    except ImportError:
-        return
-    if getattr(NotebookRun.execute, "_retries_kernel_start", False):
-        return
-    execute = NotebookRun.execute
+def with_kernel_start_retry(execute):
+    """``execute`` (nbmake's ``NotebookRun.execute``) run again, at most
+    ``_ATTEMPTS`` times in all, when it fails with one of ``_STARTUP_FAILURES``."""
 
     def execute_with_kernel_start_retry(self):
         for attempt in range(1, _ATTEMPTS + 1):
@@ -63,4 +58,13 @@ def pytest_configure(config):
                       file=sys.stderr)
 
     execute_with_kernel_start_retry._retries_kernel_start = True
-    NotebookRun.execute = execute_with_kernel_start_retry
+    return execute_with_kernel_start_retry
+
+
+def pytest_configure(config):
+    try:
+        from nbmake.nb_run import NotebookRun
+    except ImportError:
+        return
+    if not getattr(NotebookRun.execute, "_retries_kernel_start", False):
+        NotebookRun.execute = with_kernel_start_retry(NotebookRun.execute)
