@@ -26,7 +26,9 @@ What another machine may change, and so what is compared:
   steps: on one machine, with the C library's AVX2 and FMA kernels switched off
   (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX``), they moved by 0.2 to 6 % on the
   paper's scenarios and by up to 19 % on the gallery (flexible_joint: 26,063 against
-  21,053), while every physical number kept its printed digits but one.
+  21,053), while the physical numbers kept their printed digits but three: both
+  Genesio-Tesi max|u| (80.203 against 80.204, 103.996 against 103.822) and flexible_joint's
+  late error (1.552e-03 against 1.550e-03).
 """
 
 from __future__ import annotations

@@ -75,7 +75,7 @@ def test_readme_table_matches_a_fresh_reproduction(reproduced, table):
         assert all(c.printed == "hold" for c in cells if c.field == "verdict")
 
 
-def test_readme_tables_are_what_the_command_prints_but_counts_and_times(reproduced):
+def test_write_replaces_the_tables_and_nothing_else(reproduced):
     """``python tests/readme_tables.py --write`` (the command that rewrites the tables)
     changes the README's tables and nothing else; a table it writes reads back."""
     _, stdout = reproduced
