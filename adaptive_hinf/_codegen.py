@@ -34,9 +34,16 @@ import numpy as np
 __all__ = ["BlockCode", "MATH", "ScalarFunction", "block_functions", "inline_calls",
            "make_block", "rename"]
 
+#: The math functions every template may use (one argument each, from :mod:`math`,
+#: which numba compiles too).
+MATH_FUNCTIONS = ("sin", "cos", "tan", "exp", "log", "sqrt", "fabs", "tanh", "sinh",
+                  "cosh", "asin", "acos", "atan", "atan2", "log1p", "expm1", "floor",
+                  "ceil", "hypot")
+#: The constants every template may use.
+MATH_CONSTANTS = {"pi": math.pi, "inf": math.inf}
 #: Names every template may use.
-MATH = {"sin": math.sin, "cos": math.cos, "exp": math.exp, "sqrt": math.sqrt,
-        "fabs": math.fabs, "np": np, "float": float, "_array": np.array}
+MATH = {**{name: getattr(math, name) for name in MATH_FUNCTIONS}, **MATH_CONSTANTS,
+        "np": np, "float": float, "_array": np.array}
 
 
 @dataclass(frozen=True)
@@ -63,6 +70,12 @@ class BlockCode:
     state_outputs : bool
         Whether the outputs are the states (``y_i = x_i``), so that a block
         reading them may read the state vector itself.
+    stops : tuple of str
+        The constants (``k_<name>``) that stop a simulation: each is a
+        callable raising :class:`~adaptive_hinf.SimulationError` (b(X) <= 0, a
+        state outside the model's domain), called on a line of its own in the
+        templates.  The compiled right-hand side replaces such a call by its
+        own stop, and the Python one then raises the same message.
     """
 
     ninputs: int
@@ -74,6 +87,7 @@ class BlockCode:
     feedthrough: bool = True
     vectors: dict = field(default_factory=dict)
     state_outputs: bool = False
+    stops: tuple = ()
     uses_X: bool = field(init=False)
 
     def __post_init__(self):

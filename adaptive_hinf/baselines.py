@@ -438,7 +438,7 @@ def sliding_mode_controller(bounds: UncertaintyBounds, P: ArrayLike, *, alpha: f
            "y1 = _s",
            "y2 = 0.0"])
     code = BlockCode(2 * n + 2, 3, 0, setup, output, feedthrough=True,
-                     vectors={"_X": (0, n)})
+                     vectors={"_X": (0, n)}, stops=("k_fail",))
     return BaselineController("sliding_mode", code, n, {"P": P, "bounds": bounds, **vals},
                               name=name, params={keys[k]: v for k, v in vals.items()})
 
@@ -482,7 +482,7 @@ def _fl_block(kind, model, K, n, BtP, ur, design, name):
                   f"y0 = (u{2 * n} - _f - ({KE}) - k_ur * _s) / _g"]
     lines += ["y1 = _s", "y2 = 0.0"]
     code = BlockCode(2 * n + 2, 3, 0, setup, "\n".join(lines), feedthrough=True,
-                     vectors={"_X": (0, n)})
+                     vectors={"_X": (0, n)}, stops=("k_fail",))
     return BaselineController(kind, code, n, design, name=name, params={})
 
 

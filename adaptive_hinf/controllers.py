@@ -134,7 +134,7 @@ class TrackingController(ct.NonlinearIOSystem):
                "y1 = _s",
                "y2 = _w"])
         self._code = BlockCode(2 * n + 2, 3, 0, setup, output, feedthrough=True,
-                               vectors={"_X": (0, n)})
+                               vectors={"_X": (0, n)}, stops=("k_fail",))
         outfcn = block_functions(self._code, name)[1]
 
         super().__init__(None, outfcn,
