@@ -23,6 +23,7 @@ regressor ``phi_a = [phi; 1]`` (19).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 
 import control as ct
@@ -39,7 +40,15 @@ from ._naming import (
     state_names,
 )
 from .bounds import UncertaintyBounds
-from .design import _as_gain, _square, check_symmetric_positive_definite, closed_loop_matrix
+from .design import (
+    _as_gain,
+    _gain_and_P,
+    _riccati_admissible,
+    _square,
+    check_symmetric_positive_definite,
+    closed_loop_matrix,
+    companion,
+)
 
 __all__ = ["TrackingController", "hinf_controller", "adaptive_controller"]
 
@@ -67,7 +76,16 @@ class TrackingController(ct.NonlinearIOSystem):
         The matrix P, n x n (as given: ``B^T P`` is its last row).
     order : int
         n.
+    rho : float or None
+        The attenuation level given to :func:`hinf_controller` (None when not
+        given, and for Theorem 2).
+    Q : numpy.ndarray or None
+        The weighting matrix given to :func:`hinf_controller` (None when not
+        given, and for Theorem 2).
     """
+
+    rho: float | None = None
+    Q: np.ndarray | None = None
 
     def __init__(self, theorem: int, bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike,
                  r: float | None, smoothing: Sequence[float], floor: float, *,
@@ -176,13 +194,118 @@ def _floor(smoothing_floor, strict) -> float:
     return fl
 
 
+# Errors a bound may raise at one particular state without being wrong: a
+# division by zero, an overflow, a math domain error (ValueError), a
+# SimulationError of its own.  ValueErrors that speak of shapes are mistakes
+# of signature all the same (numpy's broadcasting, unpacking X).
+_DOMAIN_ERRORS = (ArithmeticError, ValueError, SimulationError)
+_SHAPE_WORDS = ("broadcast", "shape", "dimension", "not aligned", "unpack",
+                "array element with a sequence")
+
+
+def _test_states(n: int) -> tuple[np.ndarray, ...]:
+    """The states the bounds are tried at: 0, then two nonzero ones (a
+    function singular at 0 is tried again away from it)."""
+    return (np.zeros(n), np.full(n, 0.1), np.linspace(0.3, -0.2, n))
+
+
+def _is_real_scalar(v) -> bool:
+    return np.ndim(v) == 0 and np.asarray(v).dtype.kind in "iuf"
+
+
+def _describe(v) -> str:
+    a = np.asarray(v)
+    if a.dtype.kind in "iuf" and a.ndim > 0:
+        return f"an array of shape {a.shape}"
+    return f"{type(v).__name__} {v!r}"[:80]
+
+
+def _probe_bounds(bounds: UncertaintyBounds, n: int) -> None:
+    """Call ``bounds.L``, ``phi``, ``b`` and ``evaluate`` at test states of
+    length n and refuse a mistake of signature: an exception that is not a
+    domain error, a result of the wrong kind or length, an ``evaluate`` that
+    disagrees with the three.  Where a function fails with a domain error at
+    every test state it is left untried."""
+    p = int(bounds.n_params)
+    of_x = f"(X the state vector of length n = {n}, one entry per gain in K)"
+    names = ("L", "phi", "b", "evaluate")
+    checked: set[str] = set()
+    for X in _test_states(n):
+        vals = {}
+        for fname in names:
+            fn = getattr(bounds, fname)
+            try:
+                with np.errstate(all="ignore"), warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    vals[fname] = fn(X.copy())
+            except _DOMAIN_ERRORS as exc:
+                if not (isinstance(exc, ValueError) and not isinstance(exc, SimulationError)
+                        and any(w in str(exc) for w in _SHAPE_WORDS)):
+                    continue     # a domain error at this state: try the next one
+                raise ValueError(
+                    f"bounds.{fname}(X) raised {type(exc).__name__}: {exc} at "
+                    f"X = {X.tolist()} {of_x}; the bounds must be functions of the plant's "
+                    f"state alone, for a plant of order {n}") from exc
+            except Exception as exc:   # noqa: BLE001 - any other error is a mistake
+                raise ValueError(
+                    f"bounds.{fname}(X) raised {type(exc).__name__}: {exc} at "
+                    f"X = {X.tolist()} {of_x}; the bounds must be functions of the plant's "
+                    f"state alone, for a plant of order {n} (are they written for another "
+                    "plant, or for (X, t)?)") from exc
+        for fname, v in vals.items():
+            if fname in checked:
+                continue
+            checked.add(fname)
+            if fname in ("L", "b") and not _is_real_scalar(v):
+                raise ValueError(f"bounds.{fname}(X) must return a real scalar (a float) "
+                                 f"{of_x}, got {_describe(v)}")
+            if fname == "phi":
+                ph = np.asarray(v)
+                if ph.dtype.kind not in "iuf" or ph.ndim > 1:
+                    raise ValueError(f"bounds.phi(X) must return a vector of n_params = {p} "
+                                     f"real values {of_x}, got {_describe(v)}")
+                if ph.size != p:
+                    raise ValueError(
+                        f"phi(X) has {ph.size} entr{'y' if ph.size == 1 else 'ies'} but "
+                        f"n_params = {p}: bounds.phi(X) is the regressor of the n_params "
+                        "unknown parameters theta(t), one entry per parameter; give "
+                        "UncertaintyBounds the n_params of its phi")
+            if fname == "evaluate":
+                try:
+                    ok = len(v) == 3 and all(_is_real_scalar(x) for x in v)
+                except TypeError:
+                    ok = False
+                if not ok:
+                    raise ValueError("bounds.evaluate(X) must return three real scalars "
+                                     f"(L(X), ||phi(X)||^2, b(X)) {of_x}, got {_describe(v)}")
+                if float(v[1]) < 0:
+                    raise ValueError(f"bounds.evaluate(X) returns ||phi(X)||^2 = {v[1]!r} < 0 "
+                                     f"at X = {X.tolist()}: its second value is a squared "
+                                     "norm")
+        if len(vals) == len(names):
+            ph = np.asarray(vals["phi"], dtype=float)
+            want = (float(vals["L"]), float(np.dot(ph.ravel(), ph.ravel())), float(vals["b"]))
+            got = tuple(float(x) for x in vals["evaluate"])
+            if not all(abs(g - w) <= 1e-8 * (1.0 + abs(w)) or not (math.isfinite(g)
+                                                                     and math.isfinite(w))
+                       for g, w in zip(got, want, strict=True)):
+                raise ValueError(
+                    f"bounds.evaluate(X) = {got} disagrees with (L(X), ||phi(X)||^2, b(X)) = "
+                    f"{want} at X = {X.tolist()}: the controller uses evaluate, the "
+                    "certificates and the audit L, phi and b; make them the same bounds")
+            return
+
+
 def _prepare(bounds, K, P, smoothing, validate, name):
+    """Check the arguments both controllers share: the name, the bounds (called
+    at test states, :func:`_probe_bounds`), K and P of one order (blaming the
+    one that is wrong), the smoothing terms; with ``validate``, A Hurwitz and
+    P symmetric positive definite.  Returns K, P, the smoothing values and A."""
     check_name(name)
     if not isinstance(bounds, UncertaintyBounds):
         raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
-    K = _as_gain(K)
+    K, P = _gain_and_P(K, P)
     n = K.shape[0]
-    P = _square(P, n, "P")
     names = ("delta1", "sigma1", "delta2", "sigma2")
     vals = tuple(check_positive(v, nm, allow_zero=nm.startswith("sigma"))
                  for v, nm in zip(smoothing, names, strict=True))
@@ -193,28 +316,66 @@ def _prepare(bounds, K, P, smoothing, validate, name):
             raise ValueError(f"K = {K} does not make A = Lambda - B K^T Hurwitz "
                              f"(eigenvalues {np.round(eig, 6)})")
         check_symmetric_positive_definite(P, "P")
-    return K, P, vals
+    _probe_bounds(bounds, n)
+    return K, P, vals, A
+
+
+def _check_6(P, A, K, r, rho, Q) -> None:
+    """Refuse a P for which (6) cannot hold (``design._riccati_admissible``),
+    with the quantity, the eigenvalue and the remedy."""
+    _, B = companion(A.shape[0])
+    res = _riccati_admissible(P, A, B, r, rho=rho, Q=Q)
+    if res.holds:
+        return
+    remedy = ("; design P with ah.design.solve_riccati_inequality(A, B, Q, rho, r) "
+              "(A = ah.design.closed_loop_matrix(K)), or pass check=False to build it anyway")
+    ev = f"{res.max_eigenvalue:.6g}"
+    if rho is not None and Q is not None:
+        raise ValueError(f"P fails (6) for rho = {rho:g}, r = {r:g} and the given Q, with "
+                         f"K = {K.tolist()}: {res.reason}{remedy}")
+    if rho is not None:
+        raise ValueError(f"P fails (6) for every Q > 0 with rho = {rho:g}, r = {r:g}: "
+                         "A^T P + P A + (1/rho^2 - 1/r) P B B^T P has largest eigenvalue "
+                         f"{ev} >= 0 (A = Lambda - B K^T, K = {K.tolist()}){remedy}")
+    if Q is not None:
+        raise ValueError(f"P fails (6) for every rho with the given Q and r = {r:g}: "
+                         f"A^T P + P A + Q - P B B^T P / r has largest eigenvalue {ev} > 0 "
+                         f"(A = Lambda - B K^T, K = {K.tolist()}){remedy}")
+    raise ValueError(f"P fails (6) for every rho and Q > 0 with r = {r:g}: "
+                     f"A^T P + P A - P B B^T P / r has largest eigenvalue {ev} >= 0 "
+                     f"(A = Lambda - B K^T, K = {K.tolist()}){remedy}")
 
 
 def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r: float,
+                    rho: float | None = None, Q: ArrayLike | None = None,
                     delta1: float = 0.5, sigma1: float = 0.1,
                     delta2: float = 0.5, sigma2: float = 0.1,
                     smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
-                    validate: bool = True, name: str = "controller"
+                    validate: bool = True, check: bool = True, name: str = "controller"
                     ) -> TrackingController:
     """Robust adaptive H-infinity controller of Theorem 1, (7)-(9).
 
     Parameters
     ----------
     bounds : UncertaintyBounds
-        ``L(X)``, ``phi(X)`` and ``b(X)`` of Assumptions 1-2.
+        ``L(X)``, ``phi(X)`` and ``b(X)`` of Assumptions 1-2.  They are called
+        once, at test states of length n (``zeros(n)``, then two nonzero ones
+        where a domain error stops them at one), when the block is built.
     K : array_like
         Gain vector (n,) making ``A = Lambda - B K^T`` Hurwitz.
     P : array_like
         Symmetric positive-definite n x n matrix satisfying (6); see
+        :func:`adaptive_hinf.design.solve_riccati_inequality` and
         :func:`adaptive_hinf.design.check_riccati_inequality`.
     r : float
         H-infinity controller gain of (8), > 0.
+    rho : float, optional
+        The attenuation level P was designed for, > 0.  Given, P is checked
+        against (6) for it (below) and kept as the attribute ``rho``, where
+        :func:`adaptive_hinf.certificates.check` finds it.
+    Q : array_like, optional
+        The weighting matrix P was designed for, n x n symmetric positive
+        definite; checked and kept as ``rho`` is.
     delta1, sigma1, delta2, sigma2 : float, optional
         Smoothing terms ``delta_i e^{-sigma_i t}``; ``delta_i > 0``,
         ``sigma_i >= 0``.  Defaults 0.5 and 0.1 (the cart-pendulum values of
@@ -232,7 +393,21 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
     strict : bool, optional
         The paper's law exactly (``smoothing_floor = 0``).
     validate : bool, optional
-        Check that A is Hurwitz and P symmetric positive definite (default).
+        Check that A is Hurwitz and P symmetric positive definite, and (with
+        ``check``) that P can satisfy (6) (default).  ``False`` builds the
+        block with any K and P (``B^T P`` is P's last row), (6) unchecked.
+    check : bool, optional
+        Refuse a P for which (6), ``A^T P + P A + Q + (1/rho^2 - 1/r) P B B^T P
+        <= 0``, cannot hold (default).  Since ``Q > 0`` and
+        ``P B B^T P / rho^2 >= 0``, (6) needs ``A^T P + P A - P B B^T P / r``
+        negative definite, and that is also enough for some pair (rho, Q)
+        (``Q = mu/2 I``, ``rho^2 >= 2 ||P B||^2 / mu`` where ``-mu`` is its
+        largest eigenvalue): without rho and Q, that is the test.  With rho
+        alone, ``A^T P + P A + (1/rho^2 - 1/r) P B B^T P < 0`` (some Q > 0
+        fits); with Q alone, ``A^T P + P A + Q - P B B^T P / r <= 0`` (needed
+        for every rho); with both, (6) itself
+        (:func:`adaptive_hinf.design.check_riccati_inequality`).  ``False``
+        builds a P that fails (6), for studies.
     name : str, optional
         Block name, default ``'controller'``.
 
@@ -244,8 +419,22 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         ``'<name>.sigma1'``, ``'<name>.delta2'``, ``'<name>.sigma2'``,
         ``'<name>.r'``.
 
+    Raises
+    ------
+    ValueError
+        A bad value (naming it); K and P of different orders (naming both);
+        with ``validate``, A not Hurwitz or P not symmetric positive definite;
+        with ``validate`` and ``check``, a P that cannot satisfy (6) (the
+        message gives the eigenvalue that fails and the remedy); bounds that
+        fail at the test state other than by a domain error (a
+        ``TypeError``, ``IndexError``: written for another order or
+        signature), that return other than real scalars for L and b, a phi of
+        other than ``n_params`` entries, or an ``evaluate`` that disagrees
+        with them.
+
     Examples
     --------
+    >>> import numpy as np
     >>> import adaptive_hinf as ah
     >>> ctrl = ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2],
     ...                           P=[[20, 2], [2, 6]], r=0.09)
@@ -253,12 +442,30 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
     ['x[0]', 'x[1]', 'yr[0]', 'yr[1]', 'yr[2]', 'alpha_hat']
     >>> ctrl.output_labels
     ['u', 's', 'phi_s_norm']
+
+    A P that no rho and Q make satisfy (6) is refused:
+
+    >>> ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2], P=np.eye(2), r=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: P fails (6) for every rho and Q > 0 with r = 1: ... 0.192582 >= 0 ...
     """
     r = check_positive(r, "r")
-    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
-                         name)
-    return TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),
+    if rho is not None:
+        rho = check_positive(rho, "rho")
+    if not isinstance(check, (bool, np.bool_)):
+        raise ValueError(f"check must be True or False, got {check!r}")
+    K, P, sm, A = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
+                           name)
+    Qm = None
+    if Q is not None:
+        Qm = check_symmetric_positive_definite(_square(Q, K.shape[0], "Q"), "Q")
+    if validate and check:
+        _check_6(P, A, K, r, rho, Qm)
+    ctrl = TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),
                               name=name)
+    ctrl.rho, ctrl.Q = rho, Qm
+    return ctrl
 
 
 def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *,
@@ -276,7 +483,8 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     Parameters
     ----------
     bounds : UncertaintyBounds
-        ``L(X)``, ``phi(X)`` and ``b(X)``.
+        ``L(X)``, ``phi(X)`` and ``b(X)``, called once at test states of length
+        n when the block is built (as for :func:`hinf_controller`).
     K : array_like
         Gain vector (n,) making ``A = Lambda - B K^T`` Hurwitz.
     P : array_like
@@ -295,6 +503,11 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     TrackingController
         As :func:`hinf_controller`, without the parameter ``r``.
 
+    Raises
+    ------
+    ValueError
+        As :func:`hinf_controller`, without (6).
+
     Examples
     --------
     >>> import numpy as np
@@ -306,7 +519,7 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     >>> ctrl.theorem
     2
     """
-    K, P, sm = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
-                         name)
+    K, P, sm, _ = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
+                           name)
     return TrackingController(2, bounds, K, P, None, sm, _floor(smoothing_floor, strict),
                               name=name)

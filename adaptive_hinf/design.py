@@ -154,6 +154,24 @@ def _square(M, n: int | None, what: str) -> np.ndarray:
     return M
 
 
+def _gain_and_P(K, P, what: str = "P") -> tuple[np.ndarray, np.ndarray]:
+    """K as a gain vector of n entries and P as an n x n matrix of the same
+    order n, or ``ValueError`` blaming the quantity that is wrong: K's own
+    shape (:func:`_as_gain`), P's own shape (:func:`_square`), or, when each
+    is well formed but they disagree, both, saying that they must be for the
+    same plant order."""
+    K = _as_gain(K)
+    M = _square(P, None, what)
+    n, m = K.shape[0], M.shape[0]
+    if m != n:
+        raise ValueError(
+            f"K has {n} entr{'y' if n == 1 else 'ies'} but {what} is {m} x {m}: K and "
+            f"{what} are for a plant of order n (one gain per state, {what} n x n); give "
+            f"both for the plant's order (K of {m} entries for this {what}, or {what} "
+            f"{n} x {n} for this K)")
+    return K, M
+
+
 def _input_matrix(B, n: int) -> np.ndarray:
     """B as an n x m matrix (a vector of n values is a column), finite."""
     B = as_real_array(B, "B")
@@ -696,6 +714,52 @@ def check_riccati_inequality(P: ArrayLike, A: ArrayLike, B: ArrayLike, Q: ArrayL
         scale = (np.linalg.norm(sym, 2) + np.linalg.norm(Q, 2)
                  + abs(coef) * np.linalg.norm(quad, 2))
     return _judge(P, lhs, tol, "(6)", scale=float(scale))
+
+
+def _riccati_admissible(P: np.ndarray, A: np.ndarray, B: np.ndarray, r: float, *,
+                        rho: float | None = None,
+                        Q: np.ndarray | None = None) -> InequalityCheck:
+    """Whether (6) can hold for this P and r, for some rho > 0 and Q > 0 not given.
+
+    (6) reads ``A^T P + P A + Q + (1/rho^2 - 1/r) P B B^T P <= 0``.  Written as
+
+        S(P) + Q + (1/rho^2) P B B^T P <= 0,   S(P) = A^T P + P A - P B B^T P / r,
+
+    its last two terms are ``Q > 0`` and ``P B B^T P / rho^2 >= 0``, so (6)
+    gives ``S(P) <= -Q < 0``: **S(P) negative definite is necessary**, for every
+    rho and Q.  It is also sufficient for some pair: with ``S(P) <= -mu I``
+    (``mu > 0``), ``Q = mu/2 I`` and any ``rho^2 >= 2 ||P B||^2 / mu`` satisfy (6).
+    So with neither given, the check is ``S(P) < 0`` (strict); with rho given
+    and Q free, the same argument on ``A^T P + P A + (1/rho^2 - 1/r) P B B^T P
+    < 0`` (Q can be any ``0 < Q <=`` minus that); with Q given and rho free,
+    ``A^T P + P A + Q - P B B^T P / r <= 0`` (the limit rho -> infinity; a
+    necessary condition); with both given, (6) itself
+    (:func:`check_riccati_inequality`).
+
+    P, A, B are finite arrays of matching shapes; ``r > 0``.
+    """
+    if rho is not None and Q is not None:
+        return check_riccati_inequality(P, A, B, Q, rho, r)
+    sym = A.T @ P + P @ A
+    quad = P @ B @ B.T @ P
+    with np.errstate(over="ignore", invalid="ignore"):
+        if rho is not None:
+            lhs = sym + _coefficient(rho, r) * quad
+            inequality = "A^T P + P A + (1/rho^2 - 1/r) P B B^T P < 0"
+        elif Q is not None:
+            lhs = sym + Q - quad / r
+            inequality = "A^T P + P A + Q - P B B^T P / r <= 0"
+        else:
+            lhs = sym - quad / r
+            inequality = "A^T P + P A - P B B^T P / r < 0"
+    if not np.all(np.isfinite(lhs)):
+        raise ValueError("the left side of (6) overflows: the entries of P, A, B or r are "
+                         "too large or too small (scale the problem)")
+    if Q is not None:
+        scale = float(np.linalg.norm(sym, 2) + np.linalg.norm(Q, 2)
+                      + np.linalg.norm(quad, 2) / r)
+        return _judge(P, lhs, 1e-9, inequality, scale=scale)
+    return _judge(P, lhs, None, inequality)
 
 
 def check_lyapunov_inequality(P: ArrayLike, A: ArrayLike) -> InequalityCheck:
