@@ -32,6 +32,17 @@ def _as_block(block, what):
     return block
 
 
+def _controller_order(controller) -> str:
+    """``'the controller is for a plant of order n (K has n entries, P is n x n)'``,
+    the words the order checks blame the controller's side with."""
+    n = controller.order
+    K, P = getattr(controller, "K", None), getattr(controller, "P", None)
+    if K is not None and P is not None:
+        return (f"the controller {controller.name!r} is for a plant of order {n} (its K has "
+                f"{np.size(K)} entries, its P is {np.shape(P)[0]} x {np.shape(P)[0]})")
+    return f"the controller {controller.name!r} is for a plant of order {n}"
+
+
 def _actuator_chain(actuator) -> list:
     if actuator is None:
         return []
@@ -165,14 +176,25 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         disturbance = zero_disturbance()
     _check_block(disturbance, "disturbance")
     n = controller.order
-    if plant.noutputs != n or plant.input_labels != ["u", "d"]:
-        raise ValueError(f"plant must have inputs ['u', 'd'] and {n} outputs (the state) "
-                         f"to match the controller; got inputs {plant.input_labels} and "
-                         f"{plant.noutputs} outputs")
-    if reference.ninputs != 0 or reference.noutputs != n + 1:
-        raise ValueError(f"reference must have no inputs and {n + 1} outputs "
-                         f"(yr and its derivatives up to order {n}); got "
-                         f"{reference.ninputs} inputs and {reference.noutputs} outputs")
+    ctrl_is = _controller_order(controller)
+    if plant.input_labels != ["u", "d"]:
+        raise ValueError(f"plant must have the inputs ['u', 'd'] (the control and the "
+                         f"disturbance), got {plant.input_labels}")
+    if plant.noutputs != n:
+        raise ValueError(
+            f"the plant is of order {plant.noutputs} ({plant.noutputs} outputs, its state) "
+            f"but {ctrl_is}: plant and controller must be for the same order n; build the "
+            f"controller for this plant (K of {plant.noutputs} entries, P "
+            f"{plant.noutputs} x {plant.noutputs}, bounds of its state), or take the plant "
+            "the controller was designed for")
+    if reference.ninputs != 0:
+        raise ValueError(f"reference must have no inputs, got {reference.ninputs}")
+    if reference.noutputs != n + 1:
+        m = reference.noutputs
+        raise ValueError(
+            f"reference has {m} outputs (yr and its derivatives up to order {m - 1}, for a "
+            f"plant of order {m - 1}) but {ctrl_is} and reads yr, ..., yr^({n}) "
+            f"({n + 1} outputs); build the reference with n = {n}")
     if disturbance.ninputs != 0 or disturbance.noutputs != 1:
         raise ValueError("disturbance must have no inputs and one output d")
     if adaptation.ninputs != 1 or adaptation.noutputs != 1:
@@ -183,8 +205,9 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         sensor = _as_block(sensor, "sensor")
         m = sensor.noutputs
         if sensor.ninputs != n:
-            raise ValueError(f"sensor must have {n} inputs (the plant's state), got "
-                             f"{sensor.ninputs}")
+            raise ValueError(f"sensor has {sensor.ninputs} inputs but the plant is of order "
+                             f"{n} ({ctrl_is}): the sensor must have {n} inputs, the plant's "
+                             "state")
         if observer is None and m != n:
             raise ValueError(f"sensor must have {n} outputs (the state the controller reads) "
                              f"without an observer, got {m}; give an observer= to estimate "
@@ -193,7 +216,11 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
             raise ValueError("sensor must have at least one output")
     if observer is not None:
         observer = _as_block(observer, "observer")
-        if observer.ninputs != m + 1 or observer.noutputs != n:
+        if observer.noutputs != n:
+            raise ValueError(f"observer has {observer.noutputs} outputs (an estimate of a "
+                             f"state of order {observer.noutputs}) but {ctrl_is} and reads "
+                             f"{n} states: build the observer for order {n}")
+        if observer.ninputs != m + 1:
             raise ValueError(f"observer must have {m + 1} inputs (the {m} measurement(s) "
                              f"{'of the sensor' if sensor is not None else '(the state)'} "
                              f"and u) and {n} outputs (the estimated state); got "
