@@ -27,6 +27,7 @@ from .bounds import (
 )
 from .closed_loop import closed_loop, initial_state
 from .controllers import TrackingController, adaptive_controller, hinf_controller
+from .models import FAMILIES, Parameter, PlantFamily, TimeLaw, register_family, sinusoid_law
 from .plants import (
     ControlAffinePlant,
     TransformedPlant,
@@ -101,6 +102,8 @@ __all__ = [
     "chaotic_gyro_bounds",
     # baselines and non-periodic disturbances
     "baselines", "random_disturbance", "chirp_disturbance",
+    # one model, written once
+    "PlantFamily", "Parameter", "TimeLaw", "sinusoid_law", "FAMILIES", "register_family",
 ]
 
 _CITATION = """\

@@ -10,7 +10,6 @@ The controllers of the paper know the plant only through three functions:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -103,6 +102,72 @@ def _is_numba(fn) -> bool:
     return type(fn).__name__ == "CPUDispatcher" and hasattr(fn, "py_func")
 
 
+class _Term:
+    """One result of a bounds template (``L`` or ``b``), or the regressor
+    ``phi`` (an array of results ``start:stop``), as a picklable function of X."""
+
+    def __init__(self, terms: ScalarFunction, start: int, stop: int | None = None) -> None:
+        self.terms, self.start, self.stop = terms, start, stop
+        self.__name__ = self.__qualname__ = f"{terms.name}[{start}]"
+
+    def __call__(self, X):
+        out = self.terms(X)
+        if self.stop is None:
+            return out[self.start]
+        return np.array(out[self.start:self.stop])
+
+
+def template_bounds(name: str, n_params: int, body: str, *, description: str = "",
+                    squared_norm: str = "sum") -> UncertaintyBounds:
+    """:class:`UncertaintyBounds` written once, as a template.
+
+    Parameters
+    ----------
+    name : str
+        Name of the generated functions.
+    n_params : int
+        p, the length of the regressor.
+    body : str
+        Straight-line template of ``X`` (read as ``X[0]``, ...) assigning
+        ``L``, ``phi0``, ..., ``phi{p-1}`` and ``b``, with the functions of
+        :mod:`math` the templates know.
+    description : str, optional
+        Where the bound comes from.
+    squared_norm : {'sum', 'dot'}, optional
+        How ``||phi||^2`` is summed: ``'sum'`` term by term, left to right;
+        ``'dot'`` with :func:`numpy.dot` (which may fuse multiplications and
+        additions, so it rounds differently; kept where a result computed that
+        way is to be reproduced).
+
+    Returns
+    -------
+    UncertaintyBounds
+        Its ``evaluate`` is the template the controllers inline.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> bd = ah.bounds.template_bounds(
+    ...     "pendulum", 1, "L = 9.81 * fabs(sin(X[0]))\\nphi0 = X[1]\\nb = 2.0")
+    >>> bd.evaluate([0.0, 3.0]), bd.phi([0.0, 3.0])
+    ((0.0, 9.0, 2.0), array([3.]))
+    """
+    p = n_params
+    if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
+        raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+    phis = tuple(f"phi{i}" for i in range(p))
+    if squared_norm == "sum":
+        pp = "pp = " + " + ".join(f"{v} * {v}" for v in phis)
+    elif squared_norm == "dot":
+        pp = f"_ph = _array([{', '.join(phis)}])\npp = float(_dot(_ph, _ph))"
+    else:
+        raise ValueError(f"squared_norm must be 'sum' or 'dot', got {squared_norm!r}")
+    terms = ScalarFunction(f"{name}_terms", ("X",), ("L", *phis, "b"), body)
+    evaluate = ScalarFunction(f"{name}_bounds", ("X",), ("L", "pp", "b"), body + "\n" + pp)
+    return UncertaintyBounds(_Term(terms, 0), _Term(terms, 1, 1 + p), _Term(terms, 1 + p),
+                             p, description=description, evaluate=evaluate)
+
+
 def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
                          m_max: float = 1.1) -> UncertaintyBounds:
     """Bounds (27) and ``b(X)`` of Sect. 4.1 for :func:`~adaptive_hinf.cart_pendulum`.
@@ -133,29 +198,14 @@ def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
 
     # L(X), phi(X) (p = 1) and b(X), sharing sin x1 and cos x1, as a template
     # that the fused right-hand side inlines
-    body = f"""
+    return template_bounds("cart_pendulum", 1, f"""
         s = sin(X[0])
         c = cos(X[0])
         abs_s = fabs(s)
         x2sq = X[1] * X[1]
         L = {L0!r} * abs_s + 0.75 * x2sq * fabs(s * c)
-        phi = 2.25 * abs_s * c * c * ({gl!r} + x2sq * fabs(c))
-        b = {b0!r} * c"""
-    terms = ScalarFunction("cart_pendulum_terms", ("X",), ("L", "phi", "b"), body)
-    evaluate = ScalarFunction("cart_pendulum_bounds", ("X",), ("L", "pp", "b"),
-                              body + "\npp = phi * phi")
-
-    def L(X):
-        return terms(X)[0]
-
-    def phi(X):
-        return np.array([terms(X)[1]])
-
-    def b(X):
-        return terms(X)[2]
-
-    return UncertaintyBounds(L, phi, b, 1, description=(
-        f"cart-pendulum (27): l={ell}, gravity={grav}, m_max={m}"), evaluate=evaluate)
+        phi0 = 2.25 * abs_s * c * c * ({gl!r} + x2sq * fabs(c))
+        b = {b0!r} * c""", description=f"cart-pendulum (27): l={ell}, gravity={grav}, m_max={m}")
 
 
 def genesio_tesi_bounds() -> UncertaintyBounds:
@@ -168,25 +218,15 @@ def genesio_tesi_bounds() -> UncertaintyBounds:
     >>> ah.genesio_tesi_bounds().L([2.0, 0.0, 0.0])
     4.0
     """
-    def L(X):
-        return X[0] * X[0]
-
-    def phi(X):
-        return -np.asarray(X, dtype=float)
-
-    def b(X):
-        return 1.0
-
-    evaluate = ScalarFunction("genesio_tesi_bounds", ("X",), ("L", "pp", "b"), """
+    return template_bounds("genesio_tesi", 3, """
         x1 = X[0]
         x2 = X[1]
         x3 = X[2]
         L = x1 * x1
-        pp = x1 * x1 + x2 * x2 + x3 * x3
-        b = 1.0""")
-
-    return UncertaintyBounds(L, phi, b, 3, description="Genesio-Tesi, Sect. 4.2",
-                             evaluate=evaluate)
+        phi0 = -x1
+        phi1 = -x2
+        phi2 = -x3
+        b = 1.0""", description="Genesio-Tesi, Sect. 4.2")
 
 
 # --- audit of the bounds against a plant ------------------------------------
@@ -540,24 +580,6 @@ __all__ += ["AuditCheck", "AuditResult", "audit"]
 
 # --- bounds of the plant library ------------------------------------------------
 
-def _bounds(terms, p, description):
-    """UncertaintyBounds from ``terms(X) -> (L, phi array, b)``."""
-    def L(X):
-        return terms(X)[0]
-
-    def phi(X):
-        return terms(X)[1]
-
-    def b(X):
-        return terms(X)[2]
-
-    def evaluate(X):
-        L_, ph, b_ = terms(X)
-        return L_, float(np.dot(ph, ph)), b_
-
-    return UncertaintyBounds(L, phi, b, p, description=description, evaluate=evaluate)
-
-
 def mass_spring_damper_bounds(*, m_min: float = 1.0, m_max: float = 1.5,
                               damping: float = 2.0, stiffness: float = 20.0,
                               hardening: float = 5.0) -> UncertaintyBounds:
@@ -586,12 +608,11 @@ def mass_spring_damper_bounds(*, m_min: float = 1.0, m_max: float = 1.5,
     k = check_positive(stiffness, "stiffness", allow_zero=True)
     k3 = check_positive(hardening, "hardening", allow_zero=True)
     b0 = 1.0 / hi
-
-    def terms(X):
+    return template_bounds("mass_spring_damper", 1, f"""
         x1 = X[0]
-        return 0.0, np.array([c * X[1] + (k + k3 * x1 * x1) * x1]), b0
-
-    return _bounds(terms, 1, f"mass-spring-damper: m in [{lo}, {hi}] kg, c = {c}, k = {k}, "
+        L = 0.0
+        phi0 = {c!r} * X[1] + ({k!r} + {k3!r} * x1 * x1) * x1
+        b = {b0!r}""", description=f"mass-spring-damper: m in [{lo}, {hi}] kg, c = {c}, k = {k}, "
                    f"k3 = {k3}")
 
 
@@ -614,12 +635,11 @@ def van_der_pol_bounds(*, omega: float = 1.0, gain_min: float = 1.0) -> Uncertai
     w = check_positive(omega, "omega")
     b0 = check_positive(gain_min, "gain_min")
     w2 = w * w
-
-    def terms(X):
+    return template_bounds("van_der_pol", 1, f"""
         x1 = X[0]
-        return w2 * abs(x1), np.array([w * (1.0 - x1 * x1) * X[1]]), b0
-
-    return _bounds(terms, 1, f"van der Pol: omega = {w}, gain >= {b0}")
+        L = {w2!r} * fabs(x1)
+        phi0 = {w!r} * (1.0 - x1 * x1) * X[1]
+        b = {b0!r}""", description=f"van der Pol: omega = {w}, gain >= {b0}")
 
 
 def duffing_holmes_bounds(*, cubic: float = 1.0) -> UncertaintyBounds:
@@ -642,12 +662,14 @@ def duffing_holmes_bounds(*, cubic: float = 1.0) -> UncertaintyBounds:
     """
     k3 = check_positive(cubic, "cubic", allow_zero=True)
 
-    def terms(X):
+    return template_bounds("duffing_holmes", 3, f"""
         x1 = X[0]
-        return k3 * abs(x1 * x1 * x1), np.array([-x1, -X[1], 1.0]), 1.0
-
-    return _bounds(terms, 3, f"Duffing-Holmes: L = {k3} |x1|^3, theta = [p1, p2, "
-                   "q cos(omega t)]")
+        L = {k3!r} * fabs(x1 * x1 * x1)
+        phi0 = -x1
+        phi1 = -X[1]
+        phi2 = 1.0
+        b = 1.0""", squared_norm="dot",
+        description=f"Duffing-Holmes: L = {k3} |x1|^3, theta = [p1, p2, q cos(omega t)]")
 
 
 def magnetic_levitation_bounds(*, mass: float = 0.1, length: float = 0.05,
@@ -696,14 +718,12 @@ def magnetic_levitation_bounds(*, mass: float = 0.1, length: float = 0.05,
         check_positive(compensation, "compensation")
     ca = L0 * a / (2.0 * m)
 
-    def terms(X):
-        den = a - X[0]
-        b = ca / (den * den) if den > 0 else 0.0
-        if comp:
-            return 0.0, np.array([1.0, X[1]]), b
-        return grav, np.array([X[1]]), b
-
-    return _bounds(terms, 2 if comp else 1,
+    regressor = ("L = 0.0\nphi0 = 1.0\nphi1 = X[1]" if comp
+                 else f"L = {grav!r}\nphi0 = X[1]")
+    return template_bounds("magnetic_levitation", 2 if comp else 1, f"""
+        den = {a!r} - X[0]
+        b = {ca!r} / (den * den) if den > 0 else 0.0
+        {regressor}""", squared_norm="dot" if comp else "sum", description=
                    f"magnetic levitation: m = {m} kg, a = {a} m, L0 >= {L0} H, "
                    + (f"gravity compensated with Lc = {compensation} H" if comp
                       else "input i^2"))
@@ -753,15 +773,22 @@ def flexible_joint_bounds(*, link_inertia: float = 0.01, link_moment: float = 0.
     I_max = float(link_inertia) + Mx * float(arm_length) ** 2
     b0 = float(stiffness) / (I_max * float(motor_inertia))
     t0, t1, t2, t3, t4, t5 = (float(v) for v in th0)
-
-    def terms(X):
-        z1, z2, z3, z4 = X[0], X[1], X[2], X[3]
-        s, c = math.sin(z1), math.cos(z1)
-        ph = np.array([s, c * z2, s * z2 * z2, c * z3, z3, z4])
-        nominal = t0 * ph[0] + t1 * ph[1] + t2 * ph[2] + t3 * ph[3] + t4 * z3 + t5 * z4
-        return abs(nominal), ph, b0
-
-    return _bounds(terms, 6, f"flexible joint: nominal payload {M0} kg, at most {Mx} kg")
+    return template_bounds("flexible_joint", 6, f"""
+        z2 = X[1]
+        z3 = X[2]
+        z4 = X[3]
+        s = sin(X[0])
+        c = cos(X[0])
+        phi0 = s
+        phi1 = c * z2
+        phi2 = s * z2 * z2
+        phi3 = c * z3
+        phi4 = z3
+        phi5 = z4
+        L = fabs({t0!r} * phi0 + {t1!r} * phi1 + {t2!r} * phi2 + {t3!r} * phi3
+                 + {t4!r} * z3 + {t5!r} * z4)
+        b = {b0!r}""", squared_norm="dot",
+        description=f"flexible joint: nominal payload {M0} kg, at most {Mx} kg")
 
 
 def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float = 0.5,
@@ -787,23 +814,28 @@ def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float =
     >>> round(bd.L([0.0, 0.0]), 2)                   # the forcing alone
     35.5
     """
-    from .plants import gyro_h
-
     a2, be, k1, k2 = (check_finite(v, nm) for v, nm in
                       ((alpha2, "alpha2"), (beta, "beta"), (c1, "c1"), (c2, "c2")))
     Fm = check_positive(forcing_max, "forcing_max", allow_zero=True)
 
-    def terms(X):
-        x1, x2 = X[0], X[1]
-        h = gyro_h(x1) if abs(x1) < math.pi else math.inf
-        s = math.sin(x1)
+    # h(x1) as gyro_h computes it, inf at and beyond +-pi
+    return template_bounds("chaotic_gyro", 4, f"""
+        x1 = X[0]
+        x2 = X[1]
+        ch = cos(0.5 * x1)
+        h = 0.5 * tan(0.5 * x1) / (ch * ch) if fabs(x1) < pi else inf
+        s = sin(x1)
         x23 = x2 * x2 * x2
-        return (abs(-a2 * h + be * s - k1 * x2 - k2 * x23) + Fm,
-                np.array([h, s, x2, x23]), 1.0)
+        L = fabs({-a2!r} * h + {be!r} * s - {k1!r} * x2 - {k2!r} * x23) + {Fm!r}
+        phi0 = h
+        phi1 = s
+        phi2 = x2
+        phi3 = x23
+        b = 1.0""", squared_norm="dot",
+        description=f"chaotic gyro: nominal alpha2 = {a2}, beta = {be}, c1 = {k1}, "
+                    f"c2 = {k2}, |F| <= {Fm}")
 
-    return _bounds(terms, 4, f"chaotic gyro: nominal alpha2 = {a2}, beta = {be}, c1 = {k1}, "
-                   f"c2 = {k2}, |F| <= {Fm}")
 
-
-__all__ += ["mass_spring_damper_bounds", "van_der_pol_bounds", "duffing_holmes_bounds",
-            "magnetic_levitation_bounds", "flexible_joint_bounds", "chaotic_gyro_bounds"]
+__all__ += ["template_bounds", "mass_spring_damper_bounds", "van_der_pol_bounds",
+            "duffing_holmes_bounds", "magnetic_levitation_bounds", "flexible_joint_bounds",
+            "chaotic_gyro_bounds"]

@@ -64,6 +64,7 @@ from .design import (
     solve_lyapunov,
     solve_riccati_inequality,
 )
+from .models import FAMILIES, TimeLaw
 from .paper import Scenario
 from .plants import (
     chaotic_gyro,
@@ -73,9 +74,7 @@ from .plants import (
     magnetic_levitation,
     magnetic_levitation_coefficient,
     mass_spring_damper,
-    mass_spring_damper_load,
     van_der_pol,
-    van_der_pol_mu,
 )
 from .references import drive_reference, function_reference, sinusoid_reference
 from .signals import sinusoid_disturbance, zero_disturbance
@@ -84,18 +83,20 @@ __all__ = ["SCENARIOS", "scenario", "mass_spring_damper_task", "van_der_pol_task
            "duffing_holmes_task", "magnetic_levitation_task", "flexible_joint_task",
            "chaotic_gyro_task", "REFERENCE_AMPLITUDE", "UNITS"]
 
+#: The family of each task's plant (:data:`adaptive_hinf.FAMILIES`).
+_FAMILIES = {name: FAMILIES[name] for name in (
+    "mass_spring_damper", "van_der_pol", "duffing_holmes", "magnetic_levitation",
+    "flexible_joint", "chaotic_gyro")}
+
 #: Amplitude of each task's reference (the drive's largest state, ``max |x2|``
 #: over its last 10 s, for the gyros): the scale of the tracking claim
-#: ``max |e| over the last 5 s <= 5%`` of it.
-REFERENCE_AMPLITUDE = {"mass_spring_damper": 0.2, "van_der_pol": 1.5,
-                       "duffing_holmes": 1.0, "magnetic_levitation": 0.005,
-                       "flexible_joint": 0.5, "chaotic_gyro": 3.66}
+#: ``max |e| over the last 5 s <= 5%`` of it; read from the plant's family.
+REFERENCE_AMPLITUDE = {name: fam.reference_amplitude for name, fam in _FAMILIES.items()}
 
 
-#: Units of each task's output ``x1`` and input ``u`` (for axis labels).
-UNITS = {"mass_spring_damper": ("m", "N"), "van_der_pol": ("V", "V/s^2"),
-         "duffing_holmes": ("1", "1"), "magnetic_levitation": ("m", "A^2"),
-         "flexible_joint": ("rad", "N m"), "chaotic_gyro": ("rad", "rad/s^2")}
+#: Units of each task's output ``x1`` and input ``u`` (for axis labels), read
+#: from the plant's family.
+UNITS = {name: (fam.state_units[0], fam.input_unit) for name, fam in _FAMILIES.items()}
 
 
 def _poles(poles, n: int) -> list:
@@ -272,15 +273,12 @@ def mass_spring_damper_task(
     (array([6., 5.]), True)
     """
     given = dict(locals())
-
-    def theta(t):
-        return np.array([-1.0 / mass_spring_damper_load(t)])
-
+    plant = mass_spring_damper()
     return _theorem1(
-        "mass_spring_damper", given, plant=mass_spring_damper(),
+        "mass_spring_damper", given, plant=plant,
         bounds=mass_spring_damper_bounds(m_min=1.0, m_max=1.5),
         reference=sinusoid_reference(0.2, 1.0, 2),
-        disturbance=sinusoid_disturbance(0.5, 3.0), n=2, theta=theta,
+        disturbance=sinusoid_disturbance(0.5, 3.0), n=2, theta=plant.theta,
         box=[(-0.5, 0.5), (-1.5, 1.5)],
         description="mass-spring-damper with a load change, Theorem 1, rho = {rho:g}")
 
@@ -311,14 +309,11 @@ def van_der_pol_task(
     1.0
     """
     given = dict(locals())
-
-    def theta(t):
-        return np.array([van_der_pol_mu(t)])
-
+    plant = van_der_pol()
     return _theorem1(
-        "van_der_pol", given, plant=van_der_pol(), bounds=van_der_pol_bounds(omega=1.0),
+        "van_der_pol", given, plant=plant, bounds=van_der_pol_bounds(omega=1.0),
         reference=sinusoid_reference(1.5, 0.5, 2),
-        disturbance=sinusoid_disturbance(0.2, 2.0), n=2, theta=theta,
+        disturbance=sinusoid_disturbance(0.2, 2.0), n=2, theta=plant.theta,
         box=[(-3.0, 3.0), (-4.0, 4.0)],
         description="van der Pol oscillator with drifting damping, Theorem 1, rho = {rho:g}")
 
@@ -348,14 +343,11 @@ def duffing_holmes_task(
     array([-1.  ,  0.25,  0.3 ])
     """
     given = dict(locals())
-
-    def theta(t):
-        return np.array([-1.0, 0.25, 0.3 * math.cos(t)])
-
+    plant = duffing_holmes()
     return _theorem1(
-        "duffing_holmes", given, plant=duffing_holmes(), bounds=duffing_holmes_bounds(),
+        "duffing_holmes", given, plant=plant, bounds=duffing_holmes_bounds(),
         reference=sinusoid_reference(1.0, 0.5, 2),
-        disturbance=sinusoid_disturbance(0.1, 2.0), n=2, theta=theta,
+        disturbance=sinusoid_disturbance(0.1, 2.0), n=2, theta=plant.theta,
         box=[(-2.0, 2.0), (-2.0, 2.0)],
         description="Duffing-Holmes oscillator (chaotic), Theorem 1, rho = {rho:g}")
 
@@ -389,17 +381,12 @@ def magnetic_levitation_task(
     ['y (m)', "y' (m/s)"]
     """
     given = dict(locals())
-    k_over_m = 0.001 / 0.1
-
-    def theta(t):
-        return np.array([9.81 * (magnetic_levitation_coefficient(t) / 0.01 - 1.0), -k_over_m])
-
     plant = magnetic_levitation(compensation=0.01)
     return _theorem1(
         "magnetic_levitation", given, plant=plant,
         bounds=magnetic_levitation_bounds(inductance_min=0.009, compensation=0.01),
         reference=function_reference(_sinusoid_offset(-0.05, -0.005, 1.0, 2), 2),
-        disturbance=zero_disturbance(), n=2, theta=theta,
+        disturbance=zero_disturbance(), n=2, theta=plant.theta,
         box=[(-0.08, -0.03), (-0.2, 0.2)],
         description="magnetic levitation (current input), Theorem 1, rho = {rho:g}",
         extra={"inductance": magnetic_levitation_coefficient})
@@ -437,30 +424,21 @@ def flexible_joint_task(
     """
     given = dict(locals())
     plant = flexible_joint()
-    full = flexible_joint_theta()
-    th0 = flexible_joint_theta(payload_swing=0.0, payload_frequency=0.0)(0.0)
-
-    def theta(t):
-        return full(t) - th0
-
     return _theorem1(
         "flexible_joint", given, plant=plant, bounds=flexible_joint_bounds(),
         reference=sinusoid_reference(0.5, 1.0, 4), disturbance=zero_disturbance(), n=4,
-        theta=theta,
+        theta=plant.theta,
         physical=lambda q: plant.from_physical(q, 0.0),
         box=[(-1.0, 1.0), (-1.5, 1.5), (-6.0, 6.0), (-25.0, 25.0)],
         description="flexible-joint arm (n = 4), Theorem 1, rho = {rho:g}",
-        extra={"theta_full": full})
+        extra={"theta_full": flexible_joint_theta()})
 
 
 # --- chaotic gyros (Theorem 2) -------------------------------------------------------
 
-def _gyro_alpha2(t):
-    return 100.0 * (1.0 + 0.05 * math.sin(0.5 * t))
-
-
-def _gyro_c1(t):
-    return 0.5 * (1.0 + 0.2 * math.cos(t))
+#: The response gyro's drifting coefficients.
+_GYRO_ALPHA2 = TimeLaw("100.0 * (1.0 + 0.05 * sin(0.5 * t))")
+_GYRO_C1 = TimeLaw("0.5 * (1.0 + 0.2 * cos(t))")
 
 
 def chaotic_gyro_task(
@@ -521,12 +499,10 @@ def chaotic_gyro_task(
     drive_gyro = chaotic_gyro()
     bounds = chaotic_gyro_bounds()
 
-    def theta(t):
-        return np.array([-(_gyro_alpha2(t) - 100.0), 0.0, -(_gyro_c1(t) - 0.5), 0.0])
-
     drive = drive_reference(drive_gyro.f, 2)
+    plant = chaotic_gyro(alpha2=_GYRO_ALPHA2, c1=_GYRO_C1)
     blocks = {
-        "plant": chaotic_gyro(alpha2=_gyro_alpha2, c1=_gyro_c1),
+        "plant": plant,
         "reference": drive,
         "disturbance": sinusoid_disturbance(0.5, 3.0),
         "controller": adaptive_controller(bounds, K, P, **sm),
@@ -540,7 +516,7 @@ def chaotic_gyro_task(
         design={"K": K, "P": P, "W": W, "gamma": gamma, "poles": pl,
                 "delta": (sm["delta1"], sm["delta2"]), "sigma": (sm["sigma1"], sm["sigma2"]),
                 "smoothing_floor": sm["smoothing_floor"], "strict": sm["strict"],
-                "bounds": bounds, "check": check, "theta": theta,
+                "bounds": bounds, "check": check, "theta": plant.theta,
                 "box": [(-2.0, 2.0), (-8.0, 8.0)],
                 "amplitude": REFERENCE_AMPLITUDE["chaotic_gyro"],
                 "units": UNITS["chaotic_gyro"]},

@@ -14,7 +14,7 @@ designed from ``A^T P + P A = -I`` because the printed one is not symmetric.
 
 from __future__ import annotations
 
-import math
+import functools
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -39,19 +39,21 @@ from .design import (
     solve_lyapunov,
     solve_riccati_inequality,
 )
+from .models import TimeLaw, sinusoid_law
 from .plants import (
+    PAPER_CART_MASS,
+    PAPER_POLE_MASS,
     ControlAffinePlant,
     cart_pendulum,
     genesio_tesi,
-    paper_cart_mass,
-    paper_pole_mass,
 )
 from .references import genesio_tesi_drive, sinusoid_reference
 from .signals import sinusoid_disturbance
 from .simulate import DEFAULT_NPOINTS, simulate, tracking_metrics
 
 __all__ = ["Scenario", "cart_pendulum_scenario", "genesio_tesi_scenario",
-           "SCENARIOS", "scenario", "theorem_theta", "CART_P", "GENESIO_TESI_PRINTED_P"]
+           "SCENARIOS", "scenario", "theorem_theta", "cart_masses", "CART_P",
+           "GENESIO_TESI_PRINTED_P"]
 
 #: P printed in Sect. 4.1 for both attenuation levels.
 CART_P = np.array([[20.0, 2.0], [2.0, 6.0]])
@@ -194,13 +196,35 @@ def _gain(n: int, poles, K, default: np.ndarray) -> tuple[np.ndarray, object, ob
     return default.copy(), None, None
 
 
+def cart_masses(mean: float = 1.0, amplitude: float = 0.1, frequency: float = 2.0,
+                pole_mass_scale: float = 1.0) -> tuple[TimeLaw, TimeLaw]:
+    """The cart's masses as laws: ``m_c(t) = mean + amplitude sin(frequency t)``
+    and ``m_p(t)`` = ``pole_mass_scale`` times the profile of Sect. 4.1 (kg);
+    the defaults are the paper's (:data:`adaptive_hinf.plants.PAPER_CART_MASS`,
+    :data:`adaptive_hinf.plants.PAPER_POLE_MASS`).
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> mc, mp = ah.paper.cart_masses(amplitude=0.2)
+    >>> round(mc(3.141592653589793 / 4), 6), round(mp(0.0), 6)
+    (1.2, 0.25)
+    """
+    cart = TimeLaw(PAPER_CART_MASS.expression, PAPER_CART_MASS.description,
+                   mean=mean, amplitude=amplitude, frequency=frequency)
+    pole = TimeLaw(PAPER_POLE_MASS.expression, PAPER_POLE_MASS.description,
+                   scale=pole_mass_scale)
+    return cart, pole
+
+
 def theorem_theta(plant: ControlAffinePlant) -> Callable[[float], np.ndarray] | None:
-    """theta(t) of the theorems for a plant of :func:`adaptive_hinf.cart_pendulum`
-    or :func:`adaptive_hinf.genesio_tesi`, read from its ``parameters``: the
-    cart's ``eta(t) = m_p(t)/(m_c(t) + m_p(t))`` (Sect. 4.1), Genesio-Tesi's
-    ``[a(t), b(t), c(t)]`` (Sect. 4.2); None for any other plant.  Scenarios
-    keep it as ``design['theta']``, where :func:`adaptive_hinf.certificates.check`
-    finds the true alpha of the plant they were built with.
+    """theta(t) of the theorems for a plant of the toolbox: its ``theta``
+    attribute, which its family (:class:`adaptive_hinf.PlantFamily`) makes from
+    its parameter values (the cart's ``eta(t) = m_p(t)/(m_c(t) + m_p(t))``,
+    Sect. 4.1; Genesio-Tesi's ``[a(t), b(t), c(t)]``, Sect. 4.2); None for a
+    plant given as plain ``f``, ``g``.  Scenarios keep it as
+    ``design['theta']``, where :func:`adaptive_hinf.certificates.check` finds
+    the true alpha of the plant they were built with.
 
     Examples
     --------
@@ -209,21 +233,7 @@ def theorem_theta(plant: ControlAffinePlant) -> Callable[[float], np.ndarray] | 
     >>> theta(3.0)
     array([0.2])
     """
-    par = getattr(plant, "parameters", None) or {}
-    if callable(par.get("cart_mass")) and callable(par.get("pole_mass")):
-        mc, mp = par["cart_mass"], par["pole_mass"]
-
-        def eta(t):
-            m_p = mp(t)
-            return np.array([m_p / (mc(t) + m_p)])
-        return eta
-    if all(callable(par.get(k)) for k in "abc"):
-        fa, fb, fc = par["a"], par["b"], par["c"]
-
-        def theta(t):
-            return np.array([fa(t), fb(t), fc(t)])
-        return theta
-    return None
+    return getattr(plant, "theta", None)
 
 
 def _design_keywords(gamma, delta1, sigma1, delta2, sigma2, smoothing_floor, strict):
@@ -359,16 +369,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
         which = "the paper's P" if P_plain == "paper" else "P"
         raise ValueError(f"{which} does not satisfy (6) for rho = {rho:g}, "
                          f"r = {r:g}, K = {K}: {check.reason}")
-    if mc0 == 1.0 and mca == 0.1 and mcw == 2.0:
-        cart_mass = paper_cart_mass
-    else:
-        def cart_mass(t):
-            return mc0 + mca * math.sin(mcw * t)
-    if mps == 1.0:
-        pole_mass = paper_pole_mass
-    else:
-        def pole_mass(t):
-            return mps * paper_pole_mass(t)
+    cart_mass, pole_mass = cart_masses(mc0, mca, mcw, mps)
     bounds = cart_pendulum_bounds(length=0.3, gravity=9.8, m_max=m_max)
     blocks = {
         "plant": cart_pendulum(length=0.3, gravity=9.8, cart_mass=cart_mass,
@@ -513,23 +514,12 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
             raise ValueError(msg + "; pass validate=False to build the scenario anyway")
         warnings.warn(msg + "; Theorem 2 gives no guarantee for this loop",
                       stacklevel=2)
-    if theta == {k: tuple(v) for k, v in _GT_THETA.items()}:
-        plant = genesio_tesi()
-    else:
-        (ma, mb, mc), (aa, ab, ac) = theta["theta_mean"], theta["theta_amplitude"]
-        (wa, wb, wc), (pa, pb, pc) = theta["theta_frequency"], theta["theta_phase"]
-        sin = math.sin
-
-        def a(t):   # theta_i(t) = mean_i + amplitude_i sin(frequency_i t + phase_i)
-            return ma + aa * sin(wa * t + pa)
-
-        def b(t):
-            return mb + ab * sin(wb * t + pb)
-
-        def c(t):
-            return mc + ac * sin(wc * t + pc)
-
-        plant = genesio_tesi(a=a, b=b, c=c)
+    # theta_i(t) = mean_i + amplitude_i sin(frequency_i t + phase_i), written as laws
+    # (the paper's 6 sin t, 2 (1 + cos t), 1.2 - sin t in their closed forms)
+    laws = [sinusoid_law(*v) for v in zip(theta["theta_mean"], theta["theta_amplitude"],
+                                          theta["theta_frequency"], theta["theta_phase"],
+                                          strict=True)]
+    plant = genesio_tesi(a=laws[0], b=laws[1], c=laws[2])
     bounds = genesio_tesi_bounds()
     blocks = {
         "plant": plant,
@@ -572,11 +562,11 @@ def _gt_paper() -> Scenario:
 
 #: The six scenarios of the reproduction, by name.
 SCENARIOS = {
-    "cart_pendulum_case1_rho1": lambda: cart_pendulum_scenario(1, 1.0),
-    "cart_pendulum_case1_rho0.3": lambda: cart_pendulum_scenario(1, 0.3),
-    "cart_pendulum_case2_rho1": lambda: cart_pendulum_scenario(2, 1.0),
-    "cart_pendulum_case2_rho0.3": lambda: cart_pendulum_scenario(2, 0.3),
-    "genesio_tesi": lambda: genesio_tesi_scenario("lyapunov"),
+    "cart_pendulum_case1_rho1": functools.partial(cart_pendulum_scenario, 1, 1.0),
+    "cart_pendulum_case1_rho0.3": functools.partial(cart_pendulum_scenario, 1, 0.3),
+    "cart_pendulum_case2_rho1": functools.partial(cart_pendulum_scenario, 2, 1.0),
+    "cart_pendulum_case2_rho0.3": functools.partial(cart_pendulum_scenario, 2, 0.3),
+    "genesio_tesi": functools.partial(genesio_tesi_scenario, "lyapunov"),
     "genesio_tesi_paper_P": _gt_paper,
 }
 

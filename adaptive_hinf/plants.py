@@ -12,7 +12,9 @@ another block to change them.
 
 from __future__ import annotations
 
+import functools
 import math
+import re
 from collections.abc import Callable, Sequence
 from typing import Any, overload
 
@@ -22,12 +24,23 @@ from numpy.typing import ArrayLike
 
 from ._codegen import BlockCode, ScalarFunction, block_functions
 from ._naming import (
-    SimulationError,
     as_real_array,
     check_finite,
     check_name,
     check_positive,
     state_names,
+)
+from .models import (
+    Parameter,
+    PlantFamily,
+    TimeLaw,
+    _Evaluated,
+    _Guarded,
+    _fixed,
+    _Stop,
+    register_family,
+    sinusoid_law,
+    value_at,
 )
 
 __all__ = ["ControlAffinePlant", "control_affine_plant", "cart_pendulum",
@@ -41,7 +54,8 @@ PairFn = Callable[[np.ndarray, float], tuple[float, float]]
 class ControlAffinePlant(ct.NonlinearIOSystem):
     """A control-affine plant ``x_n' = f(X,t) + g(X,t) u + d`` (1).
 
-    Made by :func:`control_affine_plant` and the named plants of this module.
+    Made by :func:`control_affine_plant`, by :meth:`PlantFamily.plant
+    <adaptive_hinf.PlantFamily.plant>` and the named plants of this module.
     Besides everything a :class:`control.NonlinearIOSystem` offers, it keeps
     its model for audits and tests.
 
@@ -52,11 +66,20 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
     order : int
         The order n of the plant (its number of states).
     parameters : dict
-        The physical parameters the block was built with, by name: numbers
-        or functions of t (``cart_mass``, ``pole_mass``, ``length``,
-        ``gravity`` of :func:`cart_pendulum`; ``a``, ``b``, ``c`` of
-        :func:`genesio_tesi`); empty when the plant was given as ``f``, ``g``.
+        The parameter values the block was built with, by name: numbers,
+        :class:`~adaptive_hinf.TimeLaw` objects or functions of t
+        (``cart_mass``, ``pole_mass``, ``length``, ``gravity`` of
+        :func:`cart_pendulum`; ``a``, ``b``, ``c`` of :func:`genesio_tesi`);
+        empty when the plant was given as ``f``, ``g``.
+    family : PlantFamily or None
+        The family the plant was built from (None for ``f``, ``g`` given).
+    theta : callable or None
+        ``theta(t)``, the true parameter that the family's default bounds
+        refer to (None when unknown).
     """
+
+    family: Any = None
+    theta: Callable[[float], np.ndarray] | None = None
 
     def __init__(self, f: ScalarFn, g: ScalarFn, n: int, *, name: str,
                  states: list[str], fg: PairFn | None = None) -> None:
@@ -75,15 +98,65 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
             last = f"dx{n - 1} = k_f(X, t) + k_g(X, t) * u0 + u1"
         else:   # f and g evaluated together, sharing their common terms
             last = f"_f, _g = k_fg(X, t)\ndx{n - 1} = _f + _g * u0 + u1"
-        update = "\n".join([f"dx{i} = x{i + 1}" for i in range(n - 1)] + [last])
+        self._build(n, name, states, "\n".join(
+            [f"dx{i} = x{i + 1}" for i in range(n - 1)] + [last]),
+            {"k_f": f, "k_g": g, "k_fg": fg})
+
+    def _build(self, n: int, name: str, states: list[str], update: str, constants: dict,
+               stops: tuple = ()) -> None:
         self._code = BlockCode(
-            ninputs=2, noutputs=n, nstates=n,
-            setup=lambda params: {"k_f": f, "k_g": g, "k_fg": fg},
+            ninputs=2, noutputs=n, nstates=n, setup=functools.partial(_fixed, constants),
             output="\n".join(f"y{i} = x{i}" for i in range(n)), update=update,
-            feedthrough=False, state_outputs=True)
+            feedthrough=False, state_outputs=True, stops=stops)
         updfcn, outfcn = block_functions(self._code, name)
-        super().__init__(updfcn, outfcn, inputs=["u", "d"], outputs=states,
-                         states=states, name=name)
+        ct.NonlinearIOSystem.__init__(self, updfcn, outfcn, inputs=["u", "d"],
+                                      outputs=states, states=states, name=name)
+
+    @classmethod
+    def _from_family(cls, family, values: dict, *, name: str,
+                     states: Sequence[str] | None = None, **extra: Any):
+        """A plant of ``family`` with the checked parameter ``values``: its
+        update template calls the family's template function with the
+        numbers and the laws' coefficients as block constants and the
+        functions of t evaluated at t."""
+        n = family.order
+        check_name(name)
+        states = state_names(n) if states is None else _check_states(states, n)
+        fg, args = family.function(values)
+        constants: dict[str, Any] = {"k_fg": fg}
+        call, pre = [], []
+        for pname, value in zip(fg.params[2:], args, strict=True):
+            constants[f"k_{pname}"] = value
+            if callable(value):
+                pre.append(f"_p_{pname} = k_{pname}(t)")
+                call.append(f"_p_{pname}")
+            else:
+                call.append(f"k_{pname}")
+        stop_lines, stops = [], []
+        for i, (cond, message) in enumerate(family.stops):
+            constants[f"k_stop{i}"] = _Stop(message)
+            stops.append(f"k_stop{i}")
+            cond = re.sub(r"\bX\[(\d+)\]", r"x\1", cond)
+            stop_lines += [f"if {cond}:", f"    k_stop{i}(t, X)"]
+        update = "\n".join([f"dx{i} = x{i + 1}" for i in range(n - 1)] + stop_lines + pre
+                           + [f"_f, _g = k_fg(X, t{''.join(', ' + c for c in call)})",
+                              f"dx{n - 1} = _f + _g * u0 + u1"])
+        plant = cls.__new__(cls)
+        if any(callable(a) for a in args):
+            f = _Evaluated(fg, args, 0, family.stops)
+            g = _Evaluated(fg, args, 1, family.stops)
+        else:      # templates with the values written in: other blocks inline them
+            lit, _ = family.function(values, literal=True)
+            f = _Guarded(f"{family.name}_f", ("X", "t"), ("f",), lit.body, family.stops)
+            g = _Guarded(f"{family.name}_g", ("X", "t"), ("g",), lit.body, family.stops)
+        plant.f, plant.g, plant.order = f, g, n
+        plant.parameters = dict(values)
+        plant.family = family
+        plant.theta = family.theta_of(values)
+        for key, value in extra.items():
+            setattr(plant, key, value)
+        plant._build(n, name, states, update, constants, tuple(stops))
+        return plant
 
 
 def control_affine_plant(f: ScalarFn, g: ScalarFn, n: int, *,
@@ -182,15 +255,25 @@ def _check_time(t):
 
 # --- Cart-pendulum, Sect. 4.1 -------------------------------------------
 
+#: The cart mass of Sect. 4.1 as a law, ``m_c(t) = 1 + 0.1 sin 2t`` (kg).
+PAPER_CART_MASS = sinusoid_law(1.0, 0.1, 2.0, description="cart mass of Sect. 4.1 (kg)")
+#: The pole mass of Sect. 4.1 as a law (kg), for t >= 0.
+PAPER_POLE_MASS = TimeLaw(
+    "scale * (0.15 + (t * t + 2.0 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3.0 * t + 1.0))",
+    "pole mass of Sect. 4.1 (kg), scaled", scale=1.0)
+
+
 @overload
 def paper_cart_mass(t: float) -> float: ...
 @overload
 def paper_cart_mass(t: ArrayLike) -> np.ndarray: ...
 def paper_cart_mass(t: Any) -> float | np.ndarray:
-    """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg)."""
-    t = _check_time(t)
-    sin = math.sin if isinstance(t, float) else np.sin
-    return 1.0 + 0.1 * sin(2.0 * t)
+    """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg).
+
+    The function of :data:`PAPER_CART_MASS` (its attribute ``law``), so that
+    a plant given it writes the law into its template.
+    """
+    return PAPER_CART_MASS(_check_time(t))
 
 
 @overload
@@ -200,16 +283,75 @@ def paper_pole_mass(t: ArrayLike) -> np.ndarray: ...
 def paper_pole_mass(t: Any) -> float | np.ndarray:
     """Pole mass of Sect. 4.1,
     ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg), for t >= 0
-    (the denominator vanishes near t = -0.361)."""
+    (the denominator vanishes near t = -0.361); the function of
+    :data:`PAPER_POLE_MASS`."""
     t = _check_time(t)
     if not (np.min(t) >= 0 if not isinstance(t, float) else t >= 0.0):
         raise ValueError(f"t must be >= 0 for the pole-mass profile, got {t!r}")
-    return 0.15 + (t * t + 2.0 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3.0 * t + 1.0)
+    return PAPER_POLE_MASS(t)
+
+
+paper_cart_mass.law = PAPER_CART_MASS      # type: ignore[attr-defined]
+paper_pole_mass.law = PAPER_POLE_MASS      # type: ignore[attr-defined]
+
+
+def _cart_theta(values: dict, t: float) -> np.ndarray:
+    """eta(t) = m_p/(m_c + m_p), the theta of the bounds (27)."""
+    m_p = value_at(values["pole_mass"], t)
+    return np.array([m_p / (value_at(values["cart_mass"], t) + m_p)])
+
+
+def _masses_outside(t: np.ndarray, mc: np.ndarray, mp: np.ndarray, m_max: float) -> str:
+    """Where the sampled masses leave ``m_p <= m_c <= m_max``, or ''."""
+    why = []
+    if mc.max() > m_max:
+        k = int(np.argmax(mc))
+        why.append(f"m_c(t) reaches {mc[k]:.4g} kg > m_max = {m_max:g} kg "
+                   f"(t = {t[k]:.3g} s)")
+    if np.any(mp > mc):
+        k = int(np.argmax(mp - mc))
+        why.append(f"m_p(t) = {mp[k]:.4g} kg exceeds m_c(t) = {mc[k]:.4g} kg "
+                   f"(t = {t[k]:.3g} s)")
+    return "; ".join(why) + ("; b(X) assumes m_p <= m_c <= m_max" if why else "")
+
+
+def _cart_design_set(values: dict, T: float, m_max: float = 1.1, samples: int = 2001) -> str:
+    """Why the masses leave ``m_p(t) <= m_c(t) <= m_max`` on [0, T] (the set
+    ``b(X)`` of Sect. 4.1 assumes), or ''."""
+    t = np.linspace(0.0, T, samples)
+    mc = np.broadcast_to(np.asarray(value_at(values["cart_mass"], t), dtype=float), t.shape)
+    mp = np.broadcast_to(np.asarray(value_at(values["pole_mass"], t), dtype=float), t.shape)
+    return _masses_outside(t, mc, mp, m_max)
+
+
+#: The cart-pendulum (26) of Sect. 4.1.
+CART_PENDULUM = register_family(PlantFamily(
+    "cart_pendulum", 2,
+    parameters=(Parameter("length", 0.3, "m", positive=True, description="half the pole"),
+                Parameter("gravity", 9.8, "m/s^2", positive=True),
+                Parameter("cart_mass", PAPER_CART_MASS, "kg", positive=True),
+                Parameter("pole_mass", PAPER_POLE_MASS, "kg", positive=True,
+                          allow_zero=True)),
+    body="""
+        x1 = X[0]
+        x2 = X[1]
+        s = sin(x1)
+        c = cos(x1)
+        m_c = cart_mass
+        m_p = pole_mass
+        m = m_c + m_p
+        eta = m_p / m
+        den = length * (4.0 / 3.0 - eta * c * c)
+        f = (gravity * s - eta * length * x2 * x2 * s * c) / den
+        g = c / (m * den)""",
+    theta=_cart_theta, state_units=("rad", "rad/s"), input_unit="N",
+    reference_amplitude=0.12, design_set=_cart_design_set,
+    description="inverted pendulum on a cart with time-varying masses, (26)"))
 
 
 def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
-                  cart_mass: Callable[[float], float] | float = paper_cart_mass,
-                  pole_mass: Callable[[float], float] | float = paper_pole_mass,
+                  cart_mass: TimeLaw | Callable[[float], float] | float = PAPER_CART_MASS,
+                  pole_mass: TimeLaw | Callable[[float], float] | float = PAPER_POLE_MASS,
                   name: str = "plant") -> ControlAffinePlant:
     """Inverted pendulum on a cart with time-varying masses, (26).
 
@@ -220,15 +362,21 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
         f(X,t) = (gravity sin x1 - eta l x2^2 sin x1 cos x1) / (l (4/3 - eta cos^2 x1))
         g(X,t) = cos x1 / ((m_c + m_p) l (4/3 - eta cos^2 x1))
 
+    The family :data:`CART_PENDULUM`; the plant's ``theta`` is ``eta(t)``,
+    the parameter of the bounds (27).
+
     Parameters
     ----------
     length : float, optional
         Half the pole length l (m), default 0.3.
     gravity : float, optional
         Gravitational acceleration (m/s^2), default 9.8.
-    cart_mass, pole_mass : callable or float, optional
+    cart_mass, pole_mass : TimeLaw, callable or float, optional
         ``m_c(t)`` and ``m_p(t)`` (kg); default the profiles of Sect. 4.1,
-        :func:`paper_cart_mass` and :func:`paper_pole_mass`.
+        :data:`PAPER_CART_MASS` and :data:`PAPER_POLE_MASS`.  A
+        :class:`~adaptive_hinf.TimeLaw` is written into the plant's template
+        (so the loop compiles); a plain function of t is called.
+
     name : str, optional
         Block name, default ``'plant'``.
 
@@ -243,52 +391,21 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     >>> plant = ah.cart_pendulum()
     >>> round(float(plant.g([0.0, 0.0], 0.0)), 4)   # 1/((1 + 0.25) 0.3 (4/3 - 0.2))
     2.3529
+    >>> plant.theta(0.0)                             # eta(0) = 0.25 / 1.25
+    array([0.2])
     """
-    ell = check_positive(length, "length")
-    grav = check_positive(gravity, "gravity")
-    mc = _as_function_of_time(cart_mass, "cart_mass", positive=True)
-    mp = _as_function_of_time(pole_mass, "pole_mass", positive=True, allow_zero=True)
     check_name(name)
-    if cart_mass is paper_cart_mass and pole_mass is paper_pole_mass:
-        # written as a template, so that the fused right-hand side inlines it
-        fg = ScalarFunction("cart_pendulum_fg", ("X", "t"), ("f", "g"), f"""
-            x1 = X[0]
-            x2 = X[1]
-            s = sin(x1)
-            c = cos(x1)
-            m_c = 1.0 + 0.1 * sin(2.0 * t)
-            m_p = 0.15 + (t * t + 2.0 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3.0 * t + 1.0)
-            m = m_c + m_p
-            eta = m_p / m
-            den = {ell!r} * (4.0 / 3.0 - eta * c * c)
-            f = ({grav!r} * s - eta * {ell!r} * x2 * x2 * s * c) / den
-            g = c / (m * den)""")
-        plant = ControlAffinePlant(lambda X, t: fg(X, t)[0], lambda X, t: fg(X, t)[1], 2,
-                                   name=name, states=state_names(2), fg=fg)
-        plant.parameters = {"cart_mass": mc, "pole_mass": mp, "length": ell, "gravity": grav}
-        return plant
-
-    def fg(X, t):  # type: ignore[no-redef]
-        x1, x2 = X[0], X[1]
-        s, c = math.sin(x1), math.cos(x1)
-        m_c, m_p = mc(t), mp(t)
-        m = m_c + m_p
-        eta = m_p / m
-        den = ell * (4.0 / 3.0 - eta * c * c)
-        return (grav * s - eta * ell * x2 * x2 * s * c) / den, c / (m * den)
-
-    def f(X, t):
-        return fg(X, t)[0]
-
-    def g(X, t):
-        return fg(X, t)[1]
-
-    plant = ControlAffinePlant(f, g, 2, name=name, states=state_names(2), fg=fg)
-    plant.parameters = {"cart_mass": mc, "pole_mass": mp, "length": ell, "gravity": grav}
-    return plant
+    return CART_PENDULUM.plant(name=name, length=length, gravity=gravity,
+                               cart_mass=cart_mass, pole_mass=pole_mass)
 
 
 # --- Genesio-Tesi, Sect. 4.2 --------------------------------------------
+
+#: theta(t) = [a(t), b(t), c(t)] of Sect. 4.2 as laws: 6 sin t, 2 (1 + cos t), 1.2 - sin t.
+PAPER_GENESIO_TESI_LAWS = (sinusoid_law(0.0, 6.0, 1.0, 0.0),
+                           sinusoid_law(2.0, 2.0, 1.0, np.pi / 2),
+                           sinusoid_law(1.2, 1.0, 1.0, np.pi))
+
 
 def paper_genesio_tesi_theta(t: ArrayLike) -> np.ndarray:
     """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Sect. 4.2."""
@@ -297,30 +414,40 @@ def paper_genesio_tesi_theta(t: ArrayLike) -> np.ndarray:
     return np.array([6.0 * st, 2.0 * (1.0 + np.cos(t)), 1.2 - st])
 
 
-def _theta_component(k: int) -> Callable[[float], float]:
-    """The k-th component of :func:`paper_genesio_tesi_theta` as a function of t."""
-    def component(t: float) -> float:
-        return float(paper_genesio_tesi_theta(t)[k])
-    return component
+def _genesio_tesi_theta(values: dict, t: float) -> np.ndarray:
+    return np.array([float(value_at(values[k], t)) for k in "abc"])
 
 
-def genesio_tesi(*, a: Callable[[float], float] | float | None = None,
-                 b: Callable[[float], float] | float | None = None,
-                 c: Callable[[float], float] | float | None = None,
+#: The Genesio-Tesi response system (29) of Sect. 4.2.
+GENESIO_TESI = register_family(PlantFamily(
+    "genesio_tesi", 3,
+    parameters=tuple(Parameter(k, law) for k, law in zip("abc", PAPER_GENESIO_TESI_LAWS,
+                                                       strict=True)),
+    body="""
+        x1 = X[0]
+        f = -a * x1 - b * X[1] - c * X[2] + x1 * x1
+        g = 1.0""",
+    theta=_genesio_tesi_theta, description="Genesio-Tesi system (29) with inputs"))
+
+
+def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
+                 b: TimeLaw | Callable[[float], float] | float | None = None,
+                 c: TimeLaw | Callable[[float], float] | float | None = None,
                  name: str = "plant") -> ControlAffinePlant:
     """Genesio-Tesi system as a plant: the response system (29).
 
     ``y3' = -a(t) y1 - b(t) y2 - c(t) y3 + y1^2 + u + d`` with
     ``y1' = y2, y2' = y3``.  By default ``a, b, c`` follow theta(t) of
-    Sect. 4.2 (:func:`paper_genesio_tesi_theta`); pass constants
+    Sect. 4.2 (:data:`PAPER_GENESIO_TESI_LAWS`); pass constants
     ``a=6, b=2.92, c=1.2`` for the chaotic unforced system (28) with inputs.
     For (28) used as the reference to synchronise with, see
-    :func:`adaptive_hinf.genesio_tesi_drive`.
+    :func:`adaptive_hinf.genesio_tesi_drive`.  The family
+    :data:`GENESIO_TESI`; the plant's ``theta`` is ``[a(t), b(t), c(t)]``.
 
     Parameters
     ----------
-    a, b, c : callable or float, optional
-        Coefficients, constants or functions of t.  Give all three or none.
+    a, b, c : TimeLaw, callable or float, optional
+        Coefficients, constants, laws or functions of t.  Give all three or none.
     name : str, optional
         Block name, default ``'plant'``.
 
@@ -341,38 +468,8 @@ def genesio_tesi(*, a: Callable[[float], float] | float | None = None,
     given = [v is not None for v in (a, b, c)]
     if any(given) and not all(given):
         raise ValueError("give all of a, b, c, or none (for theta(t) of Sect. 4.2)")
-    if not any(given):
-        # written as a template, so that the fused right-hand side inlines it
-        body = """
-            st = sin(t)
-            x1 = X[0]
-            f = (-6.0 * st * x1 - 2.0 * (1.0 + cos(t)) * X[1]
-                 - (1.2 - st) * X[2] + x1 * x1)"""
-        f_t = ScalarFunction("genesio_tesi_f", ("X", "t"), ("f",), body)
-        fg_t = ScalarFunction("genesio_tesi_fg", ("X", "t"), ("f", "g"),
-                              body + "\ng = 1.0")
-        plant = ControlAffinePlant(f_t, lambda X, t: 1.0, 3, name=name,
-                                   states=state_names(3), fg=fg_t)
-        plant.parameters = {name_k: _theta_component(k) for k, name_k in enumerate("abc")}
-        return plant
-    else:
-        fa = _as_function_of_time(a, "a")
-        fb = _as_function_of_time(b, "b")
-        fc = _as_function_of_time(c, "c")
-
-        def f(X, t):
-            x1 = X[0]
-            return -fa(t) * x1 - fb(t) * X[1] - fc(t) * X[2] + x1 * x1
-
-    def g(X, t):
-        return 1.0
-
-    def fg(X, t):
-        return f(X, t), 1.0
-
-    plant = ControlAffinePlant(f, g, 3, name=name, states=state_names(3), fg=fg)
-    plant.parameters = {"a": fa, "b": fb, "c": fc}
-    return plant
+    values = {} if not any(given) else {"a": a, "b": b, "c": c}
+    return GENESIO_TESI.plant(name=name, **values)
 
 
 # --- The plant library: the systems the paper names in Sects. 1 and 4 --------
@@ -458,18 +555,17 @@ class TransformedPlant(ControlAffinePlant):
         return u.copy() if self._phys_input is None else self._phys_input(u, X)
 
 
-def _fn_of_t(value, what, positive=False):
-    """A number or a function of t -> function of t (numbers checked)."""
-    return _as_function_of_time(value, what, positive=positive)
-
-
-def _plant(f, g, n, name, fg=None):
+def _family_plant(family, name, **values):
     check_name(name)
-    return ControlAffinePlant(f, g, n, name=name, states=state_names(n),
-                              fg=fg if fg is not None else (lambda X, t: (f(X, t), g(X, t))))
+    return family.plant(name=name, **values)
 
 
 # Mass-spring-damper ---------------------------------------------------------
+
+#: The mass (kg) of the default mass-spring-damper as a law.
+MASS_SPRING_DAMPER_LOAD = TimeLaw("1.0 + 0.25 * (1.0 + tanh(t - 10.0))",
+                                  "a 1 kg cart picking up 0.5 kg near t = 10 s (kg)")
+
 
 def mass_spring_damper_load(t: float) -> float:
     """Mass (kg) of the default mass-spring-damper: a 1 kg cart that picks up
@@ -481,12 +577,35 @@ def mass_spring_damper_load(t: float) -> float:
     >>> ah.mass_spring_damper_load(10.0), round(ah.mass_spring_damper_load(20.0), 6)
     (1.25, 1.5)
     """
-    t = _check_time(t)
-    tanh = math.tanh if isinstance(t, float) else np.tanh
-    return 1.0 + 0.25 * (1.0 + tanh(t - 10.0))
+    return MASS_SPRING_DAMPER_LOAD(_check_time(t))
 
 
-def mass_spring_damper(*, mass: Callable[[float], float] | float = mass_spring_damper_load,
+mass_spring_damper_load.law = MASS_SPRING_DAMPER_LOAD   # type: ignore[attr-defined]
+
+
+def _inverse_mass_theta(values: dict, t: float) -> np.ndarray:
+    return np.array([-1.0 / value_at(values["mass"], t)])
+
+
+#: The mass-spring-damper with a hardening spring (Khalil, Sect. 1.2.3).
+MASS_SPRING_DAMPER = register_family(PlantFamily(
+    "mass_spring_damper", 2,
+    parameters=(Parameter("mass", MASS_SPRING_DAMPER_LOAD, "kg", positive=True),
+                Parameter("damping", 2.0, "N s/m", positive=True, allow_zero=True),
+                Parameter("stiffness", 20.0, "N/m", positive=True, allow_zero=True),
+                Parameter("hardening", 5.0, "N/m^3", positive=True, allow_zero=True)),
+    body="""
+        x1 = X[0]
+        inv = 1.0 / mass
+        f = -(damping * X[1] + (stiffness + hardening * x1 * x1) * x1) * inv
+        g = inv""",
+    theta=_inverse_mass_theta, state_units=("m", "m/s"), input_unit="N",
+    reference_amplitude=0.2,
+    description="mass-spring-damper with a hardening spring and a changing load"))
+
+
+def mass_spring_damper(*, mass: TimeLaw | Callable[[float], float] | float =
+                       MASS_SPRING_DAMPER_LOAD,
                        damping: float = 2.0, stiffness: float = 20.0,
                        hardening: float = 5.0, name: str = "plant") -> ControlAffinePlant:
     """Mass-spring-damper with a hardening spring and a load that changes.
@@ -527,20 +646,15 @@ def mass_spring_damper(*, mass: Callable[[float], float] | float = mass_spring_d
     >>> round(float(plant.f([0.1, 0.0], 0.0)), 6)   # -(20 * 0.1 + 5 * 0.001) / m(0)
     -2.005
     """
-    m = _fn_of_t(mass, "mass", positive=True)
-    c = check_positive(damping, "damping", allow_zero=True)
-    k = check_positive(stiffness, "stiffness", allow_zero=True)
-    k3 = check_positive(hardening, "hardening", allow_zero=True)
-
-    def fg(X, t):
-        x1 = X[0]
-        inv = 1.0 / m(t)
-        return -(c * X[1] + (k + k3 * x1 * x1) * x1) * inv, inv
-
-    return _plant(lambda X, t: fg(X, t)[0], lambda X, t: fg(X, t)[1], 2, name, fg)
+    return _family_plant(MASS_SPRING_DAMPER, name, mass=mass, damping=damping,
+                         stiffness=stiffness, hardening=hardening)
 
 
 # Van der Pol ----------------------------------------------------------------
+
+#: The damping parameter of the default van der Pol oscillator as a law.
+VAN_DER_POL_MU = TimeLaw("1.0 + 0.3 * sin(0.2 * t)", "damping drifting as the element warms")
+
 
 def van_der_pol_mu(t: float) -> float:
     """Damping parameter of the default van der Pol oscillator, drifting as
@@ -553,12 +667,31 @@ def van_der_pol_mu(t: float) -> float:
     >>> round(ah.van_der_pol_mu(2.5 * np.pi), 6)     # the largest value, at 0.2 t = pi/2
     1.3
     """
-    t = _check_time(t)
-    sin = math.sin if isinstance(t, float) else np.sin
-    return 1.0 + 0.3 * sin(0.2 * t)
+    return VAN_DER_POL_MU(_check_time(t))
 
 
-def van_der_pol(*, mu: Callable[[float], float] | float = van_der_pol_mu,
+van_der_pol_mu.law = VAN_DER_POL_MU   # type: ignore[attr-defined]
+
+
+def _mu_theta(values: dict, t: float) -> np.ndarray:
+    return np.array([float(value_at(values["mu"], t))])
+
+
+#: Van der Pol's oscillator with an input (Khalil, Sect. 1.2.4).
+VAN_DER_POL = register_family(PlantFamily(
+    "van_der_pol", 2,
+    parameters=(Parameter("mu", VAN_DER_POL_MU, "1", positive=True, allow_zero=True),
+                Parameter("omega", 1.0, "rad/s", positive=True),
+                Parameter("gain", 1.0, "1", positive=True)),
+    body="""
+        x1 = X[0]
+        f = mu * omega * (1.0 - x1 * x1) * X[1] - omega * omega * x1
+        g = gain""",
+    theta=_mu_theta, state_units=("V", "V/s"), input_unit="V/s^2",
+    reference_amplitude=1.5, description="van der Pol oscillator, drifting damping"))
+
+
+def van_der_pol(*, mu: TimeLaw | Callable[[float], float] | float = VAN_DER_POL_MU,
                 omega: float = 1.0, gain: float = 1.0, name: str = "plant"
                 ) -> ControlAffinePlant:
     """Van der Pol's oscillator with a drifting damping parameter.
@@ -595,19 +728,28 @@ def van_der_pol(*, mu: Callable[[float], float] | float = van_der_pol_mu,
     >>> float(ah.van_der_pol(mu=1.0).f([0.0, 1.0], 0.0))   # mu (1 - 0) * 1
     1.0
     """
-    mu_t = _as_function_of_time(mu, "mu", positive=True, allow_zero=True)
-    w = check_positive(omega, "omega")
-    b = check_positive(gain, "gain")
-    w2 = w * w
-
-    def fg(X, t):
-        x1 = X[0]
-        return mu_t(t) * w * (1.0 - x1 * x1) * X[1] - w2 * x1, b
-
-    return _plant(lambda X, t: fg(X, t)[0], lambda X, t: b, 2, name, fg)
+    return _family_plant(VAN_DER_POL, name, mu=mu, omega=omega, gain=gain)
 
 
 # Duffing-Holmes -------------------------------------------------------------
+
+def _duffing_theta(values: dict, t: float) -> np.ndarray:
+    return np.array([values["p1"], values["p2"],
+                     values["q"] * math.cos(values["omega"] * t)])
+
+
+#: The forced Duffing-Holmes oscillator (Holmes 1979).
+DUFFING_HOLMES = register_family(PlantFamily(
+    "duffing_holmes", 2,
+    parameters=(Parameter("p1", -1.0), Parameter("p2", 0.25), Parameter("q", 0.3),
+                Parameter("omega", 1.0, "rad/s", positive=True)),
+    body="""
+        x1 = X[0]
+        f = -p1 * x1 - p2 * X[1] - x1 * x1 * x1 + q * cos(omega * t)
+        g = 1.0""",
+    theta=_duffing_theta, reference_amplitude=1.0,
+    description="forced Duffing-Holmes oscillator (chaotic)"))
+
 
 def duffing_holmes(*, p1: float = -1.0, p2: float = 0.25, q: float = 0.3,
                    omega: float = 1.0, name: str = "plant") -> ControlAffinePlant:
@@ -644,19 +786,17 @@ def duffing_holmes(*, p1: float = -1.0, p2: float = 0.25, q: float = 0.3,
     >>> float(ah.duffing_holmes().f([1.0, 0.0], 0.0))   # 1 - 1 + 0.3
     0.3
     """
-    a1 = check_finite(p1, "p1")
-    a2 = check_finite(p2, "p2")
-    qq = check_finite(q, "q")
-    w = check_positive(omega, "omega")
-
-    def fg(X, t):
-        x1 = X[0]
-        return -a1 * x1 - a2 * X[1] - x1 * x1 * x1 + qq * math.cos(w * t), 1.0
-
-    return _plant(lambda X, t: fg(X, t)[0], lambda X, t: 1.0, 2, name, fg)
+    values = {"p1": check_finite(p1, "p1"), "p2": check_finite(p2, "p2"),
+              "q": check_finite(q, "q"), "omega": check_positive(omega, "omega")}
+    return _family_plant(DUFFING_HOLMES, name, **values)
 
 
 # Magnetic levitation --------------------------------------------------------
+
+#: The inductance coefficient (H) of the default levitated ball as a law.
+MAGNETIC_LEVITATION_COEFFICIENT = TimeLaw("0.01 * (1.0 - 0.1 * (1.0 - exp(-t / 5.0)))",
+                                          "0.01 H falling by 10% as the coil warms (H)")
+
 
 def magnetic_levitation_coefficient(t: float) -> float:
     """Inductance coefficient ``L0(t)`` (H) of the default levitated ball: 0.01 H
@@ -669,9 +809,62 @@ def magnetic_levitation_coefficient(t: float) -> float:
     >>> L0(0.0), round(L0(100.0), 6)
     (0.01, 0.009)
     """
-    t = _check_time(t)
-    exp = math.exp if isinstance(t, float) else np.exp
-    return 0.01 * (1.0 - 0.1 * (1.0 - exp(-t / 5.0)))
+    return MAGNETIC_LEVITATION_COEFFICIENT(_check_time(t))
+
+
+magnetic_levitation_coefficient.law = MAGNETIC_LEVITATION_COEFFICIENT  # type: ignore[attr-defined]
+
+
+def _ball_at_coil(t: float, X) -> str:
+    return (f"the ball touches the coil face (gap y = -x1 = {-X[0]!r} m <= 0) at t = {t!r} s: "
+            "the model holds for gaps y > 0")
+
+
+def _levitation_theta(values: dict, t: float) -> np.ndarray:
+    km = values["friction"] / values["mass"]
+    if values["compensation"] > 0.0:
+        L0 = value_at(values["inductance"], t)
+        return np.array([values["gravity"] * (L0 / values["compensation"] - 1.0), -km])
+    return np.array([-km])
+
+
+def _negate(X, t):
+    return -X
+
+
+def _levitation_current(mass, gravity, length, compensation, u, X):
+    """The coil current for the input u of (1) (``compensation`` 0: ``u = i^2``)."""
+    if compensation == 0.0:
+        i2 = u
+    else:
+        if X is None:
+            raise ValueError("X is needed for the current of a gravity-compensated input")
+        i2 = u + 2.0 * mass * gravity * (length - X[0]) ** 2 / (compensation * length)
+    if np.any(i2 < 0):
+        raise ValueError(f"u = {u} asks for i^2 = {i2} < 0: no current exists for it "
+                         "(a magnet only pulls)")
+    return np.sqrt(i2)
+
+
+#: The magnetic levitation of a steel ball, current as input (Khalil, Ex. 1.18).
+MAGNETIC_LEVITATION = register_family(PlantFamily(
+    "magnetic_levitation", 2,
+    parameters=(Parameter("mass", 0.1, "kg", positive=True),
+                Parameter("friction", 0.001, "N s/m", positive=True, allow_zero=True),
+                Parameter("length", 0.05, "m", positive=True),
+                Parameter("inductance", MAGNETIC_LEVITATION_COEFFICIENT, "H", positive=True),
+                Parameter("gravity", 9.81, "m/s^2", positive=True),
+                Parameter("compensation", 0.01, "H", positive=True, allow_zero=True,
+                          description="Lc of the gravity compensation, 0 for none")),
+    body="""
+        x1 = X[0]
+        den = length - x1
+        f = (gravity * (inductance / compensation - 1.0) - friction / mass * X[1]
+             if compensation > 0.0 else -gravity - friction / mass * X[1])
+        g = inductance * (length / (2.0 * mass)) / (den * den)""",
+    theta=_levitation_theta, stops=(("not X[0] < 0.0", _ball_at_coil),),
+    state_units=("m", "m/s"), input_unit="A^2", reference_amplitude=0.005,
+    description="magnetic levitation, current input (elevation coordinates)"))
 
 
 def magnetic_levitation(*, mass: float = 0.1, friction: float = 0.001,
@@ -764,42 +957,18 @@ def magnetic_levitation(*, mass: float = 0.1, friction: float = 0.001,
     6.264
     """
     m = check_positive(mass, "mass")
-    kf = check_positive(friction, "friction", allow_zero=True)
     a = check_positive(length, "length")
-    L0 = _fn_of_t(inductance, "inductance", positive=True)
     grav = check_positive(gravity, "gravity")
-    Lc = None if compensation is None else check_positive(compensation, "compensation")
-    km = kf / m
-    ca = a / (2.0 * m)
-
-    def fg(X, t):
-        x1 = X[0]
-        if not x1 < 0.0:
-            raise SimulationError(f"the ball touches the coil face (gap y = -x1 = {-x1!r} m "
-                                  f"<= 0) at t = {t!r} s: the model holds for gaps y > 0")
-        den = a - x1
-        L0t = L0(t)
-        f0 = -grav - km * X[1] if Lc is None else grav * (L0t / Lc - 1.0) - km * X[1]
-        return f0, L0t * ca / (den * den)
-
-    def current(u, X):
-        if Lc is None:
-            i2 = u
-        else:
-            if X is None:
-                raise ValueError("X is needed for the current of a gravity-compensated input")
-            i2 = u + 2.0 * m * grav * (a - X[0]) ** 2 / (Lc * a)
-        if np.any(i2 < 0):
-            raise ValueError(f"u = {u} asks for i^2 = {i2} < 0: no current exists for it "
-                             "(a magnet only pulls)")
-        return np.sqrt(i2)
-
+    Lc = 0.0 if compensation is None else check_positive(compensation, "compensation")
     check_name(name)
-    return TransformedPlant(lambda X, t: fg(X, t)[0], lambda X, t: fg(X, t)[1], 2,
-                            name=name, states=state_names(2), fg=fg,
-                            to_physical=lambda X, t: -X, from_physical=lambda q, t: -q,
-                            physical_states=["y (m)", "y' (m/s)"], physical_input=current,
-                            physical_input_name="i (A)")
+    values = MAGNETIC_LEVITATION.values(mass=m, friction=friction, length=a,
+                                        inductance=inductance, gravity=grav,
+                                        compensation=Lc)
+    return TransformedPlant._from_family(
+        MAGNETIC_LEVITATION, values, name=name, _to_phys=_negate, _from_phys=_negate,
+        physical_states=["y (m)", "y' (m/s)"],
+        _phys_input=functools.partial(_levitation_current, m, grav, a, Lc),
+        physical_input_name="i (A)")
 
 
 # Flexible-joint arm ---------------------------------------------------------
@@ -891,38 +1060,94 @@ def flexible_joint(*, link_inertia: float = 0.01, link_moment: float = 0.05,
         payload_mass=payload_mass, payload_swing=payload_swing,
         payload_frequency=payload_frequency, stiffness=stiffness,
         motor_inertia=motor_inertia, gravity=gravity)
-    coeffs = theta.coefficients
-    J = check_positive(motor_inertia, "motor_inertia")
     check_name(name)
+    values = FLEXIBLE_JOINT.values(**dict(zip(_FLEX_PARAMETERS, theta._p, strict=True)))
+    return TransformedPlant._from_family(
+        FLEXIBLE_JOINT, values, name=name,
+        _to_phys=functools.partial(_flexible_to_physical, theta),
+        _from_phys=functools.partial(_flexible_from_physical, theta),
+        physical_states=["q1 (rad)", "q1' (rad/s)", "q2 (rad)", "q2' (rad/s)"],
+        _phys_input=None, physical_input_name="tau (N m)")
 
-    def fg(X, t):
-        co = coeffs(t)          # a, a', a'', c, c', c'' once per call
-        th = theta.from_coefficients(co)
-        z1, z2, z3 = X[0], X[1], X[2]
-        s, c = math.sin(z1), math.cos(z1)
-        f = (th[0] * s + th[1] * c * z2 + th[2] * s * z2 * z2 + th[3] * c * z3
-             + th[4] * z3 + th[5] * X[3])
-        return f, co[3] / J
 
-    def to_physical(Z, t):
-        a, a1, _, c, c1, _ = coeffs(t)
-        s, co = np.sin(Z[0]), np.cos(Z[0])
-        D = -(Z[2] + a * s) / c
-        D1 = -(Z[3] + a1 * s + a * co * Z[1] + c1 * D) / c
-        return np.array([Z[0], Z[1], Z[0] - D, Z[1] - D1])
+def _flexible_to_physical(theta, Z, t):
+    a, a1, _, c, c1, _ = theta.coefficients(t)
+    s, co = np.sin(Z[0]), np.cos(Z[0])
+    D = -(Z[2] + a * s) / c
+    D1 = -(Z[3] + a1 * s + a * co * Z[1] + c1 * D) / c
+    return np.array([Z[0], Z[1], Z[0] - D, Z[1] - D1])
 
-    def from_physical(q, t):
-        a, a1, _, c, c1, _ = coeffs(t)
-        s, co = np.sin(q[0]), np.cos(q[0])
-        D, D1 = q[0] - q[2], q[1] - q[3]
-        return np.array([q[0], q[1], -a * s - c * D, -a1 * s - a * co * q[1] - c1 * D - c * D1])
 
-    return TransformedPlant(lambda X, t: fg(X, t)[0], lambda X, t: fg(X, t)[1], 4,
-                            name=name, states=state_names(4), fg=fg,
-                            to_physical=to_physical, from_physical=from_physical,
-                            physical_states=["q1 (rad)", "q1' (rad/s)", "q2 (rad)",
-                                             "q2' (rad/s)"],
-                            physical_input_name="tau (N m)")
+def _flexible_from_physical(theta, q, t):
+    a, a1, _, c, c1, _ = theta.coefficients(t)
+    s, co = np.sin(q[0]), np.cos(q[0])
+    D, D1 = q[0] - q[2], q[1] - q[3]
+    return np.array([q[0], q[1], -a * s - c * D, -a1 * s - a * co * q[1] - c1 * D - c * D1])
+
+
+_FLEX_PARAMETERS = ("link_inertia", "link_moment", "arm_length", "payload_mass",
+                    "payload_swing", "payload_frequency", "stiffness", "motor_inertia",
+                    "gravity")
+
+
+def _flexible_theta(values: dict, t: float) -> np.ndarray:
+    """theta(t) - theta_0: the deviation from the arm with its mean payload, what
+    :func:`~adaptive_hinf.flexible_joint_bounds` leaves to the adaptation."""
+    p = [values[k] for k in _FLEX_PARAMETERS]
+    nominal = list(p)
+    nominal[4] = nominal[5] = 0.0
+    return _FlexibleJointTheta(*p)(t) - _FlexibleJointTheta(*nominal)(0.0)
+
+
+#: The single-link arm with an elastic joint (Spong 1987), in the coordinates of (1).
+FLEXIBLE_JOINT = register_family(PlantFamily(
+    "flexible_joint", 4,
+    parameters=(Parameter("link_inertia", 0.01, "kg m^2", positive=True),
+                Parameter("link_moment", 0.05, "kg m", positive=True, allow_zero=True),
+                Parameter("arm_length", 0.3, "m", positive=True),
+                Parameter("payload_mass", 0.1, "kg", positive=True, allow_zero=True),
+                Parameter("payload_swing", 0.02, "kg", positive=True, allow_zero=True),
+                Parameter("payload_frequency", 0.5, "rad/s", positive=True,
+                          allow_zero=True),
+                Parameter("stiffness", 1.0, "N m/rad", positive=True),
+                Parameter("motor_inertia", 0.01, "kg m^2", positive=True),
+                Parameter("gravity", 9.81, "m/s^2", positive=True)),
+    body="""
+        sw = sin(payload_frequency * t)
+        cw = cos(payload_frequency * t)
+        M = payload_mass + payload_swing * sw
+        M1 = payload_swing * payload_frequency * cw
+        M2 = -payload_swing * payload_frequency * payload_frequency * sw
+        In = link_inertia + M * arm_length * arm_length
+        I1 = M1 * arm_length * arm_length
+        I2 = M2 * arm_length * arm_length
+        N = (link_moment + M * arm_length) * gravity
+        N1 = M1 * arm_length * gravity
+        N2 = M2 * arm_length * gravity
+        a = N / In
+        a1 = N1 / In - N * I1 / In ** 2
+        a2 = (N2 / In - 2.0 * N1 * I1 / In ** 2 - N * I2 / In ** 2
+              + 2.0 * N * I1 ** 2 / In ** 3)
+        c = stiffness / In
+        c1 = -stiffness * I1 / In ** 2
+        c2 = -stiffness * I2 / In ** 2 + 2.0 * stiffness * I1 ** 2 / In ** 3
+        th0 = (-a2 + a * c2 / c + 2.0 * a1 * c1 / c - 2.0 * a * c1 * c1 / (c * c)
+               - a * stiffness / motor_inertia)
+        th1 = -2.0 * a1 + 2.0 * a * c1 / c
+        th2 = a
+        th3 = -a
+        th4 = c2 / c - 2.0 * c1 * c1 / (c * c) - stiffness / motor_inertia - c
+        th5 = 2.0 * c1 / c
+        z2 = X[1]
+        z3 = X[2]
+        s = sin(X[0])
+        cz = cos(X[0])
+        f = (th0 * s + th1 * cz * z2 + th2 * s * z2 * z2 + th3 * cz * z3 + th4 * z3
+             + th5 * X[3])
+        g = c / motor_inertia""",
+    theta=_flexible_theta, state_units=("rad", "rad/s", "rad/s^2", "rad/s^3"),
+    input_unit="N m", reference_amplitude=0.5,
+    description="single-link arm with an elastic joint and a changing payload"))
 
 
 class _FlexibleJointTheta:
@@ -943,7 +1168,8 @@ class _FlexibleJointTheta:
         N, N1, N2 = (mlc + M * arm) * grav, M1 * arm * grav, M2 * arm * grav
         a = N / In
         a1 = N1 / In - N * I1 / In ** 2
-        a2 = N2 / In - 2.0 * N1 * I1 / In ** 2 - N * I2 / In ** 2 + 2.0 * N * I1 ** 2 / In ** 3
+        a2 = (N2 / In - 2.0 * N1 * I1 / In ** 2 - N * I2 / In ** 2
+              + 2.0 * N * I1 ** 2 / In ** 3)
         c = k / In
         c1 = -k * I1 / In ** 2
         c2 = -k * I2 / In ** 2 + 2.0 * k * I1 ** 2 / In ** 3
@@ -1000,11 +1226,11 @@ def flexible_joint_theta(*, link_inertia: float = 0.01, link_moment: float = 0.0
 
 # Chaotic gyro ---------------------------------------------------------------
 
-def chaotic_gyro(*, alpha2: Callable[[float], float] | float = 100.0,
-                 beta: Callable[[float], float] | float = 1.0,
-                 c1: Callable[[float], float] | float = 0.5,
-                 c2: Callable[[float], float] | float = 0.05,
-                 forcing: Callable[[float], float] | float = 35.5,
+def chaotic_gyro(*, alpha2: TimeLaw | Callable[[float], float] | float = 100.0,
+                 beta: TimeLaw | Callable[[float], float] | float = 1.0,
+                 c1: TimeLaw | Callable[[float], float] | float = 0.5,
+                 c2: TimeLaw | Callable[[float], float] | float = 0.05,
+                 forcing: TimeLaw | Callable[[float], float] | float = 35.5,
                  frequency: float = 2.0, name: str = "plant") -> ControlAffinePlant:
     """Symmetric gyro with linear-plus-cubic damping, chaotic for the defaults.
 
@@ -1044,24 +1270,44 @@ def chaotic_gyro(*, alpha2: Callable[[float], float] | float = 100.0,
     >>> round(float(gyro.f([0.5, 0.0], 0.0)), 4)   # -100 h(0.5) + sin(0.5)
     -13.1201
     """
-    fa = _fn_of_t(alpha2, "alpha2")
-    fb = _fn_of_t(beta, "beta")
-    fc1 = _fn_of_t(c1, "c1")
-    fc2 = _fn_of_t(c2, "c2")
-    fF = _fn_of_t(forcing, "forcing")
-    w = check_positive(frequency, "frequency")
+    check_name(name)
+    return GYRO.plant(name=name, alpha2=alpha2, beta=beta, c1=c1, c2=c2, forcing=forcing,
+                      frequency=check_positive(frequency, "frequency"))
 
-    def fg(X, t):
-        x1, x2 = X[0], X[1]
-        ch = math.cos(0.5 * x1)
-        if not abs(x1) < math.pi:
-            raise SimulationError(f"the gyro's angle x1 = {x1!r} rad at t = {t!r} s is at "
-                                  "or beyond +-pi, where its model is singular")
-        h = 0.5 * math.tan(0.5 * x1) / (ch * ch)
-        return (-fa(t) * h + fb(t) * math.sin(x1) - fc1(t) * x2 - fc2(t) * x2 * x2 * x2
-                + fF(t) * math.sin(w * t)), 1.0
 
-    return _plant(lambda X, t: fg(X, t)[0], lambda X, t: 1.0, 2, name, fg)
+def _gyro_beyond_pi(t: float, X) -> str:
+    return (f"the gyro's angle x1 = {X[0]!r} rad at t = {t!r} s is at or beyond +-pi, "
+            "where its model is singular")
+
+
+#: The nominal coefficients of the gyro (Chen 2002), which its bounds take as known.
+_GYRO_NOMINAL = {"alpha2": 100.0, "beta": 1.0, "c1": 0.5, "c2": 0.05}
+
+
+def _gyro_theta(values: dict, t: float) -> np.ndarray:
+    """The deviations of the coefficients from their nominal values, signed as
+    in :func:`~adaptive_hinf.chaotic_gyro_bounds`."""
+    d = {k: value_at(values[k], t) - v for k, v in _GYRO_NOMINAL.items()}
+    return np.array([-d["alpha2"], d["beta"], -d["c1"], -d["c2"]])
+
+
+#: The symmetric gyro with linear-plus-cubic damping (Chen 2002).
+GYRO = register_family(PlantFamily(
+    "chaotic_gyro", 2,
+    parameters=(Parameter("alpha2", 100.0), Parameter("beta", 1.0), Parameter("c1", 0.5),
+                Parameter("c2", 0.05), Parameter("forcing", 35.5, "rad/s^2"),
+                Parameter("frequency", 2.0, "rad/s", positive=True)),
+    body="""
+        x1 = X[0]
+        x2 = X[1]
+        ch = cos(0.5 * x1)
+        h = 0.5 * tan(0.5 * x1) / (ch * ch)
+        f = (-alpha2 * h + beta * sin(x1) - c1 * x2 - c2 * x2 * x2 * x2
+             + forcing * sin(frequency * t))
+        g = 1.0""",
+    theta=_gyro_theta, stops=(("not fabs(X[0]) < pi", _gyro_beyond_pi),),
+    state_units=("rad", "rad/s"), input_unit="rad/s^2", reference_amplitude=3.66,
+    description="symmetric gyro with linear-plus-cubic damping (chaotic)"))
 
 
 def gyro_h(x: float) -> float:

@@ -1,0 +1,562 @@
+"""Plant families: a model written once, every form generated from it.
+
+A control-affine plant ``x_n' = f(X, t) + g(X, t) u + d`` of (1) is declared
+once, as a :class:`PlantFamily`: its parameters (values, their time laws,
+their units), ``f`` and ``g`` as one template, the conditions that leave the
+model's domain, the true ``theta(t)`` its default bounds refer to, units, the
+amplitude of its tasks' references and the check of the set its bounds were
+designed for.  From that description, :meth:`PlantFamily.plant` makes the
+block (:class:`~adaptive_hinf.ControlAffinePlant`), whose own functions, the
+fused right-hand side and the compiled one all run the same template: a
+constant parameter is a block constant, a :class:`TimeLaw` is written into
+the template as its expression, and a plain Python function of ``t`` is
+called (and compiled by numba where numba can).
+
+Nothing is chosen by a function's identity: the template follows from the
+kinds of the parameter values (number, law, function).
+
+Examples
+--------
+A pendulum arm whose payload changes in time, declared once:
+
+>>> import adaptive_hinf as ah
+>>> arm = ah.PlantFamily(
+...     "payload_arm", 2,
+...     parameters=[ah.Parameter("inertia", 0.05, "kg m^2", positive=True),
+...                 ah.Parameter("moment", ah.TimeLaw("0.2 + 0.05 * sin(t)"), "kg m")],
+...     body='''
+...         f = -moment * 9.81 * sin(X[0]) / inertia
+...         g = 1.0 / inertia''')
+>>> plant = arm.plant()
+>>> round(float(plant.f([0.5, 0.0], 0.0)), 4)        # -0.2 * 9.81 sin(0.5) / 0.05
+-18.8127
+>>> plant.parameters["moment"]
+TimeLaw('0.2 + 0.05 * sin(t)')
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+import math
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction
+from ._naming import SimulationError, check_finite, check_positive
+
+__all__ = ["TimeLaw", "Parameter", "PlantFamily", "sinusoid_law", "FAMILIES",
+           "register_family"]
+
+_NUMPY = {**{name: getattr(np, {"fabs": "abs", "asin": "arcsin", "acos": "arccos",
+                                "atan": "arctan", "atan2": "arctan2"}.get(name, name))
+             for name in MATH_FUNCTIONS}, **MATH_CONSTANTS}
+_IDENT = re.compile(r"\b([A-Za-z_]\w*)\b")
+
+
+def _names(expression: str, what: str) -> set[str]:
+    """The names an expression reads, refusing anything but arithmetic."""
+    try:
+        tree = ast.parse(expression.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise ValueError(f"{what}: {expression!r} is not an expression ({exc.msg})") from None
+    allowed = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Call, ast.Name, ast.Load,
+               ast.Constant, ast.IfExp, ast.Compare, ast.BoolOp, ast.operator,
+               ast.unaryop, ast.cmpop, ast.boolop, ast.Subscript)
+    for node in ast.walk(tree):
+        if not isinstance(node, allowed):
+            raise ValueError(f"{what}: {expression!r} uses {type(node).__name__}; write "
+                             "arithmetic on t, numbers and the math functions "
+                             f"{', '.join(MATH_FUNCTIONS)}")
+        if isinstance(node, ast.Subscript) and not (
+                isinstance(node.value, ast.Name) and node.value.id == "X"
+                and isinstance(node.slice, ast.Constant) and isinstance(node.slice.value, int)):
+            raise ValueError(f"{what}: {expression!r}: only the states X[i] may be indexed")
+        if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name)
+                                               and node.func.id in MATH_FUNCTIONS):
+            raise ValueError(f"{what}: {expression!r} calls "
+                             f"{ast.unparse(node.func)}, which is not one of "
+                             f"{', '.join(MATH_FUNCTIONS)}")
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+
+
+class TimeLaw:
+    """A parameter's law in time, written once as an expression of ``t``.
+
+    Calling it evaluates the expression (a float for a float ``t``, an array
+    for an array); a plant built with it writes the expression into its
+    template, so that the fused and compiled right-hand sides evaluate the
+    same operations.  Its coefficients, when named, are block constants: a
+    change of their values does not change the generated code.
+
+    Parameters
+    ----------
+    expression : str
+        Arithmetic on ``t``, number literals, the coefficients' names and the
+        functions of :mod:`math` the templates know (``sin``, ``cos``,
+        ``exp``, ``tanh``, ``sqrt``, ...), e.g. ``'1 + 0.1 * sin(2 * t)'``.
+    description : str, optional
+        What the law describes, for the record.
+    **coefficients : float
+        Named coefficients of the expression, finite numbers.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> m = ah.TimeLaw("mean + amplitude * sin(frequency * t)", mean=1.0,
+    ...                amplitude=0.1, frequency=2.0)
+    >>> m(0.0), m
+    (1.0, TimeLaw('mean + amplitude * sin(frequency * t)', mean=1.0, amplitude=0.1, frequency=2.0))
+    >>> m([0.0, 0.25 * 3.141592653589793]).round(6)
+    array([1. , 1.1])
+    """
+
+    __slots__ = ("expression", "description", "coefficients", "_code")
+
+    def __init__(self, expression: str, /, description: str = "",
+                 **coefficients: float) -> None:
+        if not isinstance(expression, str):
+            raise ValueError(f"a TimeLaw's expression must be a string, got {expression!r}")
+        if not isinstance(description, str):
+            raise ValueError(f"description must be a string, got {description!r}")
+        coeffs = {k: check_finite(v, f"coefficient {k!r}") for k, v in coefficients.items()}
+        names = _names(expression, "TimeLaw")
+        unknown = names - set(MATH_FUNCTIONS) - set(MATH_CONSTANTS) - set(coeffs) - {"t"}
+        if unknown:
+            raise ValueError(f"TimeLaw {expression!r} reads {sorted(unknown)}: only t, the "
+                             "coefficients given as keywords and the math functions")
+        bad = [k for k in coeffs if k in MATH or k == "t" or not k.isidentifier()
+               or k.startswith("_")]
+        if bad:
+            raise ValueError(f"TimeLaw coefficient names {bad} are reserved or invalid")
+        self.expression = " ".join(expression.split())
+        self.description = description
+        self.coefficients = coeffs
+        self._code = compile(self.expression, f"<TimeLaw {self.expression}>", "eval")
+
+    def __call__(self, t: Any) -> Any:
+        if isinstance(t, (float, int)) and not isinstance(t, bool):
+            return float(eval(self._code, dict(MATH), {**self.coefficients, "t": float(t)}))
+        arr = np.asarray(t, dtype=float)
+        value = eval(self._code, dict(_NUMPY), {**self.coefficients, "t": arr})
+        return np.broadcast_to(np.asarray(value, dtype=float), arr.shape).copy()
+
+    def template(self, names: Mapping[str, str]) -> str:
+        """The expression with each coefficient renamed by ``names``."""
+        return _IDENT.sub(lambda m: names.get(m.group(1), m.group(1)), self.expression)
+
+    def __reduce__(self):
+        return (_time_law, (self.expression, self.description, self.coefficients))
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, TimeLaw) and other.expression == self.expression
+                and other.coefficients == self.coefficients)
+
+    def __hash__(self) -> int:
+        return hash((self.expression, tuple(sorted(self.coefficients.items()))))
+
+    def __repr__(self) -> str:
+        extra = "".join(f", {k}={v!r}" for k, v in self.coefficients.items())
+        return f"TimeLaw({self.expression!r}{extra})"
+
+
+def _time_law(expression: str, description: str, coefficients: dict) -> TimeLaw:
+    return TimeLaw(expression, description, **coefficients)
+
+
+def sinusoid_law(mean: float, amplitude: float, frequency: float, phase: float = 0.0,
+                 *, description: str = "") -> TimeLaw:
+    """``mean + amplitude sin(frequency t + phase)`` as a :class:`TimeLaw`.
+
+    Written in the exact closed form where the phase is a multiple of a
+    quarter turn (``cos`` for pi/2, ``-sin`` for pi, ``-cos`` for 3 pi/2) and
+    without the terms that are exactly neutral (a zero mean, a unit frequency,
+    a zero phase, a unit amplitude), so that the paper's ``2 (1 + cos t)``
+    rounds as printed.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.sinusoid_law(2.0, 2.0, 1.0, 3.141592653589793 / 2)
+    TimeLaw('mean + amplitude * cos(t)', mean=2.0, amplitude=2.0)
+    >>> ah.sinusoid_law(0.0, 6.0, 1.0)(3.141592653589793 / 2)
+    6.0
+    """
+    mean = check_finite(mean, "mean")
+    amplitude = check_finite(amplitude, "amplitude")
+    frequency = check_finite(frequency, "frequency")
+    phase = check_finite(phase, "phase")
+    coeffs: dict[str, float] = {}
+    arg = "t"
+    if frequency != 1.0:
+        arg, coeffs["frequency"] = "frequency * t", frequency
+    quarter = {0.0: ("sin", ""), math.pi / 2: ("cos", ""), math.pi: ("sin", "-"),
+               3 * math.pi / 2: ("cos", "-")}
+    if phase in quarter:
+        fn, sign = quarter[phase]
+        wave = f"{fn}({arg})"
+    else:
+        fn, sign = "sin", ""
+        wave = f"sin({arg} + phase)"
+        coeffs["phase"] = phase
+    term = wave if amplitude == 1.0 else f"amplitude * {wave}"
+    if amplitude != 1.0:
+        coeffs["amplitude"] = amplitude
+    if mean == 0.0:
+        expression = f"-{term}" if sign else term
+        if sign and amplitude != 1.0:
+            expression = f"-amplitude * {wave}"
+    else:
+        expression = f"mean {'-' if sign else '+'} {term}"
+        coeffs = {"mean": mean, **coeffs}
+    return TimeLaw(expression, description, **coeffs)
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a :class:`PlantFamily`.
+
+    Parameters
+    ----------
+    name : str
+        Its name in the template (an identifier).
+    default : float, TimeLaw or callable
+        The value a plant gets unless given: a number, a :class:`TimeLaw`,
+        or a function of t.
+    unit : str, optional
+        Its unit, for the record and for labels.
+    positive : bool, optional
+        Whether a number must be > 0 (``allow_zero``: >= 0).
+    allow_zero : bool, optional
+        With ``positive``, whether 0 is allowed.
+    description : str, optional
+        What it is.
+    """
+
+    name: str
+    default: Any
+    unit: str = ""
+    positive: bool = False
+    allow_zero: bool = False
+    description: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.isidentifier() \
+                or self.name in MATH or self.name.startswith("_") or self.name in ("t", "X"):
+            raise ValueError(f"parameter name {self.name!r} must be an identifier other "
+                             "than t, X, the math names, and not start with '_'")
+        object.__setattr__(self, "default", self.check(self.default))
+
+    def check(self, value: Any) -> Any:
+        """``value`` checked: a number (finite; > 0 or >= 0 where asked), a
+        TimeLaw or a callable of t."""
+        if isinstance(value, TimeLaw):
+            return value
+        if callable(value):       # a function that declares its law is that law
+            law = getattr(value, "law", None)
+            return law if isinstance(law, TimeLaw) else value
+        try:
+            if self.positive:
+                return check_positive(value, self.name, allow_zero=self.allow_zero)
+            return check_finite(value, self.name)
+        except ValueError as exc:
+            raise ValueError(f"{exc} (give a number, a TimeLaw or a function of t)") from None
+
+
+def _statements(body: str) -> list[str]:
+    """The statements of a template body (a line, or lines inside open brackets)."""
+    out, buf, depth = [], [], 0
+    for line in body.splitlines():
+        buf.append(line)
+        depth += line.count("(") + line.count("[") - line.count(")") - line.count("]")
+        if depth <= 0:
+            out.append(" ".join(buf))
+            buf, depth = [], 0
+    if buf:
+        out.append(" ".join(buf))
+    return out
+
+
+def _fixed(constants: dict, params: dict) -> dict:
+    """A block's ``setup`` whose constants do not depend on its parameters."""
+    return dict(constants)
+
+
+class _Stop:
+    """A stop of a plant's simulation where its model leaves its domain."""
+
+    def __init__(self, message: Callable[[float, np.ndarray], str]) -> None:
+        self.message = message
+
+    def __call__(self, t, X):
+        raise SimulationError(self.message(t, X))
+
+
+class _Guarded(ScalarFunction):
+    """A plant's ``f(X, t)`` or ``g(X, t)`` as a template with the values
+    written in, which other blocks inline (a drive, a nominal model), and which,
+    called, first stops where the model leaves its domain (``stops``)."""
+
+    def __init__(self, name: str, params: tuple, results: tuple, body: str,
+                 stops: tuple = ()) -> None:
+        super().__init__(name, params, results, body)
+        self.stops = tuple(stops)
+        self._conditions = tuple((compile(cond, f"<{name} stop>", "eval"), message)
+                                 for cond, message in self.stops)
+
+    def __call__(self, *args):
+        if self._conditions:
+            ns = {**MATH, "X": args[0], "t": args[1]}
+            for code, message in self._conditions:
+                if eval(code, ns):  # noqa: S307 - the family's own condition
+                    raise SimulationError(message(args[1], args[0]))
+        return self._fn(*args)
+
+    def __reduce__(self):
+        return (_Guarded, (self.name, self.params, self.results, self.body, self.stops))
+
+
+class _Evaluated:
+    """``f(X, t)``, ``g(X, t)`` or ``(f, g)`` of a plant built from a family:
+    its template function with the parameter values (numbers, and laws or
+    functions evaluated at t)."""
+
+    def __init__(self, fn: ScalarFunction, args: tuple, index: int | None,
+                 stops: tuple = ()) -> None:
+        self.fn, self.args, self.index, self.stops = fn, args, index, tuple(stops)
+        self.__name__ = fn.name + ("" if index is None else ("_f", "_g")[index])
+        self.__qualname__ = self.__name__
+
+    def __call__(self, X, t):
+        X = np.asarray(X, dtype=float)
+        for cond, message in self.stops:
+            if eval(cond, {**MATH, "X": X, "t": t}):  # noqa: S307 - the family's own
+                raise SimulationError(message(t, X))
+        values = [a(t) if callable(a) else a for a in self.args]
+        out = self.fn(X, t, *values)
+        return out if self.index is None else out[self.index]
+
+
+@dataclass(frozen=True)
+class PlantFamily:
+    """A plant family: the model of a control-affine plant (1), written once.
+
+    Parameters
+    ----------
+    name : str
+        The family's name (an identifier), e.g. ``'cart_pendulum'``.
+    order : int
+        n, the number of states.
+    parameters : sequence of Parameter
+        Its parameters, with their defaults.
+    body : str
+        Straight-line template assigning ``f`` and ``g`` (one statement a
+        line) from the states ``X[0]``, ..., ``X[n-1]``, the time ``t``, the
+        parameters by name and the functions of :mod:`math` the templates
+        know; temporaries are local names.
+    theta : callable, optional
+        ``theta(values, t) -> array``: the true parameter ``theta(t)`` that
+        the family's default bounds refer to, from the plant's parameter
+        values (laws and functions are called at t).  A module-level
+        function, so that it pickles.
+    stops : sequence of (str, callable), optional
+        Where the model leaves its domain: a condition on ``X[i]`` and ``t``
+        (e.g. ``'not X[0] < 0.0'``) and a module-level function
+        ``message(t, X) -> str``; a simulation reaching the condition stops
+        with :class:`~adaptive_hinf.SimulationError` and that message.
+    state_units : sequence of str, optional
+        Units of the states (default dimensionless).
+    input_unit : str, optional
+        Unit of u.
+    reference_amplitude : float, optional
+        The amplitude of the references of the family's tasks (the scale of
+        their tracking claims).
+    design_set : callable, optional
+        ``design_set(values, T, **bound_values) -> str``: why the parameter
+        values leave the set the default bounds were designed for on
+        [0, T] ('' if they do not); what sweeps check.
+    description : str, optional
+        One line: what the plant is.
+
+    Examples
+    --------
+    See the module docstring; the toolbox's own families are in
+    :data:`FAMILIES`:
+
+    >>> import adaptive_hinf as ah
+    >>> fam = ah.FAMILIES["cart_pendulum"]
+    >>> fam.order, [p.name for p in fam.parameters]
+    (2, ['length', 'gravity', 'cart_mass', 'pole_mass'])
+    >>> fam.theta_of(fam.defaults())(0.0)        # eta(0) = 0.25 / 1.25
+    array([0.2])
+    """
+
+    name: str
+    order: int
+    parameters: tuple
+    body: str
+    theta: Callable | None = None
+    stops: tuple = ()
+    state_units: tuple = ()
+    input_unit: str = "1"
+    reference_amplitude: float | None = None
+    design_set: Callable | None = None
+    description: str = ""
+    _fg: ScalarFunction = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ValueError(f"family name must be an identifier, got {self.name!r}")
+        n = self.order
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"order must be an integer >= 1, got {n!r}")
+        params = tuple(self.parameters)
+        if not all(isinstance(p, Parameter) for p in params):
+            raise ValueError("parameters must be Parameter objects")
+        names = [p.name for p in params]
+        if len(set(names)) != len(names):
+            raise ValueError(f"parameter names must be distinct, got {names}")
+        object.__setattr__(self, "parameters", params)
+        body = "\n".join(ln.strip() for ln in self.body.splitlines() if ln.strip())
+        assigned = set()
+        for line in _statements(body):
+            target = line.split("=", 1)[0].strip() if "=" in line else ""
+            if not target.isidentifier():
+                raise ValueError(f"family {self.name!r}: every line of the body must "
+                                 f"assign one name, got {line!r}")
+            assigned.add(target)
+        if not {"f", "g"} <= assigned:
+            raise ValueError(f"family {self.name!r}: the body must assign f and g")
+        object.__setattr__(self, "body", body)
+        units = tuple(self.state_units) or ("1",) * n
+        if len(units) != n:
+            raise ValueError(f"state_units must name {n} units, got {units}")
+        object.__setattr__(self, "state_units", units)
+        object.__setattr__(self, "stops", tuple(self.stops))
+        for cond, message in self.stops:
+            _names(cond, f"family {self.name!r} stop condition")
+            if not callable(message):
+                raise ValueError("a stop's message must be a function message(t, X) -> str")
+
+    # --- values -----------------------------------------------------------------
+
+    def defaults(self) -> dict:
+        """The default parameter values, by name."""
+        return {p.name: p.default for p in self.parameters}
+
+    def values(self, **given: Any) -> dict:
+        """The defaults updated with ``given``, each checked; an unknown name
+        is refused with the family's parameter names."""
+        known = {p.name: p for p in self.parameters}
+        unknown = set(given) - set(known)
+        if unknown:
+            raise ValueError(f"{self.name} has no parameter(s) {sorted(unknown)}; its "
+                             f"parameters are {list(known)}")
+        return {nm: (p.check(given[nm]) if nm in given else p.default)
+                for nm, p in known.items()}
+
+    # --- the generated template --------------------------------------------------
+
+    def function(self, values: Mapping[str, Any], *, literal: bool = False
+                 ) -> tuple[ScalarFunction, tuple]:
+        """The template function of f and g for ``values``, and its arguments
+        after ``X, t``.
+
+        A number is an argument (``literal=True``: written into the body), a
+        TimeLaw's coefficients are arguments (literals with ``literal``) and
+        its expression is written into the body, a function of t is an
+        argument evaluated by the caller at t.
+        """
+        params, args, lines = ["X", "t"], [], []
+        for p in self.parameters:
+            v = values[p.name]
+            if isinstance(v, TimeLaw):
+                names = {c: f"{p.name}__{c}" for c in v.coefficients}
+                if literal:
+                    lines.append(f"{p.name} = " + _IDENT.sub(
+                        lambda m, v=v: repr(v.coefficients[m.group(1)])
+                        if m.group(1) in v.coefficients else m.group(1), v.expression))
+                else:
+                    params += list(names.values())
+                    args += list(v.coefficients.values())
+                    lines.append(f"{p.name} = {v.template(names)}")
+            elif callable(v):
+                params.append(p.name)
+                args.append(v)
+            elif literal:
+                lines.append(f"{p.name} = {float(v)!r}")
+            else:
+                params.append(p.name)
+                args.append(float(v))
+        body = "\n".join(lines + [self.body])
+        return ScalarFunction(f"{self.name}_fg", tuple(params), ("f", "g"), body), tuple(args)
+
+    def plant(self, *, name: str = "plant", states: Sequence[str] | None = None,
+              **values: Any):
+        """A :class:`~adaptive_hinf.ControlAffinePlant` of this family.
+
+        Parameters
+        ----------
+        name : str, optional
+            Block name, default ``'plant'``.
+        states : list of str, optional
+            State names; default ``['x[0]', ..., 'x[n-1]']``.
+        **values
+            Parameter values (numbers, TimeLaws or functions of t) replacing
+            the defaults.
+        """
+        from .plants import ControlAffinePlant
+
+        vals = self.values(**values)
+        return ControlAffinePlant._from_family(self, vals, name=name, states=states)
+
+    def theta_of(self, values: Mapping[str, Any]) -> Callable[[float], np.ndarray] | None:
+        """``theta(t)`` (a picklable callable) for the parameter ``values``,
+        or None when the family declares none."""
+        if self.theta is None:
+            return None
+        return functools.partial(_theta, self.theta, dict(values))
+
+    def check_design_set(self, values: Mapping[str, Any], T: float, **bound_values: Any
+                         ) -> str:
+        """Why ``values`` leave the set the bounds were designed for on
+        [0, T], or '' (also when the family declares no such set)."""
+        if self.design_set is None:
+            return ""
+        return self.design_set(dict(values), T, **bound_values)
+
+
+def _theta(theta: Callable, values: dict, t: float) -> np.ndarray:
+    return np.asarray(theta(values, t), dtype=float)
+
+
+def value_at(value: Any, t: Any) -> Any:
+    """A parameter value (number, law or function of t) at t."""
+    return value(t) if callable(value) else value
+
+
+#: The toolbox's plant families, by name (see :func:`register_family`).
+FAMILIES: dict[str, PlantFamily] = {}
+
+
+def register_family(family: PlantFamily) -> PlantFamily:
+    """Add a family to :data:`FAMILIES` (by its name) and return it.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> fam = ah.register_family(ah.PlantFamily(
+    ...     "double_integrator", 2, parameters=[ah.Parameter("gain", 1.0, positive=True)],
+    ...     body="f = 0.0\\ng = gain"))
+    >>> ah.FAMILIES["double_integrator"] is fam
+    True
+    >>> del ah.FAMILIES["double_integrator"]
+    """
+    if not isinstance(family, PlantFamily):
+        raise ValueError(f"family must be a PlantFamily, got {type(family).__name__}")
+    FAMILIES[family.name] = family
+    return family
