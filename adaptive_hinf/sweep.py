@@ -205,28 +205,15 @@ DEFAULT_PERTURBATIONS = {
 
 def _cart_design_set(kw: dict, T: float, response=None) -> str:
     """Why the masses leave ``m_p(t) <= m_c(t) <= m_max`` on [0, T] (the
-    assumption behind ``b(X)``, Sect. 4.1), or ''."""
-    from .plants import paper_pole_mass
+    assumption behind ``b(X)``, Sect. 4.1), or '': the cart-pendulum family's
+    own check (:data:`adaptive_hinf.plants.CART_PENDULUM`) on the scenario's laws."""
+    from .paper import cart_masses
+    from .plants import CART_PENDULUM
 
-    t = np.linspace(0.0, T, DEFAULT_NPOINTS)
-    mc = kw["cart_mass_mean"] + kw["cart_mass_amplitude"] * np.sin(
-        kw["cart_mass_frequency"] * t)
-    mp = kw["pole_mass_scale"] * paper_pole_mass(t)
-    return _masses_outside(t, mc, mp, kw["m_max"])
-
-
-def _masses_outside(t: np.ndarray, mc: np.ndarray, mp: np.ndarray, m_max: float) -> str:
-    """Where the sampled masses leave ``m_p <= m_c <= m_max``, or ''."""
-    why = []
-    if mc.max() > m_max:
-        k = int(np.argmax(mc))
-        why.append(f"m_c(t) reaches {mc[k]:.4g} kg > m_max = {m_max:g} kg "
-                   f"(t = {t[k]:.3g} s)")
-    if np.any(mp > mc):
-        k = int(np.argmax(mp - mc))
-        why.append(f"m_p(t) = {mp[k]:.4g} kg exceeds m_c(t) = {mc[k]:.4g} kg "
-                   f"(t = {t[k]:.3g} s)")
-    return "; ".join(why) + ("; b(X) assumes m_p <= m_c <= m_max" if why else "")
+    mc, mp = cart_masses(kw["cart_mass_mean"], kw["cart_mass_amplitude"],
+                         kw["cart_mass_frequency"], kw["pole_mass_scale"])
+    return CART_PENDULUM.check_design_set({"cart_mass": mc, "pole_mass": mp}, T,
+                                          m_max=kw["m_max"], samples=DEFAULT_NPOINTS)
 
 
 def _gt_design_set(kw: dict, T: float, response=None) -> str:
