@@ -32,12 +32,17 @@ class UncertaintyBounds:
 
     Parameters
     ----------
-    L : callable
+    L : callable or sympy expression
         ``L(X) -> float``, the known part of the bound on ``|f|``.
-    phi : callable
+    phi : callable or sequence of sympy expressions
         ``phi(X) -> array of shape (p,)``, the regressor.
-    b : callable
+    b : callable or sympy expression
         ``b(X) -> float``, a positive lower bound on ``g(X, t)``.
+
+        Any of the three may be given as sympy expressions of the states of
+        ``ah.state_symbols(n)`` (``phi`` as a list of p expressions; numbers
+        allowed): then all three are written into one template, which the
+        controllers inline and numba compiles (the ``symbolic`` extra).
     n_params : int
         p, the length of ``phi(X)`` and of theta(t).
     description : str, optional
@@ -56,6 +61,15 @@ class UncertaintyBounds:
     ...     n_params=3)
     >>> bounds.phi([1.0, 2.0, 3.0])
     array([-1., -2., -3.])
+
+    As sympy expressions:
+
+    >>> import sympy as sp
+    >>> X, t = ah.state_symbols(2)
+    >>> bd = ah.UncertaintyBounds(L=9.81 * sp.Abs(sp.sin(X[0])), phi=[X[1]], b=2,
+    ...                           n_params=1)
+    >>> bd.evaluate([0.0, 3.0])
+    (0.0, 9.0, 2.0)
     """
 
     L: Callable[[np.ndarray], float]
@@ -66,6 +80,9 @@ class UncertaintyBounds:
     evaluate: Callable[[np.ndarray], tuple[float, float, float]] | None = None
 
     def __post_init__(self):
+        if _any_expression(self.L, self.phi, self.b):
+            _expressions_to_template(self)
+            return
         for fname in ("L", "phi", "b"):
             if not callable(getattr(self, fname)):
                 raise ValueError(f"UncertaintyBounds.{fname} must be callable")
@@ -95,6 +112,40 @@ class UncertaintyBounds:
             object.__setattr__(self, "evaluate", evaluate)
         elif not callable(self.evaluate):
             raise ValueError("UncertaintyBounds.evaluate must be callable")
+
+
+def _any_expression(L, phi, b) -> bool:
+    from ._symbolic import is_expression
+
+    items = [L, b] + (list(phi) if isinstance(phi, (list, tuple)) else [phi])
+    return any(is_expression(v) for v in items)
+
+
+def _expressions_to_template(self) -> None:
+    """``L``, ``phi``, ``b`` given as sympy expressions of ``ah.state_symbols``:
+    written as one template (:func:`template_bounds`), its functions replacing
+    the expressions."""
+    import sympy as sp
+
+    from ._symbolic import scalar_function, state_symbols
+
+    phi = list(self.phi) if isinstance(self.phi, (list, tuple)) else [self.phi]
+    p = self.n_params
+    if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
+        raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+    if len(phi) != p:
+        raise ValueError(f"phi has {len(phi)} expressions but n_params = {p}")
+    items = [self.L, *phi, self.b]
+    used = set().union(*(sp.sympify(v).free_symbols for v in items))
+    index = [int(s.name[1:]) for s in used if s.name[:1] == "x" and s.name[1:].isdigit()]
+    X, t = state_symbols(max(index, default=1))
+    body = scalar_function("bounds_terms", [("L", self.L), *[(f"phi{i}", e)
+                                                            for i, e in enumerate(phi)],
+                                            ("b", self.b)], X, t).body
+    made = template_bounds("symbolic", p, body, description=self.description)
+    for fname in ("L", "phi", "b", "evaluate"):
+        object.__setattr__(self, fname, getattr(made, fname))
+    object.__setattr__(self, "expressions", {"L": items[0], "phi": phi, "b": items[-1]})
 
 
 def _is_numba(fn) -> bool:

@@ -22,7 +22,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, ScalarFunction, block_functions
+from ._codegen import BlockCode, block_functions
 from ._naming import (
     as_real_array,
     check_finite,
@@ -35,8 +35,8 @@ from .models import (
     PlantFamily,
     TimeLaw,
     _Evaluated,
-    _Guarded,
     _fixed,
+    _Guarded,
     _Stop,
     register_family,
     sinusoid_law,
@@ -159,23 +159,31 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
         return plant
 
 
-def control_affine_plant(f: ScalarFn, g: ScalarFn, n: int, *,
+def control_affine_plant(f: ScalarFn | Any, g: ScalarFn | Any, n: int, *,
                          name: str = "plant",
-                         states: list[str] | None = None) -> ControlAffinePlant:
+                         states: list[str] | None = None,
+                         theta: Callable[[float], np.ndarray] | Sequence | None = None
+                         ) -> ControlAffinePlant:
     """Build the control-affine plant (1) of order ``n`` as an I/O block.
 
     Parameters
     ----------
-    f, g : callable
+    f, g : callable or sympy expression
         ``f(X, t) -> float`` and ``g(X, t) -> float`` with ``X`` the state
-        vector (a 1-D array of length n) and ``t`` the time.  Assumption 1 of
-        the theorems asks ``g(X, t) >= b(X) > 0``.
+        vector (a 1-D array of length n) and ``t`` the time; or sympy
+        expressions of the symbols of ``X, t = ah.state_symbols(n)`` (numbers
+        allowed), written into the block's template (the ``symbolic`` extra).
+        Assumption 1 of the theorems asks ``g(X, t) >= b(X) > 0``.
     n : int
         Order of the plant, n >= 1.
     name : str, optional
         Block name (default ``'plant'``).
     states : list of str, optional
         State (and output) names; default ``['x[0]', ..., 'x[n-1]']``.
+    theta : callable or sequence of sympy expressions, optional
+        The plant's true parameter ``theta(t)`` (what the certificates use
+        for alpha): a function of t, or expressions of the ``t`` of
+        ``ah.state_symbols``; kept as the plant's ``theta``.
 
     Returns
     -------
@@ -192,12 +200,69 @@ def control_affine_plant(f: ScalarFn, g: ScalarFn, n: int, *,
     ...     lambda X, t: -np.sin(X[0]) - 0.1 * X[1], lambda X, t: 2.0, n=2)
     >>> plant.input_labels, plant.output_labels
     (['u', 'd'], ['x[0]', 'x[1]'])
+
+    The same plant as sympy expressions (the ``symbolic`` extra), written into
+    the block's template, with its true parameter as an expression of t:
+
+    >>> import sympy as sp
+    >>> X, t = ah.state_symbols(2)
+    >>> plant = ah.control_affine_plant(-sp.sin(X[0]) - 0.1 * X[1], 2, n=2,
+    ...                                 theta=[1 + 0.1 * sp.sin(t)])
+    >>> float(plant.f([0.0, 1.0], 0.0)), float(plant.theta(0.0)[0])
+    (-0.1, 1.0)
     """
-    if not callable(f) or not callable(g):
-        raise ValueError("f and g must be callables f(X, t) and g(X, t)")
+    from ._symbolic import is_expression
+
     n = _check_order(n)
     states = state_names(n) if states is None else _check_states(states, n)
-    return ControlAffinePlant(f, g, n, name=name, states=states)
+    if is_expression(f) or is_expression(g):
+        return _symbolic_plant(f, g, n, name, states, theta)
+    if not callable(f) or not callable(g):
+        raise ValueError("f and g must be callables f(X, t) and g(X, t), or sympy "
+                         "expressions of ah.state_symbols(n)")
+    plant = ControlAffinePlant(f, g, n, name=name, states=states)
+    if theta is not None:
+        plant.theta = _theta_function(theta)
+    return plant
+
+
+class _LawVector:
+    """theta(t) from laws, one per component (picklable)."""
+
+    def __init__(self, laws: Sequence[TimeLaw]) -> None:
+        self.laws = tuple(laws)
+
+    def __call__(self, t):
+        return np.array([law(t) for law in self.laws])
+
+
+def _theta_function(theta):
+    """theta(t) from a callable, or from sympy expressions of t (TimeLaws)."""
+    from ._symbolic import is_expression, state_symbols, time_expression
+
+    if callable(theta) and not is_expression(theta):
+        return theta
+    if isinstance(theta, (str, bytes)) or not hasattr(theta, "__len__"):
+        raise ValueError(f"theta must be a function of t or a sequence of expressions of "
+                         f"t, got {theta!r}")
+    _, t = state_symbols(1)
+    return _LawVector([TimeLaw(time_expression(e, t)) for e in theta])
+
+
+def _symbolic_plant(f, g, n, name, states, theta):
+    """A plant from sympy expressions of ``ah.state_symbols(n)``: a family with
+    no parameters whose template is the expressions' code."""
+    from ._symbolic import scalar_function, state_symbols
+
+    X, t = state_symbols(n)
+    fg = scalar_function("symbolic_fg", [("f", f), ("g", g)], X, t)
+    family = PlantFamily("symbolic_plant", n, parameters=(), body=fg.body,
+                         description="a plant given as sympy expressions")
+    plant = family.plant(name=name, states=states)
+    plant.expressions = {"f": f, "g": g}
+    if theta is not None:
+        plant.theta = _theta_function(theta)
+    return plant
 
 
 _MAX_ORDER = 1000
