@@ -459,7 +459,7 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
                            name)
     Qm = None
     if Q is not None:
-        Qm = check_symmetric_positive_definite(_square(Q, K.shape[0], "Q"), "Q")
+        Qm = check_symmetric_positive_definite(_square(Q, A.shape[0], "Q"), "Q")
     if validate and check:
         _check_6(P, A, K, r, rho, Qm)
     ctrl = TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),
