@@ -1,21 +1,58 @@
 """The fused right-hand side compiled with numba (the ``fast`` extra).
 
-:func:`compile_loop` rewrites the code of a :class:`~adaptive_hinf._fused.FusedSystem`
-(the same per-block lines, in the same order) into a module of two functions,
+:func:`compile_loop` asks the fuser for the lines of a
+:class:`~adaptive_hinf._fused.FusedSystem` (``fused.parts``, a
+:class:`~adaptive_hinf._fused.FusedParts`: the same per-block lines, in the
+same order, as the Python fused code) written with its own naming of the
+blocks' constants and stops (:meth:`FusedParts.code
+<adaptive_hinf._fused.FusedParts.code>`), and makes a module of two functions,
 
 * ``rhs(t, x, k) -> dx``, called by :func:`scipy.integrate.odeint` directly
   (``args=(k,)``), so that no Python runs between LSODA's steps;
 * ``outputs_all(ts, xs, k) -> y`` at every sample,
 
-compiled by ``numba.njit(cache=True)``.  Every scalar constant of the blocks is
-read from the array ``k`` instead of being written into the source, so a
-change of parameters does not recompile.  ``k`` also holds the evaluation
-count, the budget, and the error record: ``k[2]`` the error code (1: a block's
-own stop, e.g. ``b(X) <= 0``; 2: the budget is used up; 3: a non-finite
-derivative), ``k[3]`` its time and ``k[4:4 + nx]`` its state.  On an error the
-compiled rhs returns NaN (at once on every later call), LSODA gives up, and
-:meth:`CompiledLoop.raise_error` evaluates the Python fused rhs at the recorded
-(t, x) to raise the very message the Python path raises.
+compiled by ``numba.njit``.  The generated code is never parsed again: the
+fuser writes every constant reference through the compiler's naming
+callback, which gives
+
+* for a number (or a 1-D array of numbers), a read of the array ``k``:
+  ``k[<index>]`` (``k[<start>:<stop>]``), so that a change of parameters does
+  not recompile;
+* for a function, the name of a global of the module bound to a numba
+  function: the user's own ``numba.njit`` functions as they are, and a plain
+  Python function (a user's ``f(X, t)``, ``g(X, t)``, the bounds' ``L``,
+  ``phi``, ``b`` and the ``evaluate`` combining them, a reference's or a
+  disturbance's ``fun``, a :class:`~adaptive_hinf._codegen.ScalarFunction`
+  the fuser did not write out) given to ``numba.njit`` (:func:`jit_function`,
+  once per function object in the process), with the plain Python functions
+  it calls through its globals or closure variables compiled the same way.
+
+A block's declared stops (:attr:`BlockCode.stops
+<adaptive_hinf._codegen.BlockCode>`: ``b(X) <= 0`` in a controller, a state
+outside a plant's domain) are written by the compiler's stop callback: every
+such call becomes ``return _stop(1, t, x, k)`` in ``rhs`` (and
+``_stop(1, t, x, k); continue`` in ``outputs_all``), whatever the block.  The
+module imports the names templates may use from
+:data:`adaptive_hinf._codegen.MATH` (the functions of ``MATH_FUNCTIONS`` from
+:mod:`math`, the constants of ``MATH_CONSTANTS``, ``np``, ``_array`` as
+``np.array``).
+
+``k`` holds the evaluation count, the budget and the error record: ``k[2]``
+the error code (1: a block's own stop; 2: the budget is used up; 3: a
+non-finite derivative), ``k[3]`` its time and ``k[4:4 + nx]`` its state.  On
+an error the compiled rhs returns NaN (at once on every later call), LSODA
+gives up, and :meth:`CompiledLoop.raise_error` evaluates the Python fused rhs
+at the recorded (t, x) to raise the very message the Python path raises.
+
+numba compiles a function for the argument types of its first call, so a
+function it cannot type (a call of a Python-only library) fails only then:
+:func:`compile_loop` compiles ``rhs`` and ``outputs_all`` for the types
+odeint gives them at once, and on a failure names the block, the function
+(its ``__qualname__``) and the first line of numba's error, and returns no
+loop (the caller runs the Python right-hand side).  numba freezes the values
+of the globals and closure variables a function reads when it compiles it;
+a function whose referenced globals or closure variables have been rebound
+since is compiled again.
 
 numba caches compiled functions by source file, and cannot cache functions
 made by ``exec``: the module is written to a file named by the SHA-256 of its
@@ -23,37 +60,45 @@ source in the cache directory (``$ADAPTIVE_HINF_CACHE``, else
 ``~/.cache/adaptive_hinf``) and imported from there, so a second process finds
 numba's cache beside it.  The source holds the structure of the loop only
 (and the literals of the blocks' templates, fixed when a block is built), so
-the file name changes exactly when the compiled code would.
+the file name changes exactly when the compiled code would.  A loop calling
+functions (the user's, compiled or not by numba) is compiled without numba's
+disk cache: they are not part of the source.
 
-What is not compiled (:func:`compile_loop` returns the reason): a loop with a
-foreign python-control block, a block constant that is an array or a Python
-function (a user's ``f``, ``g``, ``L``, ``phi``, ``b`` that is not a numba
-function), a foreign block evaluated early.  A user's numba function
-(``numba.njit``) is called from the compiled code; such a loop is compiled
-without numba's disk cache (the callee is not part of the source).
+What is not compiled (:func:`compile_loop` returns the reason): a loop with
+external inputs; a block called through its own python-control functions
+(a :class:`control.NonlinearIOSystem` that is not one of the toolbox's, a
+nested interconnection: they take python-control's parameter dictionary);
+a block constant that is not a number, a 1-D array of numbers or a function
+(e.g. a matrix of a :class:`control.StateSpace` block that does not reduce to
+scalar code); a function numba cannot compile.
 """
 
 from __future__ import annotations
 
+import builtins
 import hashlib
+import importlib
 import importlib.util
 import math
 import os
 import re
 import sys
 import time
+import types
+import weakref
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ._codegen import _indent
+from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction, _indent
 from ._errors import budget_error
+from ._fused import FusedParts, python_constant
 from ._naming import SimulationError
 
-__all__ = ["CompiledLoop", "compile_loop", "cache_dir", "numba_available"]
+__all__ = ["CompiledLoop", "compile_loop", "cache_dir", "jit_function", "numba_available"]
 
 _HEADER = 4          # k[0] count, k[1] budget, k[2] error code, k[3] error time
 
@@ -123,12 +168,127 @@ class CompiledLoop:
                               f"(code {code}) where the Python one does not; state {x}")
 
 
-_MODULES: dict[str, Any] = {}
-_CONST = re.compile(r"\bb\d+k_\w+\b")
-_FAIL = re.compile(r"^(\s*)(b\d+k_\w+)\((.*)\)\s*$")
+# --- plain Python functions given to numba --------------------------------------------
+
+@dataclass(eq=False)
+class _Jitted:
+    """A plain Python function given to ``numba.njit`` by :func:`jit_function`.
+
+    ``fingerprint`` identifies the values of the globals and closure
+    variables it reads (numba freezes them); ``children`` are the records of
+    the plain Python functions among them, compiled too and called in their
+    stead."""
+
+    dispatcher: Any
+    qualname: str
+    fingerprint: tuple
+    children: dict[str, _Jitted] = field(default_factory=dict)
 
 
-def _numba_dispatcher(value) -> bool:
+#: function object -> its record (within the process; dropped with the function)
+_JITTED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+#: libraries whose plain Python functions numba knows (or must not be replaced)
+_LIBRARIES = frozenset({"numpy", "scipy", "numba", "math", "cmath", "builtins"})
+
+
+def _python_function(value) -> types.FunctionType | None:
+    """The plain Python function to compile for ``value``, or None: a
+    function or lambda not from a library numba knows, or the function of a
+    :class:`~adaptive_hinf._codegen.ScalarFunction`."""
+    if isinstance(value, ScalarFunction):
+        return value._fn
+    if isinstance(value, types.FunctionType) and not _is_dispatcher(value):
+        module = (getattr(value, "__module__", None) or "").partition(".")[0]
+        if module not in _LIBRARIES:
+            return value
+    return None
+
+
+def _code_names(code: types.CodeType) -> set[str]:
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):      # comprehensions, inner functions
+            names |= _code_names(const)
+    return names
+
+
+def _references(fn: types.FunctionType) -> list[tuple[str, str, Any]]:
+    """``(where, name, value)`` of the globals (``'global'``) and closure
+    variables (``'cell'``) ``fn`` reads."""
+    refs = []
+    glob = fn.__globals__
+    for name in sorted(_code_names(fn.__code__)):
+        if name in glob:
+            refs.append(("global", name, glob[name]))
+    for name, cell in zip(fn.__code__.co_freevars, fn.__closure__ or (), strict=True):
+        try:
+            refs.append(("cell", name, cell.cell_contents))
+        except ValueError:                          # an empty cell
+            continue
+    return refs
+
+
+def jit_function(fn: Callable) -> Any:
+    """``numba.njit`` of a plain Python function, with the plain Python
+    functions it reads as globals or closure variables compiled too (and
+    called in their stead), once per function object in the process.
+
+    Compiling happens at the first call (numba types the arguments then);
+    nothing is compiled here.  ``fn`` itself is not changed: numba gets a copy
+    of it whose globals and closure cells hold the compiled callees.
+    """
+    py = _python_function(fn)
+    if py is None:
+        raise TypeError(f"{fn!r} is not a plain Python function")
+    return _jit(py, {}).dispatcher
+
+
+def _jit(fn: types.FunctionType, active: dict) -> _Jitted:
+    if fn in active:                                # recursion
+        return active[fn]
+    refs = _references(fn)
+    fingerprint = tuple((where, name, id(value)) for where, name, value in refs)
+    hit = _JITTED.get(fn)
+    if hit is not None and hit.fingerprint == fingerprint:
+        active[fn] = hit
+        if all(_jit(_python_function(v), active) is hit.children[name]
+               for _, name, v in refs if name in hit.children):
+            return hit
+        del active[fn]
+    import numba
+
+    calls = {(where, name): py for where, name, value in refs
+             if (py := _python_function(value)) is not None}
+    glob = fn.__globals__
+    if any(where == "global" for where, _ in calls):
+        glob = dict(glob)                           # the copy's globals: the callees
+    closure = fn.__closure__
+    cells: dict[str, Any] = {}
+    if any(where == "cell" for where, _ in calls):
+        new = []
+        for name, cell in zip(fn.__code__.co_freevars, closure or (), strict=True):
+            if ("cell", name) in calls:
+                cells[name] = cell = types.CellType(cell.cell_contents)
+            new.append(cell)
+        closure = tuple(new)
+    copy = types.FunctionType(fn.__code__, glob, fn.__name__, fn.__defaults__, closure)
+    copy.__kwdefaults__ = fn.__kwdefaults__
+    copy.__qualname__ = fn.__qualname__
+    copy.__module__ = fn.__module__
+    record = _Jitted(numba.njit(copy), fn.__qualname__, fingerprint)
+    active[fn] = record
+    for (where, name), py in calls.items():
+        child = _jit(py, active)
+        record.children[name] = child
+        if where == "global":
+            glob[name] = child.dispatcher
+        else:
+            cells[name].cell_contents = child.dispatcher
+    _JITTED[fn] = record
+    return record
+
+
+def _is_dispatcher(value) -> bool:
     try:
         from numba.core.registry import CPUDispatcher
     except ImportError:
@@ -136,77 +296,233 @@ def _numba_dispatcher(value) -> bool:
     return isinstance(value, CPUDispatcher)
 
 
+def _numba_knows(value) -> bool:
+    """Whether numba types ``value`` as a function by itself (``math.sin``,
+    ``abs``, a numpy ufunc)."""
+    from numba.core import types as nbtypes
+    from numba.core.registry import cpu_target
+
+    ctx = cpu_target.typing_context
+    ctx.refresh()
+    try:
+        ty = ctx.resolve_value_type(value)
+    except Exception:  # noqa: BLE001 - numba says it does not know it
+        return False
+    return isinstance(ty, nbtypes.Function)
+
+
+def _failures(dispatcher) -> list[BaseException]:
+    """The typing errors numba recorded for ``dispatcher`` (numba keeps them
+    per argument types, ``Dispatcher._compiler._failed_cache``)."""
+    cache = getattr(getattr(dispatcher, "_compiler", None), "_failed_cache", None)
+    return list(cache.values()) if isinstance(cache, dict) else []
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+def _first_line(exc: BaseException) -> str:
+    """The first line of numba's message that says something (numba nests
+    its messages under 'Failed in ... pipeline' headers)."""
+    lines = [ln.strip() for ln in _ANSI.sub("", str(exc)).splitlines()]
+    lines = [ln for ln in lines if ln and not ln.startswith("Failed in ")]
+    return lines[0] if lines else type(exc).__name__
+
+
+def _roots(record: _Jitted, seen: set) -> list[_Jitted]:
+    """The functions whose own code numba could not type, under ``record``
+    (a function that fails because a callee fails is not one)."""
+    if id(record) in seen:
+        return []
+    seen.add(id(record))
+    below = [r for child in record.children.values() for r in _roots(child, seen)]
+    if below:
+        return below
+    return [record] if _failures(record.dispatcher) else []
+
+
+# --- the module -------------------------------------------------------------------
+
+class _NotCompilable(Exception):
+    pass
+
+
+class _Writer:
+    """The compiler's naming of the constants (:data:`~adaptive_hinf._fused.ConstantNamer`):
+    numbers and 1-D arrays of numbers read from ``k``, functions as globals
+    of the module bound to numba functions."""
+
+    def __init__(self, parts: FusedParts) -> None:
+        self.parts = parts
+        self.values: list[float] = []
+        self.reads: dict[str, str] = {}
+        self.callees: dict[str, Any] = {}
+        #: global name -> (block index, constant, record or None for the user's numba functions)
+        self.origin: dict[str, tuple[int, str, _Jitted | None]] = {}
+
+    def constant(self, block: int, tok: str) -> str:
+        name = python_constant(block, tok)
+        if name in self.reads:
+            return self.reads[name]
+        value = self.parts.blocks[block].constants[tok]
+        text = self._read(block, tok, name, value)
+        self.reads[name] = text
+        return text
+
+    def _read(self, block, tok, name, value) -> str:
+        start = _HEADER + self.parts.nx + len(self.values)
+        if isinstance(value, (int, float, np.integer, np.floating, np.bool_)):
+            self.values.append(float(value))
+            return f"k[{start}]"
+        if isinstance(value, np.ndarray) and value.dtype.kind in "biuf":
+            if value.ndim == 0:
+                self.values.append(float(value))
+                return f"k[{start}]"
+            if value.ndim == 1:
+                self.values.extend(float(v) for v in value)
+                return f"k[{start}:{start + value.size}]"
+        if _is_dispatcher(value):
+            self.callees[name] = value
+            self.origin[name] = (block, tok, None)
+            return name
+        py = _python_function(value)
+        if py is not None:
+            record = _jit(py, {})
+            self.callees[name] = record.dispatcher
+            self.origin[name] = (block, tok, record)
+            return name
+        if callable(value) and _numba_knows(value):
+            self.callees[name] = value
+            return name
+        what = tok[2:]
+        kind = (f"an array of shape {value.shape}" if isinstance(value, np.ndarray)
+                else repr(value))
+        raise _NotCompilable(f"block {self.parts.blocks[block].name!r}: its {what} "
+                             f"({kind}) is not a number, a 1-D array of numbers or a "
+                             "function numba can compile")
+
+    def diagnose(self) -> list[str]:
+        """After a failed compilation: which functions numba could not type, and why."""
+        notes = []
+        for _, (block, tok, record) in self.origin.items():
+            bname, what = self.parts.blocks[block].name, tok[2:]
+            if record is None:
+                fails = _failures(self.callees[python_constant(block, tok)])
+                if fails:
+                    fn = self.callees[python_constant(block, tok)].py_func
+                    notes.append(f"block {bname!r}: numba cannot compile its {what}, the "
+                                 f"numba function {fn.__qualname__}: {_first_line(fails[0])}")
+                continue
+            for root in _roots(record, set()):
+                why = _first_line(_failures(root.dispatcher)[0])
+                if root is record:
+                    notes.append(f"block {bname!r}: numba cannot compile its {what}, the "
+                                 f"Python function {root.qualname}: {why}")
+                else:
+                    notes.append(f"block {bname!r}: numba cannot compile the Python "
+                                 f"function {root.qualname} that its {what} "
+                                 f"({record.qualname}) calls: {why}")
+        return list(dict.fromkeys(notes))
+
+
+def _stop_in_rhs(block: int, name: str, args: str) -> str:
+    return "return _stop(1, t, x, k)"
+
+
+def _stop_in_outputs(block: int, name: str, args: str) -> str:
+    return "_stop(1, t, x, k); continue"
+
+
+def _math_imports() -> str:
+    """The module's imports of the names templates may use (:data:`MATH`)."""
+    lines = ["import numpy as np"]
+    lines.append("from math import " + ", ".join(MATH_FUNCTIONS))
+    for name, value in MATH_CONSTANTS.items():
+        lines.append(f"{name} = float({repr(float(value))!r})")
+    for name, value in MATH.items():
+        if name in MATH_FUNCTIONS or name in MATH_CONSTANTS or value is np:
+            continue
+        if isinstance(value, types.ModuleType):
+            lines.append(f"import {value.__name__} as {name}")
+        elif getattr(builtins, name, None) is value:
+            continue                                   # float, ...
+        else:
+            module, attr = getattr(value, "__module__", None), getattr(value, "__name__", "")
+            try:
+                found = getattr(importlib.import_module(module), attr) is value
+            except (ImportError, TypeError, ValueError, AttributeError):
+                found = False
+            if not found:
+                continue              # not importable: numba says so if a template uses it
+            lines.append(f"from {module} import {attr} as {name}")
+    return "\n".join(lines) + "\n"
+
+
+def _foreign(parts: FusedParts) -> str | None:
+    """Why the blocks called through their own python-control functions are
+    not compiled, block by block."""
+    reasons = []
+    for b in parts.blocks:
+        if b.kind == "foreign":
+            # the block's own functions (python-control fills in defaults of its own)
+            own = (("updfcn", b.system.updfcn if b.system.nstates else None),
+                   ("outfcn", b.system.outfcn))
+            fns = [f"{what} {getattr(fn, '__qualname__', repr(fn))}" for what, fn in own
+                   if fn is not None and not getattr(fn, "__qualname__", "").startswith(
+                       "NonlinearIOSystem.")]
+            reasons.append(
+                f"block {b.name!r} is a control.NonlinearIOSystem without the toolbox's "
+                f"template, called through its own Python {' and '.join(fns) or 'functions'} with "
+                "python-control's parameter dictionary, which a compiled loop does not "
+                "pass (build it with the toolbox, e.g. ah.function_disturbance or "
+                "ah.control_affine_plant, to compile it)")
+        elif b.kind == "nested":
+            reasons.append(f"block {b.name!r} is a {type(b.system).__name__} that "
+                           "python-control evaluates (a nested interconnection)")
+    return "; ".join(reasons) or None
+
+
+_MODULES: dict[str, Any] = {}
+
+
 def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
     """Compile ``fused`` (from :func:`~adaptive_hinf._fused.fuse`), or say why not."""
     if not numba_available():
         return None, "numba is not installed (pip install 'adaptive_hinf[fast]')"
     parts = fused.parts
-    if parts is None or parts["inputs"]:
+    if parts is None or parts.inputs:
         return None, "the loop has external inputs"
-    if parts["foreign"]:
-        return None, (f"python-control block(s) {parts['foreign']} are called through "
-                      "their own Python functions")
-    ns = parts["ns"]
-    nx = parts["nx"]
-    consts: list[float] = []
-    index: dict[str, int] = {}
-    callees: dict[str, object] = {}
-    from .controllers import _b_not_positive
-
-    def code_of(lines):
-        text = "\n".join(_indent(b) for b in lines if b.strip())
-        out = []
-        for line in text.splitlines():
-            m = _FAIL.match(line)
-            if m and ns.get(m.group(2)) is _b_not_positive:
-                out.append(f"{m.group(1)}return _stop(1, t, x, k)")
-                continue
-            out.append(line)
-        text = "\n".join(out)
-
-        def sub(m):
-            name = m.group(0)
-            value = ns.get(name)
-            if isinstance(value, (bool, np.bool_)) or not isinstance(
-                    value, (int, float, np.integer, np.floating)):
-                if _numba_dispatcher(value):
-                    callees[name] = value
-                    return name
-                i, _, what = name[1:].partition("k_")
-                block = parts["names"][int(i)]
-                raise _NotCompilable(f"block {block!r}: its {what} ({value!r}) is not a "
-                                     "number or a numba function")
-            if name not in index:
-                index[name] = _HEADER + nx + len(consts)
-                consts.append(float(value))
-            return f"k[{index[name]}]"
-
-        return _CONST.sub(sub, text)
-
+    why = _foreign(parts)
+    if why:
+        return None, why
+    nx = parts.nx
+    writer = _Writer(parts)
     try:
-        x_unpack = "\n".join(f"    xs_{j} = x[{j}]" for j in range(nx))
-        xl = "\n".join(_indent(v) for v in parts["x_lines"])
-        outs = code_of(parts["out_lines"])
-        upds = code_of(parts["upd_lines"])
+        rhs_code = parts.code(writer.constant, _stop_in_rhs)
+        out_code = parts.code(writer.constant, _stop_in_outputs)
     except _NotCompilable as exc:
         return None, str(exc)
-    dx = parts["dx_names"]
-    body_rhs = (f"{x_unpack}\n{xl}\n{outs}\n{upds}\n"
+
+    def body(lines):
+        return "\n".join(_indent(b) for b in lines if b.strip())
+
+    x_unpack = "\n".join(f"    xs_{j} = x[{j}]" for j in range(nx))
+    xl = body(rhs_code.x_lines)
+    dx = parts.dx_names
+    body_rhs = (f"{x_unpack}\n{xl}\n{body(rhs_code.out_lines)}\n{body(rhs_code.upd_lines)}\n"
                 f"    _chk = {' + '.join(dx) if dx else '0.0'}\n"
                 "    if _chk - _chk != 0.0:\n"
                 "        return _stop(3, t, x, k)\n"
                 f"    _dx = np.empty({nx})\n"
                 + "".join(f"    _dx[{j}] = {d}\n" for j, d in enumerate(dx))
                 + "    return _dx\n")
-    ny = parts["ny"]
-    outs_y = outs.replace("return _stop(1, t, x, k)", "_stop(1, t, x, k)")
-    per_sample = (f"{x_unpack}\n{xl}\n{outs_y}\n"
-                  + "".join(f"    _y[{j}, _i] = {e}\n" for j, e in enumerate(parts["sys_out"])))
+    per_sample = (f"{x_unpack}\n{xl}\n{body(out_code.out_lines)}\n"
+                  + "".join(f"    _y[{j}, _i] = {e}\n" for j, e in enumerate(parts.sys_out)))
+    callees = writer.callees
     cache = not callees
     src = (
         "# generated by adaptive_hinf._compiled: a fused closed loop for numba\n"
-        "import numpy as np\n"
-        "from math import sin, cos, exp, sqrt, fabs\n"
+        f"{_math_imports()}"
         "from numba import njit\n\n"
         f"@njit(cache={cache})\n"
         "def _stop(code, t, x, k):\n"
@@ -226,41 +542,45 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
         f"{body_rhs}\n"
         f"@njit(cache={cache})\n"
         "def outputs_all(ts, xs, k):\n"
-        f"    _y = np.empty(({ny}, ts.size))\n"
+        f"    _y = np.empty(({parts.ny}, ts.size))\n"
         "    for _i in range(ts.size):\n"
         "        t = ts[_i]\n"
         "        x = xs[_i]\n"
         f"{_indent(per_sample, 8)}\n"
         "    return _y\n")
     digest = hashlib.sha256(src.encode()).hexdigest()[:20]
-    # in this process: one module per source and (for a loop calling a user's
-    # numba functions) per set of callees
+    # in this process: one module per source and (for a loop calling functions)
+    # per set of callees
     key = digest + "".join(f"_{id(v):x}" for v in callees.values())
     module = _MODULES.get(key)
     start = time.perf_counter()
     if module is None:
         module = _load(src, digest, callees, key)
         _MODULES[key] = module
+    if getattr(module, "_failure", None):
+        return None, module._failure
     loop = CompiledLoop(module.rhs, module.outputs_all,
-                        np.concatenate([np.zeros(_HEADER + nx), np.array(consts)]),
+                        np.concatenate([np.zeros(_HEADER + nx), np.array(writer.values)]),
                         nx, Path(module.__file__), cache)
     if not getattr(module, "_warmed", False):
-        # compile (or load numba's cache) now, so that the integration is timed alone
-        k = loop.fresh_constants(math.inf)
-        x0 = np.zeros(nx)
+        # compile (or load numba's cache) now, for the types odeint and simulate
+        # pass, so that a function numba cannot type is found before the run and
+        # the integration is timed alone
+        from numba import float64
+
+        vector, matrix = float64[::1], float64[:, ::1]
         try:
-            loop.rhs(0.0, x0, k)
-            loop.outputs_all(np.zeros(1), np.zeros((1, nx)), k)
-        except Exception as exc:  # a numba typing error: say it, use Python
-            return None, f"numba could not compile the loop ({type(exc).__name__}: " \
-                         f"{str(exc).splitlines()[0] if str(exc) else ''})"
+            module.rhs.compile((float64, vector, vector))
+            module.outputs_all.compile((vector, matrix, vector))
+        except Exception as exc:  # noqa: BLE001 - a numba error: say it, use Python
+            notes = writer.diagnose()
+            module._failure = "; ".join(notes) if notes else (
+                f"numba could not compile the loop ({type(exc).__name__}: "
+                f"{_first_line(exc)})")
+            return None, module._failure
         module._warmed = True
         loop.compile_time_s = time.perf_counter() - start
     return loop, None
-
-
-class _NotCompilable(Exception):
-    pass
 
 
 def _write(directory: Path, name: str, src: str) -> Path:

@@ -78,7 +78,8 @@ import functools
 import textwrap
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -86,7 +87,129 @@ import numpy as np
 from ._codegen import MATH, BlockCode, ScalarFunction, _indent, inline_calls, rename
 from ._errors import budget_error, nonfinite_error, size_error
 
-__all__ = ["FusedSystem", "fuse", "block_code"]
+__all__ = ["FusedSystem", "FusedParts", "FusedBlock", "FusedCode", "ConstantNamer",
+           "StopWriter", "fuse", "block_code", "python_constant", "python_stop"]
+
+
+#: ``const(block, name) -> str``: the text that reads the constant ``name``
+#: (``'k_<name>'``) of block number ``block`` (its index in ``system.syslist``)
+#: in the generated code.
+ConstantNamer = Callable[[int, str], str]
+#: ``stop(block, name, args) -> str``: the statement that a call ``name(args)``
+#: of a declared stop (:attr:`BlockCode.stops <adaptive_hinf._codegen.BlockCode>`)
+#: of block number ``block`` becomes; ``args`` already renamed.
+StopWriter = Callable[[int, str, str], str]
+
+
+def python_constant(block: int, name: str) -> str:
+    """The Python fused code's name of a constant: the global ``b<block>k_<name>``."""
+    return f"b{block}{name}"
+
+
+def python_stop(block: int, name: str, args: str) -> str:
+    """The Python fused code's stop: the call of the constant itself (it raises)."""
+    return f"{python_constant(block, name)}({args})"
+
+
+@dataclass(frozen=True)
+class FusedCode:
+    """The per-block lines of a fused loop, written with one naming of the
+    constants and stops (:meth:`FusedParts.code`).
+
+    Attributes
+    ----------
+    x_lines : tuple of str
+        ``b<i>_X = x[a:b]``: the state views of the blocks that read ``X``.
+    out_lines : tuple of str
+        Each block's output code (its vector inputs, then its output
+        template), in evaluation order.
+    upd_lines : tuple of str
+        Each block's update code (blocks with states), in evaluation order.
+    check_lines : tuple of str
+        The checks of the blocks evaluated early (``return FALLBACK`` when
+        their outputs depend on their inputs after all).
+    """
+
+    x_lines: tuple[str, ...]
+    out_lines: tuple[str, ...]
+    upd_lines: tuple[str, ...]
+    check_lines: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class FusedBlock:
+    """One block of a fused loop, as a compiler sees it.
+
+    Attributes
+    ----------
+    index : int
+        Its index in ``system.syslist`` (the ``<i>`` of the generated names).
+    name : str
+        The block's name.
+    kind : {'template', 'linear', 'foreign', 'nested'}
+        The toolbox's block (a :class:`~adaptive_hinf._codegen.BlockCode`), a
+        :class:`control.StateSpace` written from its matrices, a
+        :class:`control.NonlinearIOSystem` called through its own
+        ``updfcn``/``outfcn``, or one called through its own ``_rhs``/``_out``
+        (a nested interconnection).
+    system : control.InputOutputSystem
+        The python-control block itself.
+    constants : dict
+        ``{'k_<name>': value}``, what the block's template reads (its
+        ``setup`` at the simulation's parameters).
+    stops : tuple of str
+        The constants that stop a simulation (``BlockCode.stops``); their
+        calls are written by the :data:`StopWriter`.
+    """
+
+    index: int
+    name: str
+    kind: str
+    system: object
+    constants: dict[str, Any]
+    stops: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class FusedParts:
+    """What a compiler of the loop needs (``adaptive_hinf._compiled``).
+
+    Attributes
+    ----------
+    nx : int
+        Number of states.
+    ny : int
+        Number of the system's outputs.
+    inputs : bool
+        Whether the system has external inputs.
+    early : tuple of str
+        The foreign blocks evaluated early (before the blocks they read).
+    blocks : tuple of FusedBlock
+        Every block, in the order of ``system.syslist``.
+    dx_names : tuple of str
+        The derivatives ``b<i>_dx<k>``, in the order of the state vector.
+    sys_out : tuple of str
+        The expressions of the system's outputs.
+    write : callable
+        ``write(const, stop) -> FusedCode``: the blocks' lines with every
+        constant reference written by ``const`` and every declared stop
+        call by ``stop``; :meth:`code`.
+    """
+
+    nx: int
+    ny: int
+    inputs: bool
+    early: tuple[str, ...]
+    blocks: tuple[FusedBlock, ...]
+    dx_names: tuple[str, ...]
+    sys_out: tuple[str, ...]
+    write: Callable[[ConstantNamer, StopWriter], FusedCode] = field(repr=False)
+
+    def code(self, const: ConstantNamer = python_constant,
+             stop: StopWriter = python_stop) -> FusedCode:
+        """The blocks' lines with constants named by ``const`` and stops written
+        by ``stop`` (default: the Python fused code's, ``FusedSystem.source``)."""
+        return self.write(const, stop)
 
 
 @dataclass
@@ -110,14 +233,47 @@ class FusedSystem:
         len(times)): ``outputs`` at every sample in one call (``states_by_time``
         iterates over the state vectors, e.g. ``states.T``); None for a system
         with inputs.
+    parts : FusedParts or None
+        The structure of the loop, for ``adaptive_hinf._compiled``.
     """
 
-    rhs: object
-    outputs: object
+    rhs: Callable
+    outputs: Callable
     counter: list
     source: str
     outputs_all: Callable | None = None
-    parts: dict | None = None
+    parts: FusedParts | None = None
+
+
+def _render(template: str, stops: tuple[str, ...],
+            mapping: Callable[[str, int | None, str], str],
+            stop: Callable[[str, str], str]) -> str:
+    """``rename(template, mapping)``, with each line that calls a declared stop
+    (``k_fail(args)`` alone on its line) written by ``stop(name, args)``."""
+    if not stops:
+        return rename(template, mapping)
+    out = []
+    for line in template.split("\n"):
+        body = line.strip()
+        name = next((s for s in stops if body.startswith(s + "(") and body.endswith(")")
+                     and body[len(s) + 1:-1].count("(") == body[len(s) + 1:-1].count(")")),
+                    None)
+        if name is None:
+            out.append(rename(line, mapping))
+            continue
+        indent, tail = line[:len(line) - len(line.lstrip())], line[len(line.rstrip()):]
+        out.append(indent + stop(name, rename(body[len(name) + 1:-1], mapping)) + tail)
+    return "\n".join(out)
+
+
+def _kind(block) -> str:
+    if isinstance(getattr(block, "_code", None), BlockCode):
+        return "template"
+    if isinstance(block, ct.StateSpace):
+        return "linear"
+    plain = (type(block)._rhs is ct.NonlinearIOSystem._rhs
+             and type(block)._out is ct.NonlinearIOSystem._out)
+    return "foreign" if plain else "nested"
 
 
 def _why_not(system, inputs) -> str | None:
@@ -384,38 +540,52 @@ def fuse(system, params: dict | None = None, *, inputs: bool = False, inline: bo
             pending.remove(i)
 
     ns: dict = dict(MATH)
-    out_lines, upd_lines, x_lines, check_lines = [], [], [], []
+    consts: dict[int, dict] = {}
     for i in order:
-        c = codes[i]
-        for key, value in c.setup(blocks[i]._current_params).items():
+        consts[i] = codes[i].setup(blocks[i]._current_params)
+        for key, value in consts[i].items():
             ns[f"b{i}{key}"] = value
 
-        def mapping(kind, k, tok, i=i, c=c):
-            if kind == "u":
-                e = uexpr[i][k]
-                return e
-            if kind == "x":
-                return f"xs_{xoff[i] + k}"
-            if kind == "y":
-                return f"b{i}_y{k}"
-            if kind == "dx":
-                return f"b{i}_dx{k}"
-            if kind == "X":
-                return f"b{i}_X"
-            return f"b{i}{tok}" if kind == "k" else f"b{i}t{tok}"
+    def write(const: ConstantNamer, stop: StopWriter) -> FusedCode:
+        out_lines, upd_lines, x_lines, check_lines = [], [], [], []
+        for i in order:
+            c = codes[i]
 
-        vec = "".join(
-            f"{rename(v, mapping)} = "
-            + _vector(cmap, uoff[i] + a, uoff[i] + b, codes, owner, yoff, xoff,
-                      ynames + unames_ext) + "\n"
-            for v, (a, b) in c.vectors.items())
-        out_lines.append(vec + textwrap.dedent(rename(c.output, mapping)))
-        if i in early:
-            check_lines.append(rename(_early_check(c.ninputs, c.noutputs), mapping))
-        if c.nstates:
-            upd_lines.append(rename(c.update, mapping))
-        if c.uses_X:
-            x_lines.append(f"b{i}_X = x[{xoff[i]}:{xoff[i] + c.nstates}]")
+            def mapping(kind, k, tok, i=i):
+                if kind == "u":
+                    return uexpr[i][k]
+                if kind == "x":
+                    return f"xs_{xoff[i] + k}"
+                if kind == "y":
+                    return f"b{i}_y{k}"
+                if kind == "dx":
+                    return f"b{i}_dx{k}"
+                if kind == "X":
+                    return f"b{i}_X"
+                return const(i, tok) if kind == "k" else f"b{i}t{tok}"
+
+            def render(template, i=i, c=c, mapping=mapping):
+                return _render(template, c.stops, mapping,
+                               lambda name, args, i=i: stop(i, name, args))
+
+            vec = "".join(
+                f"{rename(v, mapping)} = "
+                + _vector(cmap, uoff[i] + a, uoff[i] + b, codes, owner, yoff, xoff,
+                          ynames + unames_ext) + "\n"
+                for v, (a, b) in c.vectors.items())
+            out_lines.append(vec + textwrap.dedent(render(c.output)))
+            if i in early:
+                check_lines.append(render(_early_check(c.ninputs, c.noutputs)))
+            if c.nstates:
+                upd_lines.append(render(c.update))
+            if c.uses_X:
+                x_lines.append(f"b{i}_X = x[{xoff[i]}:{xoff[i] + c.nstates}]")
+        return FusedCode(tuple(x_lines), tuple(out_lines), tuple(upd_lines),
+                         tuple(check_lines))
+
+    lines = write(python_constant, python_stop)
+    out_lines, upd_lines, x_lines, check_lines = (
+        lines.out_lines, lines.upd_lines, lines.x_lines, lines.check_lines)
 
     dx_names = [f"b{i}_dx{k}" for i, c in enumerate(codes) for k in range(c.nstates)]
     unames = [e for i in range(len(codes)) for e in uexpr[i]]
@@ -490,10 +660,12 @@ def fuse(system, params: dict | None = None, *, inputs: bool = False, inline: bo
     exec(_compiled_source(src, system.name), ns)  # noqa: S102
     fused = FusedSystem(ns["_rhs"], ns["_outputs"], counter, src, ns.get("_outputs_all"))
     # what a compiler of the loop needs (``adaptive_hinf._compiled``)
-    fused.parts = dict(
-        nx=nx, ny=len(sys_out), x_lines=x_lines, out_lines=out_lines, upd_lines=upd_lines,
-        dx_names=dx_names, sys_out=sys_out, ns=ns, early=bool(early), inputs=bool(nin),
-        foreign=[b.name for b in blocks if _is_foreign(b)], names=[b.name for b in blocks])
+    fused.parts = FusedParts(
+        nx=nx, ny=len(sys_out), inputs=bool(nin),
+        early=tuple(blocks[i].name for i in sorted(early)),
+        blocks=tuple(FusedBlock(i, b.name, _kind(b), b, consts.get(i, {}), codes[i].stops)
+                     for i, b in enumerate(blocks)),
+        dx_names=tuple(dx_names), sys_out=tuple(sys_out), write=write)
     return fused, None
 
 

@@ -238,15 +238,15 @@ def test_users_numba_plant_matches_the_python_path():
     np.testing.assert_allclose(fast.states, slow.states, rtol=0, atol=1e-6)
 
 
-def test_python_function_falls_back_with_a_note():
+def test_plain_python_plant_is_compiled():
+    """A user's f, g written as plain Python (lambdas here) are given to numba
+    (tests/test_compiled.py: against the Python path, and what is not compiled)."""
     _numba()
     s = ah.paper.cart_pendulum_scenario(2, 1.0)
     plant = ah.control_affine_plant(lambda X, t: -np.sin(X[0]), lambda X, t: 2.0, 2)
     loop = ah.closed_loop(**dict(s.blocks, plant=plant))
-    with pytest.warns(UserWarning, match=r"not compiled \(block 'plant': its f .* is not "
-                      r"a number or a numba function\); odeint on the Python one"):
-        r = ah.simulate(loop, 1.0, s.initial_state, integrator="numba")
-    assert r.integrator == "odeint" and "block 'plant'" in r.note
+    r = ah.simulate(loop, 1.0, s.initial_state, integrator="numba")
+    assert r.integrator == "numba" and not hasattr(r, "note")
 
 
 def test_foreign_block_falls_back_with_a_note():
@@ -255,9 +255,12 @@ def test_foreign_block_falls_back_with_a_note():
     foreign = ct.nlsys(None, lambda t, x, u, p: np.array([0.0]), inputs=[],
                        outputs=["d"], name="disturbance")
     loop = ah.closed_loop(**dict(s.blocks, disturbance=foreign))
-    with pytest.warns(UserWarning, match=r"\['disturbance'\] are called through their own"):
+    with pytest.warns(UserWarning, match=r"not compiled \(block 'disturbance' is a "
+                      r"control\.NonlinearIOSystem without the toolbox's template, called "
+                      r"through its own Python outfcn test_foreign_block_falls_back_with_a_note"
+                      r"\.<locals>\.<lambda> with python-control's parameter dictionary"):
         r = ah.simulate(loop, 1.0, s.initial_state, integrator="numba")
-    assert r.integrator == "odeint"
+    assert r.integrator == "odeint" and r.note.startswith("block 'disturbance' is a")
 
 
 def test_compiled_loop_is_cached_for_a_second_process(cache):
