@@ -45,7 +45,8 @@ from .models import (
 
 __all__ = ["ControlAffinePlant", "control_affine_plant", "cart_pendulum",
            "genesio_tesi", "paper_cart_mass", "paper_pole_mass",
-           "paper_genesio_tesi_theta"]
+           "paper_genesio_tesi_theta", "PAPER_CART_MASS", "PAPER_POLE_MASS",
+           "PAPER_GENESIO_TESI_LAWS", "CART_PENDULUM", "GENESIO_TESI"]
 
 ScalarFn = Callable[[np.ndarray, float], float]
 PairFn = Callable[[np.ndarray, float], tuple[float, float]]
@@ -54,8 +55,8 @@ PairFn = Callable[[np.ndarray, float], tuple[float, float]]
 class ControlAffinePlant(ct.NonlinearIOSystem):
     """A control-affine plant ``x_n' = f(X,t) + g(X,t) u + d`` (1).
 
-    Made by :func:`control_affine_plant`, by :meth:`PlantFamily.plant
-    <adaptive_hinf.PlantFamily.plant>` and the named plants of this module.
+    Made by :func:`control_affine_plant`, by
+    :meth:`adaptive_hinf.PlantFamily.plant` and the named plants of this module.
     Besides everything a :class:`control.NonlinearIOSystem` offers, it keeps
     its model for audits and tests.
 
@@ -335,7 +336,7 @@ def paper_cart_mass(t: ArrayLike) -> np.ndarray: ...
 def paper_cart_mass(t: Any) -> float | np.ndarray:
     """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg).
 
-    The function of :data:`PAPER_CART_MASS` (its attribute ``law``), so that
+    The function of :data:`~adaptive_hinf.plants.PAPER_CART_MASS` (its attribute ``law``), so that
     a plant given it writes the law into its template.
     """
     return PAPER_CART_MASS(_check_time(t))
@@ -349,7 +350,7 @@ def paper_pole_mass(t: Any) -> float | np.ndarray:
     """Pole mass of Sect. 4.1,
     ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg), for t >= 0
     (the denominator vanishes near t = -0.361); the function of
-    :data:`PAPER_POLE_MASS`."""
+    :data:`~adaptive_hinf.plants.PAPER_POLE_MASS`."""
     t = _check_time(t)
     if not (np.min(t) >= 0 if not isinstance(t, float) else t >= 0.0):
         raise ValueError(f"t must be >= 0 for the pole-mass profile, got {t!r}")
@@ -427,7 +428,7 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
         f(X,t) = (gravity sin x1 - eta l x2^2 sin x1 cos x1) / (l (4/3 - eta cos^2 x1))
         g(X,t) = cos x1 / ((m_c + m_p) l (4/3 - eta cos^2 x1))
 
-    The family :data:`CART_PENDULUM`; the plant's ``theta`` is ``eta(t)``,
+    The family :data:`~adaptive_hinf.plants.CART_PENDULUM`; the plant's ``theta`` is ``eta(t)``,
     the parameter of the bounds (27).
 
     Parameters
@@ -438,7 +439,7 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
         Gravitational acceleration (m/s^2), default 9.8.
     cart_mass, pole_mass : TimeLaw, callable or float, optional
         ``m_c(t)`` and ``m_p(t)`` (kg); default the profiles of Sect. 4.1,
-        :data:`PAPER_CART_MASS` and :data:`PAPER_POLE_MASS`.  A
+        :data:`~adaptive_hinf.plants.PAPER_CART_MASS` and :data:`~adaptive_hinf.plants.PAPER_POLE_MASS`.  A
         :class:`~adaptive_hinf.TimeLaw` is written into the plant's template
         (so the loop compiles); a plain function of t is called.
 
@@ -503,11 +504,11 @@ def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
 
     ``y3' = -a(t) y1 - b(t) y2 - c(t) y3 + y1^2 + u + d`` with
     ``y1' = y2, y2' = y3``.  By default ``a, b, c`` follow theta(t) of
-    Sect. 4.2 (:data:`PAPER_GENESIO_TESI_LAWS`); pass constants
+    Sect. 4.2 (:data:`~adaptive_hinf.plants.PAPER_GENESIO_TESI_LAWS`); pass constants
     ``a=6, b=2.92, c=1.2`` for the chaotic unforced system (28) with inputs.
     For (28) used as the reference to synchronise with, see
     :func:`adaptive_hinf.genesio_tesi_drive`.  The family
-    :data:`GENESIO_TESI`; the plant's ``theta`` is ``[a(t), b(t), c(t)]``.
+    :data:`~adaptive_hinf.plants.GENESIO_TESI`; the plant's ``theta`` is ``[a(t), b(t), c(t)]``.
 
     Parameters
     ----------
@@ -1395,4 +1396,6 @@ def gyro_h(x: float) -> float:
 __all__ += ["TransformedPlant", "mass_spring_damper", "mass_spring_damper_load",
             "van_der_pol", "van_der_pol_mu", "duffing_holmes", "magnetic_levitation",
             "magnetic_levitation_coefficient", "flexible_joint", "flexible_joint_theta",
-            "chaotic_gyro", "gyro_h"]
+            "chaotic_gyro", "gyro_h", "MASS_SPRING_DAMPER", "MASS_SPRING_DAMPER_LOAD",
+            "VAN_DER_POL", "VAN_DER_POL_MU", "DUFFING_HOLMES", "MAGNETIC_LEVITATION",
+            "MAGNETIC_LEVITATION_COEFFICIENT", "FLEXIBLE_JOINT", "GYRO"]
