@@ -126,3 +126,6 @@ def citation() -> str:
     True
     """
     return _CITATION
+
+
+from . import _pickling  # noqa: E402, F401 - registers the pickle reducers of the classes above

@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["BlockCode", "MATH", "ScalarFunction", "block_functions", "inline_calls",
-           "make_block", "rename"]
+__all__ = ["BlockCode", "BlockFunctions", "FixedConstants", "MATH", "ScalarFunction",
+           "block_functions", "inline_calls", "make_block", "rename"]
 
 #: The math functions every template may use (one argument each, from :mod:`math`,
 #: which numba compiles too).
@@ -118,13 +118,9 @@ def _indent(text: str, n: int = 4) -> str:
     return "\n".join(" " * n + line for line in text.splitlines() if line.strip())
 
 
-def block_functions(code: BlockCode, name: str):
-    """The ``(updfcn, outfcn)`` of a block, for :class:`control.NonlinearIOSystem`.
-
-    The template is compiled once per parameter dictionary (python-control
-    hands the same dictionary to every call of a simulation), with the
-    constants of ``code.setup(params)`` bound as globals.
-    """
+def _sources(code: BlockCode) -> tuple[str, str | None]:
+    """The Python source of a block's output function ``_out(t, x, u)`` and,
+    for a block with states, of its update function ``_upd(t, x, u)``."""
     nu, ny, nx = code.ninputs, code.noutputs, code.nstates
     unpack_u = (f"    {', '.join(f'u{i}' for i in range(nu))}{',' if nu == 1 else ''}"
                 f" = u.tolist()\n") if nu else ""
@@ -141,29 +137,146 @@ def block_functions(code: BlockCode, name: str):
         pre = _indent(code.output) + "\n" if reads_y else ""
         upd_src = (f"def _upd(t, x, u):\n{head}{pre}{_indent(code.update)}\n"
                    f"    return _array([{', '.join(f'dx{i}' for i in range(nx))}])\n")
-    out_code = compile(out_src, f"<{name} output>", "exec")
-    upd_code = compile(upd_src, f"<{name} update>", "exec") if upd_src else None
-    cache: dict = {}
+    return out_src, upd_src
 
-    def compiled(params):
-        entry = cache.get("entry")
-        if entry is None or entry[0] is not params:
-            ns = dict(MATH)
-            ns.update(code.setup(params))
-            exec(out_code, ns)  # noqa: S102 - our own template
-            if upd_code is not None:
-                exec(upd_code, ns)  # noqa: S102
-            entry = (params, ns["_out"], ns.get("_upd"))
-            cache["entry"] = entry
-        return entry
 
-    def outfcn(t, x, u, params):
-        return compiled(params)[1](t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
+#: ``BlockFunctions._params`` before the first call: no parameter dictionary.
+_UNBOUND = object()
 
-    def updfcn(t, x, u, params):
-        return compiled(params)[2](t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
 
-    return (updfcn if nx else None), outfcn
+class BlockFunctions:
+    """The output and update functions of one block, compiled from its templates.
+
+    :meth:`output` and :meth:`update` are the ``outfcn`` and ``updfcn``
+    python-control calls.  Both are compiled once per parameter dictionary
+    (python-control hands the same dictionary to every call of a
+    simulation), in one namespace holding the constants of
+    ``code.setup(params)``.  Bound methods of one object, they share that
+    namespace, pickle (by the object: its templates, not the compiled code,
+    which pickle cannot save) and are compiled again on the first call after
+    unpickling.
+
+    Parameters
+    ----------
+    code : BlockCode
+        The block's templates.
+    name : str
+        The block's name (for the file names of the compiled code).
+    """
+
+    def __init__(self, code: BlockCode, name: str) -> None:
+        self.code = code
+        self.name = name
+        self._out_src, self._upd_src = _sources(code)
+        self._compile()     # a template that does not compile fails here, not in a run
+
+    def _compile(self) -> None:
+        self._out_code = compile(self._out_src, f"<{self.name} output>", "exec")
+        self._upd_code = (compile(self._upd_src, f"<{self.name} update>", "exec")
+                          if self._upd_src else None)
+        self._params, self._out, self._upd = _UNBOUND, None, None
+
+    def _bind(self, params: dict) -> None:
+        """Compile the functions with the constants of ``params``."""
+        if self._out_code is None:
+            self._compile()
+        ns = dict(MATH)
+        ns.update(self.code.setup(params))
+        exec(self._out_code, ns)  # noqa: S102 - our own template
+        if self._upd_code is not None:
+            exec(self._upd_code, ns)  # noqa: S102
+        self._out, self._upd = ns["_out"], ns.get("_upd")
+        self._params = params
+
+    def output(self, t, x, u, params):
+        """The block's outputs (python-control's ``outfcn``)."""
+        if params is not self._params:
+            self._bind(params)
+        return self._out(t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
+
+    def update(self, t, x, u, params):
+        """The derivatives, or the next state, of the block's states
+        (python-control's ``updfcn``)."""
+        if params is not self._params:
+            self._bind(params)
+        return self._upd(t, np.asarray(x, dtype=float), np.asarray(u, dtype=float))
+
+    def __getstate__(self) -> dict:
+        # the templates; the compiled code and functions are made again
+        return {"code": self.code, "name": self.name, "_out_src": self._out_src,
+                "_upd_src": self._upd_src}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._out_code = self._upd_code = None
+        self._params, self._out, self._upd = _UNBOUND, None, None
+
+    def __repr__(self) -> str:
+        return f"BlockFunctions({self.name!r})"
+
+
+def block_functions(code: BlockCode, name: str):
+    """The ``(updfcn, outfcn)`` of a block, for :class:`control.NonlinearIOSystem`:
+    the methods of a :class:`BlockFunctions` (``updfcn`` None for a static block).
+
+    The template is compiled once per parameter dictionary (python-control
+    hands the same dictionary to every call of a simulation), with the
+    constants of ``code.setup(params)`` bound as globals.
+    """
+    fns = BlockFunctions(code, name)
+    return (fns.update if code.nstates else None), fns.output
+
+
+class FixedConstants:
+    """A block's ``setup`` whose constants do not depend on the parameters.
+
+    ``setup(params)`` returns a copy of ``constants``.  Pickles if the
+    functions among them do; :func:`adaptive_hinf._pickling.require_picklable`
+    names the one that cannot be saved (a lambda, a local function).
+
+    Parameters
+    ----------
+    constants : dict
+        ``{'k_<name>': value}``.
+    block : str, optional
+        The block's name, for that message.
+    functions : dict, optional
+        ``{'k_<name>': description}`` of the constants that are a user's
+        functions, e.g. ``{'k_fun': 'the reference function fun'}``.
+
+    Examples
+    --------
+    >>> from adaptive_hinf._codegen import FixedConstants
+    >>> FixedConstants({"k_c": 2.0})({"any": 1.0})
+    {'k_c': 2.0}
+    """
+
+    def __init__(self, constants: dict, block: str = "",
+                 functions: dict[str, str] | None = None) -> None:
+        self.constants = dict(constants)
+        self.block = block
+        self.functions = dict(functions or {})
+
+    def __call__(self, params: dict) -> dict:
+        return dict(self.constants)
+
+    def __reduce__(self):
+        from ._pickling import require_picklable
+
+        for key, what in self.functions.items():
+            require_picklable(self.constants[key], what, self.block)
+        return type(self), (self.constants, self.block, self.functions)
+
+    # copies share the constants (a block never changes them); and copying,
+    # unlike pickling, takes any function
+    def __copy__(self) -> FixedConstants:
+        return self
+
+    def __deepcopy__(self, memo: dict) -> FixedConstants:
+        return self
+
+    def __repr__(self) -> str:
+        return f"FixedConstants({sorted(self.constants)})"
 
 
 def make_block(code: BlockCode, name: str, **kwargs):
@@ -222,6 +335,10 @@ class ScalarFunction:
 
     def __call__(self, *args):
         return self._fn(*args)
+
+    def __reduce__(self):
+        # from the constructor's arguments: the compiled function is made again
+        return type(self), (self.name, self.params, self.results, self.body)
 
     def __repr__(self) -> str:
         return f"ScalarFunction({self.name}({', '.join(self.params)}))"

@@ -3,13 +3,14 @@ and a noisy sensor."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, make_block
+from ._codegen import BlockCode, FixedConstants, make_block
 from ._naming import (
     as_real_array,
     check_finite,
@@ -26,6 +27,11 @@ def _check_count(value, what: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
     return int(value)
+
+
+def _saturation_constants(klo: str, khi: str, params: dict) -> dict:
+    """The constants of :func:`saturation` (its ``setup``)."""
+    return {"k_lo": params[klo], "k_hi": params[khi]}
 
 
 def saturation(limit: float, *, lower: float | None = None, name: str = "actuator"
@@ -63,14 +69,17 @@ def saturation(limit: float, *, lower: float | None = None, name: str = "actuato
     if not lo < hi:
         raise ValueError(f"lower must be < limit = {hi}, got {lower!r}")
     keys = param_keys(name, ["lower", "upper"])
-
-    def setup(params):
-        return {"k_lo": params[keys["lower"]], "k_hi": params[keys["upper"]]}
-
+    setup = functools.partial(_saturation_constants, keys["lower"], keys["upper"])
     code = BlockCode(1, 1, 0, setup,
                      "y0 = k_hi if u0 > k_hi else (k_lo if u0 < k_lo else u0)")
     return make_block(code, name, inputs=["u_cmd"], outputs=["u"],
                       params={keys["lower"]: lo, keys["upper"]: hi})
+
+
+def _sinusoidal_noise(gain: np.ndarray, w: np.ndarray, ph: np.ndarray, t: float
+                      ) -> np.ndarray:
+    """The noise of :func:`sinusoidal_noise` at t."""
+    return np.sum(gain * np.sin(w * t + ph), axis=1)
 
 
 def sinusoidal_noise(amplitude: ArrayLike, n: int, *, terms: int = 30,
@@ -112,11 +121,7 @@ def sinusoidal_noise(amplitude: ArrayLike, n: int, *, terms: int = 30,
     w = rng.uniform(lo, hi, (n, terms))
     ph = rng.uniform(0, 2 * np.pi, (n, terms))
     gain = amp[:, None] * np.sqrt(2.0 / terms)     # RMS of the sum = amplitude
-
-    def noise(t):
-        return np.sum(gain * np.sin(w * t + ph), axis=1)
-
-    return noise
+    return functools.partial(_sinusoidal_noise, gain, w, ph)
 
 
 def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "sensor"
@@ -157,8 +162,14 @@ def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "s
     if not np.all(np.isfinite(v0)):
         raise ValueError(f"noise(t) must be finite, got noise(0) = {v0}")
     output = "_v = k_noise(t)\n" + "\n".join(f"y{i} = u{i} + float(_v[{i}])" for i in range(n))
-    code = BlockCode(n, n, 0, lambda params: {"k_noise": noise}, output)
+    setup = FixedConstants({"k_noise": noise}, name, {"k_noise": "the noise function noise"})
+    code = BlockCode(n, n, 0, setup, output)
     return make_block(code, name, inputs=state_names(n), outputs=state_names(n, "xm"))
+
+
+def _rate_limiter_constants(kr: str, ktau: str, params: dict) -> dict:
+    """The constants of :func:`rate_limiter` (its ``setup``)."""
+    return {"k_r": params[kr], "k_w": 1.0 / params[ktau]}
 
 
 def rate_limiter(rate: float, *, time_constant: float = 0.01, name: str = "rate_limiter"
@@ -200,10 +211,7 @@ def rate_limiter(rate: float, *, time_constant: float = 0.01, name: str = "rate_
     r = check_positive(rate, "rate")
     tau = check_positive(time_constant, "time_constant")
     keys = param_keys(name, ["rate", "time_constant"])
-
-    def setup(params):
-        return {"k_r": params[keys["rate"]], "k_w": 1.0 / params[keys["time_constant"]]}
-
+    setup = functools.partial(_rate_limiter_constants, keys["rate"], keys["time_constant"])
     code = BlockCode(1, 1, 1, setup, "y0 = x0",
                      "_v = (u0 - x0) * k_w\n"
                      "dx0 = k_r if _v > k_r else (-k_r if _v < -k_r else _v)",

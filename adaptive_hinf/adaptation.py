@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import control as ct
@@ -10,6 +11,11 @@ from ._codegen import BlockCode, make_block
 from ._naming import check_name, check_positive, param_keys
 
 __all__ = ["adaptation_law"]
+
+
+def _adaptation_constants(kg: str, kl: str, km: str, params: dict) -> dict:
+    """The constants of :func:`adaptation_law` (its ``setup``)."""
+    return {"k_gamma": params[kg], "k_leak": params[kl], "k_amax": params[km]}
 
 
 def adaptation_law(gamma: float, *, leakage: float = 0.0, alpha_max: float | None = None,
@@ -67,10 +73,7 @@ def adaptation_law(gamma: float, *, leakage: float = 0.0, alpha_max: float | Non
     amax = math.inf if alpha_max is None else check_positive(alpha_max, "alpha_max")
     keys = param_keys(name, ["gamma", "leakage", "alpha_max"])
     kg, kl, km = keys["gamma"], keys["leakage"], keys["alpha_max"]
-
-    def setup(params):
-        return {"k_gamma": params[kg], "k_leak": params[kl], "k_amax": params[km]}
-
+    setup = functools.partial(_adaptation_constants, kg, kl, km)
     code = BlockCode(1, 1, 1, setup, "y0 = x0",
                      "_r = k_gamma * (u0 - k_leak * x0)\n"
                      "dx0 = _r if (x0 < k_amax or _r < 0.0) else 0.0",

@@ -35,6 +35,7 @@ and its executors).
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import math
 import warnings
 from collections.abc import Callable, Sequence
@@ -45,7 +46,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, block_functions, make_block
+from ._codegen import BlockCode, FixedConstants, block_functions, make_block
 from ._naming import (
     SimulationError,
     check_name,
@@ -80,12 +81,15 @@ __all__ = ["BaselineController", "Regressor", "cart_pendulum_regressor",
            "COMPARE_MAX_EVALUATIONS"]
 
 
-def _singular(what):
-    def fail(t, X, value):
-        raise SimulationError(
-            f"{what} = {value!r} at t = {t:.6g} s, X = {np.array2string(np.asarray(X))}: "
-            "the control law divides by it")
-    return fail
+def _raise_singular(what: str, t: float, X, value: float) -> None:
+    raise SimulationError(
+        f"{what} = {value!r} at t = {t:.6g} s, X = {np.array2string(np.asarray(X))}: "
+        "the control law divides by it")
+
+
+def _singular(what: str) -> Callable:
+    """The stop ``k_fail(t, X, value)`` of a law that divides by ``what``."""
+    return functools.partial(_raise_singular, what)
 
 
 class BaselineController(ct.NonlinearIOSystem):
@@ -197,6 +201,15 @@ class Regressor:
                 raise ValueError(f"Regressor.{what} must be an integer >= 1, got {v!r}")
 
 
+def _cart_pendulum_regressor(a: float, b: float, ell: float, g0: float, X, v: float,
+                             sigma: float) -> tuple:
+    """The function of :func:`cart_pendulum_regressor`, ``a = 4l/3``, ``b = 2l/3``."""
+    x1, x2 = X[0], X[1]
+    s1, c = math.sin(x1), math.cos(x1)
+    return 0.0, (a / c * v - b * s1 / (c * c) * x2 * sigma - g0 * s1 / c,
+                 -ell * c * v - 0.5 * ell * s1 * x2 * sigma + ell * x2 * x2 * s1)
+
+
 def cart_pendulum_regressor(*, length: float = 0.3, gravity: float = 9.8) -> Regressor:
     """The cart-pendulum (26) linear in its masses, ``theta = [m_c + m_p, m_p]``.
 
@@ -229,16 +242,15 @@ def cart_pendulum_regressor(*, length: float = 0.3, gravity: float = 9.8) -> Reg
     ell = check_positive(length, "length")
     g0 = check_positive(gravity, "gravity")
     a, b = 4.0 * ell / 3.0, 2.0 * ell / 3.0
-    sin, cos = math.sin, math.cos
-
-    def function(X, v, sigma):
-        x1, x2 = X[0], X[1]
-        s1, c = sin(x1), cos(x1)
-        return 0.0, (a / c * v - b * s1 / (c * c) * x2 * sigma - g0 * s1 / c,
-                     -ell * c * v - 0.5 * ell * s1 * x2 * sigma + ell * x2 * x2 * s1)
-
+    function = functools.partial(_cart_pendulum_regressor, a, b, ell, g0)
     return Regressor(function, 2, 2, ("m_c + m_p", "m_p"),
                      f"cart-pendulum (26), l = {ell}, gravity = {g0}")
+
+
+def _genesio_tesi_regressor(X, v: float, sigma: float) -> tuple:
+    """The function of :func:`genesio_tesi_regressor`."""
+    x1 = X[0]
+    return v - x1 * x1, (x1, X[1], X[2])
 
 
 def genesio_tesi_regressor() -> Regressor:
@@ -252,11 +264,17 @@ def genesio_tesi_regressor() -> Regressor:
     >>> ah.baselines.genesio_tesi_regressor().n_params
     3
     """
-    def function(X, v, sigma):
-        x1 = X[0]
-        return v - x1 * x1, (x1, X[1], X[2])
+    return Regressor(_genesio_tesi_regressor, 3, 3, ("a", "b", "c"), "Genesio-Tesi response (29)")
 
-    return Regressor(function, 3, 3, ("a", "b", "c"), "Genesio-Tesi response (29)")
+
+def _ce_constants(regressor: FixedConstants, BtP: np.ndarray, keys: dict, p: int,
+                  params: dict) -> dict:
+    """The constants of :func:`certainty_equivalence_controller` (its ``setup``)."""
+    consts = _s_consts(BtP)
+    consts.update(regressor(params))          # k_reg, the regressor's function
+    consts["k_kd"] = params[keys["kd"]]
+    consts.update({f"k_g{j}": params[keys[f"gamma[{j}]"]] for j in range(p)})
+    return consts
 
 
 def certainty_equivalence_controller(regressor: Regressor, P: ArrayLike, *, kd: float,
@@ -322,13 +340,9 @@ def certainty_equivalence_controller(regressor: Regressor, P: ArrayLike, *, kd: 
     g = np.broadcast_to(g, (p,)).astype(float)
     keys = param_keys(name, ["kd"] + [f"gamma[{j}]" for j in range(p)])
     BtP = P[-1, :]
-    fun = regressor.function
-
-    def setup(params):
-        consts = _s_consts(BtP)
-        consts.update({"k_reg": fun, "k_kd": params[keys["kd"]]})
-        consts.update({f"k_g{j}": params[keys[f"gamma[{j}]"]] for j in range(p)})
-        return consts
+    reg = FixedConstants({"k_reg": regressor.function}, name,
+                         {"k_reg": "the regressor's function"})
+    setup = functools.partial(_ce_constants, reg, BtP, keys, p)
 
     output = "\n".join(
         _error_lines(n) + _s_lines(n)
@@ -349,6 +363,17 @@ def certainty_equivalence_controller(regressor: Regressor, P: ArrayLike, *, kd: 
 
 
 # --- sliding mode ---------------------------------------------------------------------
+
+def _smc_constants(evaluate: Callable, BtP: np.ndarray, keys: dict, params: dict) -> dict:
+    """The constants of :func:`sliding_mode_controller` (its ``setup``)."""
+    consts = _s_consts(BtP)
+    consts.update({"k_eval": evaluate, "k_fail": _singular("b(X)"),
+                   "k_al": params[keys["alpha"]],
+                   "k_D": params[keys["disturbance_bound"]],
+                   "k_iphi": 1.0 / params[keys["boundary_layer"]],
+                   "k_eta": params[keys["eta"]]})
+    return consts
+
 
 def sliding_mode_controller(bounds: UncertaintyBounds, P: ArrayLike, *, alpha: float,
                             disturbance_bound: float, boundary_layer: float,
@@ -414,17 +439,7 @@ def sliding_mode_controller(bounds: UncertaintyBounds, P: ArrayLike, *, alpha: f
             "boundary_layer": check_positive(boundary_layer, "boundary_layer"),
             "eta": check_positive(eta, "eta")}
     keys = param_keys(name, list(vals))
-    BtP = P[-1, :]
-    evaluate = bounds.evaluate
-
-    def setup(params):
-        consts = _s_consts(BtP)
-        consts.update({"k_eval": evaluate, "k_fail": _singular("b(X)"),
-                       "k_al": params[keys["alpha"]],
-                       "k_D": params[keys["disturbance_bound"]],
-                       "k_iphi": 1.0 / params[keys["boundary_layer"]],
-                       "k_eta": params[keys["eta"]]})
-        return consts
+    setup = functools.partial(_smc_constants, bounds.evaluate, P[-1, :], keys)
 
     output = "\n".join(
         _error_lines(n) + _s_lines(n)
@@ -462,15 +477,13 @@ def _nominal(model, K):
 
 
 def _fl_block(kind, model, K, n, BtP, ur, design, name):
-    f, g = model.f, model.g
-
-    def setup(params):
-        consts = {"k_f": f, "k_g": g, "k_fail": _singular("the nominal g(X)"),
-                  **{f"k_K{i}": float(K[i]) for i in range(n)}}
-        if BtP is not None:
-            consts.update({f"k_p{i}": float(BtP[i]) for i in range(n)})
-            consts["k_ur"] = ur
-        return consts
+    consts = {"k_f": model.f, "k_g": model.g, "k_fail": _singular("the nominal g(X)"),
+              **{f"k_K{i}": float(K[i]) for i in range(n)}}
+    if BtP is not None:
+        consts.update({f"k_p{i}": float(BtP[i]) for i in range(n)})
+        consts["k_ur"] = ur
+    setup = FixedConstants(consts, name, {"k_f": "the nominal model's f",
+                                          "k_g": "the nominal model's g"})
 
     KE = " + ".join(f"k_K{i} * _e{i}" for i in range(n))
     lines = _error_lines(n) + ["_f = k_f(_X, t)", "_g = k_g(_X, t)",
@@ -603,7 +616,7 @@ def frozen_adaptation(*, name: str = "adaptation") -> ct.NonlinearIOSystem:
     array([0.])
     """
     check_name(name)
-    code = BlockCode(1, 1, 1, lambda params: {}, "y0 = x0", "dx0 = 0.0 * u0",
+    code = BlockCode(1, 1, 1, FixedConstants({}, name), "y0 = x0", "dx0 = 0.0 * u0",
                      feedthrough=False, state_outputs=True)
     return make_block(code, name, inputs=["phi_s_norm"], outputs=["alpha_hat"],
                       states=["alpha_hat"])

@@ -22,6 +22,7 @@ regressor ``phi_a = [phi; 1]`` (19).
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Sequence
@@ -57,6 +58,22 @@ def _b_not_positive(t, X, b):
     raise SimulationError(
         f"b(X) = {b!r} <= 0 at t = {t:.6g} s, X = {np.array2string(X)}: the control "
         "law (7) divides by b(X), which Assumption 1 requires positive")
+
+
+def _tracking_constants(evaluate, BtP: np.ndarray, K: np.ndarray, keys: tuple, aug: bool,
+                        params: dict) -> dict:
+    """The constants of a :class:`TrackingController` (its ``setup``); ``keys``:
+    the parameter keys of delta1, sigma1, delta2, sigma2, the floor and r."""
+    kd1, ks1, kd2, ks2, kfl, kr = keys
+    consts = {"k_eval": evaluate, "k_fail": _b_not_positive,
+              "k_d1": params[kd1], "k_ns1": -params[ks1],
+              "k_d2": params[kd2], "k_ns2": -params[ks2], "k_fl": params[kfl]}
+    for i in range(K.shape[0]):
+        consts[f"k_p{i}"] = float(BtP[i])
+        consts[f"k_K{i}"] = float(K[i])
+    if not aug:
+        consts["k_ur"] = 1.0 / (2.0 * params[kr])
+    return consts
 
 
 class TrackingController(ct.NonlinearIOSystem):
@@ -113,19 +130,9 @@ class TrackingController(ct.NonlinearIOSystem):
                 raise ValueError("a controller of Theorem 1 needs r, got None")
             params[kr] = r
         BtP = P[-1, :]
-        evaluate = bounds.evaluate
         aug = theorem == 2
-
-        def setup(params):
-            consts = {"k_eval": evaluate, "k_fail": _b_not_positive,
-                      "k_d1": params[kd1], "k_ns1": -params[ks1],
-                      "k_d2": params[kd2], "k_ns2": -params[ks2], "k_fl": params[kfl]}
-            for i in range(n):
-                consts[f"k_p{i}"] = float(BtP[i])
-                consts[f"k_K{i}"] = float(K[i])
-            if not aug:
-                consts["k_ur"] = 1.0 / (2.0 * params[kr])
-            return consts
+        setup = functools.partial(_tracking_constants, bounds.evaluate, BtP, K,
+                                  (kd1, ks1, kd2, ks2, kfl, kr), aug)
 
         # u0..u{n-1}: X;  u{n}..u{2n}: yr, ..., yr^(n);  u{2n+1}: alpha_hat.
         output = "\n".join(

@@ -16,6 +16,7 @@ the observer's gains.
 
 from __future__ import annotations
 
+import functools
 from math import comb
 
 import control as ct
@@ -69,21 +70,36 @@ def _saturated_outputs(n: int, limits) -> str:
     return "\n".join(lines)
 
 
+def _observer_constants(n: int, gains_of, kb0: str, lim: np.ndarray | None,
+                        p: dict) -> dict:
+    """The constants of an observer (its ``setup``): the gains ``gains_of(p)``,
+    the input gain and the saturation levels."""
+    h = gains_of(p)
+    consts = {f"k_h{i}": float(h[i]) for i in range(n)}
+    consts["k_b0"] = p[kb0]
+    if lim is not None:
+        consts.update({f"k_M{i}": float(lim[i]) for i in range(n)})
+    return consts
+
+
+def _high_gain_gains(a: np.ndarray, key: str, n: int, p: dict) -> list:
+    """``alpha_i / epsilon^i``, the gains of :func:`high_gain_observer`."""
+    e = p[key]
+    return [a[i] / e ** (i + 1) for i in range(n)]
+
+
+def _fixed_gains(L: np.ndarray, p: dict) -> np.ndarray:
+    """The gains of :func:`luenberger_observer`, whatever the parameters."""
+    return L
+
+
 def _observer_block(n, gains_of, limits, input_gain, name, params, extra_keys):
     """An observer of a chain of integrators with output injection gains
     ``gains_of(params) -> h[0..n-1]``: ``xhat_i' = xhat_{i+1} + h_i (y - xhat_1)``,
     ``xhat_n' = b0 u + h_n (y - xhat_1)``; outputs the (saturated) estimates."""
     keys = param_keys(name, ["input_gain"])
     lim = limits
-
-    def setup(p):
-        h = gains_of(p)
-        consts = {f"k_h{i}": float(h[i]) for i in range(n)}
-        consts["k_b0"] = p[keys["input_gain"]]
-        if lim is not None:
-            consts.update({f"k_M{i}": float(lim[i]) for i in range(n)})
-        return consts
-
+    setup = functools.partial(_observer_constants, n, gains_of, keys["input_gain"], lim)
     update = "_r = u0 - x0\n" + "\n".join(
         f"dx{i} = x{i + 1} + k_h{i} * _r" for i in range(n - 1))
     update += f"\ndx{n - 1} = k_b0 * u1 + k_h{n - 1} * _r"
@@ -200,11 +216,7 @@ def high_gain_observer(n: int, epsilon: float = DEFAULT_EPSILON, *, limits: Arra
                              f"Hurwitz; its roots are {np.round(roots, 6).tolist()}")
     b0 = check_finite(input_gain, "input_gain")
     key = f"{name}.epsilon"
-
-    def gains_of(p):
-        e = p[key]
-        return [a[i] / e ** (i + 1) for i in range(n)]
-
+    gains_of = functools.partial(_high_gain_gains, a, key, n)
     return _observer_block(n, gains_of, lim, b0, name, {key: eps}, [key])
 
 
@@ -267,6 +279,6 @@ def luenberger_observer(n: int, poles: ArrayLike, *, limits: ArrayLike | None = 
         L = np.asarray(ct.place(A.T, C.T, p)).T.reshape(-1)
     except ValueError as err:
         raise ValueError(f"poles {poles!r} cannot be placed: {err}") from None
-    block = _observer_block(n, lambda params: L, lim, b0, name, {}, [])
+    block = _observer_block(n, functools.partial(_fixed_gains, L), lim, b0, name, {}, [])
     block.gains = L.copy()
     return block

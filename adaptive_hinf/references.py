@@ -8,13 +8,14 @@ error ``E`` and ``yr[n]`` in ``M(X) = L(X) - yr^(n) + K^T E``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, ScalarFunction, make_block
+from ._codegen import BlockCode, FixedConstants, ScalarFunction, make_block
 from ._naming import (
     as_real_array,
     check_finite,
@@ -42,6 +43,15 @@ def _check_order(n) -> int:
     if n > _MAX_ORDER:
         raise ValueError(f"reference order n must be at most {_MAX_ORDER}, got {n!r}")
     return int(n)
+
+
+def _sinusoid_constants(kA: str, kw: str, kp: str, n: int, params: dict) -> dict:
+    """The constants of :func:`sinusoid_reference` (its ``setup``)."""
+    amp, om = params[kA], params[kw]
+    consts = {"k_w": om, "k_ph": params[kp]}
+    for k in range(n + 1):   # d^k/dt^k sin = sin, cos, -sin, -cos, ...
+        consts[f"k_c{k}"] = (-1.0 if k % 4 >= 2 else 1.0) * amp * om ** k
+    return consts
 
 
 def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
@@ -87,14 +97,7 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
     check_name(name)
     keys = param_keys(name, ["amplitude", "frequency", "phase"])
     kA, kw, kp = keys["amplitude"], keys["frequency"], keys["phase"]
-
-    def setup(params):
-        amp, om = params[kA], params[kw]
-        consts = {"k_w": om, "k_ph": params[kp]}
-        for k in range(n + 1):   # d^k/dt^k sin = sin, cos, -sin, -cos, ...
-            consts[f"k_c{k}"] = (-1.0 if k % 4 >= 2 else 1.0) * amp * om ** k
-        return consts
-
+    setup = functools.partial(_sinusoid_constants, kA, kw, kp, n)
     output = "_arg = k_w * t + k_ph\n_s = sin(_arg)\n_c = cos(_arg)\n" + "\n".join(
         f"y{k} = k_c{k} * {'_s' if k % 2 == 0 else '_c'}" for k in range(n + 1))
     return _block(BlockCode(0, n + 1, 0, setup, output, feedthrough=False), name,
@@ -134,8 +137,9 @@ def function_reference(fun: Callable[[float], ArrayLike], n: int, *,
         raise ValueError(f"fun(t) must return finite values, got fun(0.0) = {value}")
 
     output = "_v = k_fun(t)\n" + "\n".join(f"y{k} = float(_v[{k}])" for k in range(n + 1))
-    return _block(BlockCode(0, n + 1, 0, lambda params: {"k_fun": fun}, output,
-                            feedthrough=False), name, outputs=reference_names(n))
+    setup = FixedConstants({"k_fun": fun}, name, {"k_fun": "the reference function fun"})
+    return _block(BlockCode(0, n + 1, 0, setup, output, feedthrough=False), name,
+                  outputs=reference_names(n))
 
 
 def drive_reference(f: Callable[[np.ndarray, float], float], n: int, *,
@@ -175,9 +179,9 @@ def drive_reference(f: Callable[[np.ndarray, float], float], n: int, *,
 
     output = "\n".join([f"y{k} = x{k}" for k in range(n)] + [f"y{n} = k_f(X, t)"])
     update = "\n".join([f"dx{k} = x{k + 1}" for k in range(n - 1)] + [f"dx{n - 1} = y{n}"])
-    sys = _block(BlockCode(0, n + 1, n, lambda params: {"k_f": f}, output, update,
-                           feedthrough=False), name, outputs=reference_names(n),
-                 states=state_names(n))
+    setup = FixedConstants({"k_f": f}, name, {"k_f": "the drive function f"})
+    sys = _block(BlockCode(0, n + 1, n, setup, output, update, feedthrough=False), name,
+                 outputs=reference_names(n), states=state_names(n))
     sys.f = f
     return sys
 

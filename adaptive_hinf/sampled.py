@@ -12,6 +12,7 @@ error because nothing in it switches within a period.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import control as ct
@@ -53,6 +54,17 @@ def sampled_controller(controller: TrackingController, dt: float) -> ct.Nonlinea
     return sys
 
 
+def _sampled_adaptation_constants(kg: str, kl: str, km: str, dt: float, params: dict) -> dict:
+    """The constants of :func:`sampled_adaptation_law` (its ``setup``)."""
+    g, lk = params[kg], params[kl]
+    if lk > 0:
+        decay = math.exp(-g * lk * dt)
+        a, b = decay, (1.0 - decay) / lk
+    else:
+        a, b = 1.0, g * dt
+    return {"k_a": a, "k_b": b, "k_amax": params[km]}
+
+
 def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
                            ) -> ct.NonlinearIOSystem:
     """An adaptation law (from :func:`adaptation_law`) as a discrete-time block.
@@ -82,16 +94,7 @@ def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
     except (AttributeError, KeyError):
         raise ValueError("adaptation must come from adaptive_hinf.adaptation_law") from None
     kg, kl, km = (f"{name}.{k}" for k in ("gamma", "leakage", "alpha_max"))
-
-    def setup(params):
-        g, lk = params[kg], params[kl]
-        if lk > 0:
-            decay = math.exp(-g * lk * dt)
-            a, b = decay, (1.0 - decay) / lk
-        else:
-            a, b = 1.0, g * dt
-        return {"k_a": a, "k_b": b, "k_amax": params[km]}
-
+    setup = functools.partial(_sampled_adaptation_constants, kg, kl, km, dt)
     code = BlockCode(1, 1, 1, setup, "y0 = x0",
                      "_n = k_a * x0 + k_b * u0\n"
                      "dx0 = _n if not (_n > k_amax and _n > x0) else "
@@ -100,6 +103,46 @@ def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
     return make_block(code, name, inputs=adaptation.input_labels,
                       outputs=adaptation.output_labels, states=adaptation.state_labels,
                       params=dict(p), dt=dt)
+
+
+def _sampled_plant_constants(cont: ct.InterconnectedSystem, dt: float, substeps: int,
+                             params: dict) -> dict:
+    """The constants of :func:`sampled_plant` (its ``setup``): ``k_step``, one
+    period of the classical Runge-Kutta method on ``cont`` with u held, and
+    ``k_out``, its outputs."""
+    h = dt / substeps
+    labels_x = cont.state_labels
+    cont_params = {k: v for k, v in params.items() if k in cont.params}
+    fs, why = fuse(cont, cont_params, inputs=True)
+    if fs is None:          # a block from outside the toolbox: python-control's
+        cont._update_params(cont_params)          # evaluation
+        f, out = cont._rhs, cont._out
+    else:
+        f, out = fs.rhs, fs.outputs
+
+    def step(t, x, u):
+        x0 = x
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                for i in range(substeps):
+                    ti = t + i * h
+                    k1 = f(ti, x, u)
+                    k2 = f(ti + h / 2, x + h / 2 * k1, u)
+                    k3 = f(ti + h / 2, x + h / 2 * k2, u)
+                    k4 = f(ti + h, x + h * k3, u)
+                    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            finite = bool(np.isfinite(x).all())
+        except SimulationError:
+            finite = False
+        if not finite:
+            raise SimulationError(
+                f"the sampled loop diverged between t = {t:.6g} s and {t + dt:.6g} s "
+                f"with u = {float(u[0]):.6g} held over the period, from the state "
+                f"{dict(zip(labels_x, np.round(x0, 6).tolist(), strict=True))}; a "
+                f"shorter sample period than dt = {dt:g} s may help") from None
+        return x
+
+    return {"k_step": step, "k_out": out, "k_u0": np.zeros(1)}
 
 
 def sampled_plant(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
@@ -137,42 +180,7 @@ def sampled_plant(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
                            connections=[[f"{P}.d", outs[-1]]],
                            inplist=[f"{P}.u"], inputs=["u"], outlist=outs, outputs=labels,
                            name=f"{name}_continuous")
-    h = dt / substeps
-    labels_x = cont.state_labels
-
-    def setup(params):
-        cont_params = {k: v for k, v in params.items() if k in cont.params}
-        fs, why = fuse(cont, cont_params, inputs=True)
-        if fs is None:          # a block from outside the toolbox: python-control's
-            cont._update_params(cont_params)          # evaluation
-            f, out = cont._rhs, cont._out
-        else:
-            f, out = fs.rhs, fs.outputs
-
-        def step(t, x, u):
-            x0 = x
-            try:
-                with np.errstate(over="ignore", invalid="ignore"):
-                    for i in range(substeps):
-                        ti = t + i * h
-                        k1 = f(ti, x, u)
-                        k2 = f(ti + h / 2, x + h / 2 * k1, u)
-                        k3 = f(ti + h / 2, x + h / 2 * k2, u)
-                        k4 = f(ti + h, x + h * k3, u)
-                        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                finite = bool(np.isfinite(x).all())
-            except SimulationError:
-                finite = False
-            if not finite:
-                raise SimulationError(
-                    f"the sampled loop diverged between t = {t:.6g} s and {t + dt:.6g} s "
-                    f"with u = {float(u[0]):.6g} held over the period, from the state "
-                    f"{dict(zip(labels_x, np.round(x0, 6).tolist(), strict=True))}; a "
-                    f"shorter sample period than dt = {dt:g} s may help") from None
-            return x
-
-        return {"k_step": step, "k_out": out, "k_u0": np.zeros(1)}
-
+    setup = functools.partial(_sampled_plant_constants, cont, dt, substeps)
     nx, ny = cont.nstates, len(labels)
     code = BlockCode(
         1, ny, nx, setup,

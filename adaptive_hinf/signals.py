@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import control as ct
 import numpy as np
 
-from ._codegen import BlockCode, make_block
+from ._codegen import BlockCode, FixedConstants, make_block
 from ._naming import check_finite, check_name, check_positive, param_keys
 
 __all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance",
            "random_disturbance", "chirp_disturbance"]
+
+
+def _sinusoid_constants(kA: str, kw: str, kl: str, params: dict) -> dict:
+    """The constants of :func:`sinusoid_disturbance` (its ``setup``)."""
+    return {"k_A": params[kA], "k_w": params[kw], "k_nl": -params[kl]}
 
 
 def sinusoid_disturbance(amplitude: float, frequency: float, *,
@@ -53,10 +59,7 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
     check_name(name)
     keys = param_keys(name, ["amplitude", "frequency", "decay"])
     kA, kw, kl = keys["amplitude"], keys["frequency"], keys["decay"]
-
-    def setup(params):
-        return {"k_A": params[kA], "k_w": params[kw], "k_nl": -params[kl]}
-
+    setup = functools.partial(_sinusoid_constants, kA, kw, kl)
     return _block(BlockCode(0, 1, 0, setup, "y0 = k_A * exp(k_nl * t) * sin(k_w * t)",
                             feedthrough=False), name, params={kA: A, kw: w, kl: lam})
 
@@ -82,8 +85,8 @@ def function_disturbance(fun: Callable[[float], float], *,
         raise ValueError(f"fun(t) must return a finite real number, got fun(0.0) = "
                          f"{d0!r}") from None
 
-    return _block(BlockCode(0, 1, 0, lambda params: {"k_fun": fun}, "y0 = float(k_fun(t))",
-                            feedthrough=False), name)
+    setup = FixedConstants({"k_fun": fun}, name, {"k_fun": "the disturbance function fun"})
+    return _block(BlockCode(0, 1, 0, setup, "y0 = float(k_fun(t))", feedthrough=False), name)
 
 
 def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
@@ -96,7 +99,7 @@ def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
     array([0.])
     """
     check_name(name)
-    return _block(BlockCode(0, 1, 0, lambda params: {}, "y0 = 0.0", feedthrough=False),
+    return _block(BlockCode(0, 1, 0, FixedConstants({}, name), "y0 = 0.0", feedthrough=False),
                   name)
 
 
@@ -124,6 +127,12 @@ def _check_seed(seed) -> int:
             or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     return int(seed)
+
+
+def _random_constants(kA: str, scale: float, w: np.ndarray, phase: np.ndarray,
+                      params: dict) -> dict:
+    """The constants of :func:`random_disturbance` (its ``setup``)."""
+    return {"k_A": params[kA] * scale, "k_w": w, "k_ph": phase}
 
 
 def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
@@ -190,12 +199,16 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
     w, phase = _multisine(seed, wc, int(components), wmax)
     scale = float(np.sqrt(2.0 / components))
     kA = param_keys(name, ["rms"])["rms"]
-
-    def setup(params):
-        return {"k_A": params[kA] * scale, "k_w": w, "k_ph": phase}
-
+    setup = functools.partial(_random_constants, kA, scale, w, phase)
     return _block(BlockCode(0, 1, 0, setup, "y0 = k_A * float(np.sin(k_w * t + k_ph).sum())",
                             feedthrough=False), name, params={kA: A})
+
+
+def _chirp_constants(kA: str, k0: str, k1: str, kD: str, params: dict) -> dict:
+    """The constants of :func:`chirp_disturbance` (its ``setup``)."""
+    w0, w1, D = params[k0], params[k1], params[kD]
+    return {"k_A": params[kA], "k_w0": w0, "k_w1": w1, "k_D": D,
+            "k_c": (w1 - w0) / (2.0 * D), "k_pD": w0 * D + (w1 - w0) * D / 2.0}
 
 
 def chirp_disturbance(amplitude: float, start_frequency: float, stop_frequency: float,
@@ -241,12 +254,7 @@ def chirp_disturbance(amplitude: float, start_frequency: float, stop_frequency: 
     keys = param_keys(name, ["amplitude", "start_frequency", "stop_frequency", "duration"])
     kA, k0, k1, kD = (keys[k] for k in ("amplitude", "start_frequency", "stop_frequency",
                                         "duration"))
-
-    def setup(params):
-        w0, w1, D = params[k0], params[k1], params[kD]
-        return {"k_A": params[kA], "k_w0": w0, "k_w1": w1, "k_D": D,
-                "k_c": (w1 - w0) / (2.0 * D), "k_pD": w0 * D + (w1 - w0) * D / 2.0}
-
+    setup = functools.partial(_chirp_constants, kA, k0, k1, kD)
     output = ("_ph = k_w0 * t + k_c * t * t if t <= k_D else k_pD + k_w1 * (t - k_D)\n"
               "y0 = k_A * sin(_ph)")
     return _block(BlockCode(0, 1, 0, setup, output, feedthrough=False), name,
