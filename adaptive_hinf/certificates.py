@@ -77,6 +77,24 @@ or ``|f + d| <= L + alpha_a ||phi_a||`` (Theorem 2), and the design condition
 ((6) for Theorem 1; ``P = P^T > 0`` and ``W = -(A^T P + P A) > 0`` for
 Theorem 2).
 
+So are the hypotheses the theorems make of the loop itself
+(``CertificateReport.hypotheses``), from its wiring and, where a block
+stands in between, from the signals along the run: the controller reads
+the plant's state X itself (state feedback: no observer or sensor between
+them, or one that passes X unchanged at every sample); the plant receives
+the controller's u (no actuator dynamics or saturation, or one that never
+acts along the run); the disturbance is the plant's input d, exogenous (a
+block without inputs, or none: d = 0; when the response does not record
+it, d is what the plant received); the adaptation law is (10) or (20) (no
+leakage, a projection never reached); and, not required, theta(t) known
+(from ``scenario.design['theta']`` or the plant's ``theta``, never from a
+scenario's name).  Where a required hypothesis does not hold the
+inequalities are still evaluated, and each is marked ``outside`` the
+theorem with what the loop has instead: a failure there says nothing
+against the theorem.  The baselines' textbook designs make the same three
+hypotheses of the wiring (their corrected certificates with the mismatch
+``w`` take an actuator in: they stay inside behind one).
+
 The baselines
 -------------
 
@@ -170,10 +188,11 @@ How they follow from the blocks' templates:
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import control as ct
 import numpy as np
@@ -230,6 +249,12 @@ class Certificate:
         Per sample: the time, both sides, their difference and the tolerance.
     note : str
         What the evaluation used, or why the inequality fails.
+    outside : str
+        Empty when the loop meets the hypotheses of the theorem (or of the
+        textbook design) the inequality comes from; otherwise which of them
+        it does not meet (``CertificateReport.hypotheses``): the inequality
+        is still evaluated, but it is then outside the theorem, and a failure
+        says nothing against the theorem.
     """
 
     label: str
@@ -243,6 +268,7 @@ class Certificate:
     margin: np.ndarray = field(repr=False)
     tolerance: np.ndarray = field(repr=False)
     note: str = ""
+    outside: str = ""
 
     @property
     def fraction_violated(self) -> float:
@@ -259,7 +285,49 @@ class Certificate:
             verdict = "FAILS"
         else:
             verdict = f"FAILS at {100 * self.fraction_violated:.2g}% of the samples"
-        return f"{self.label}: {verdict}; worst margin {self.worst_margin:.4g}{at}"
+        text = f"{self.label}: {verdict}; worst margin {self.worst_margin:.4g}{at}"
+        if self.outside:
+            text += f" [outside: {self.outside}]"
+        return text
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One hypothesis of a theorem (or of a baseline's textbook design),
+    judged on the loop and its run (``CertificateReport.hypotheses``).
+
+    Attributes
+    ----------
+    label : str
+        ``'state feedback'``, ``'ideal actuator'``, ``'disturbance d'``,
+        ``'adaptation law'``, ``'theta known'``.
+    statement : str
+        The hypothesis in words.
+    holds : bool
+        Whether the loop meets it.
+    reason : str
+        What was found: the wiring, the signals compared, where values came
+        from; why it does not hold.
+    required : bool
+        Whether the inequalities rest on it: a required hypothesis that
+        does not hold marks them ``outside`` the theorem.
+    found : str
+        What the loop has instead, in a few words (the wiring: ``'x[0] <-
+        observer.xhat[0]'``, ``'controller.u -> lag (1 state) -> plant.u'``),
+        what ``Certificate.outside`` quotes.
+    """
+
+    label: str
+    statement: str
+    holds: bool
+    reason: str
+    required: bool = True
+    found: str = ""
+
+    def __str__(self) -> str:
+        verdict = "holds" if self.holds else ("DOES NOT HOLD" if self.required
+                                              else "does not hold (not required)")
+        return f"hypothesis {self.label}: {verdict}; {self.reason}"
 
 
 class CertificateReport(dict):
@@ -283,6 +351,23 @@ class CertificateReport(dict):
         design condition (``'(6)'`` or ``'P, W'``), each a :class:`Certificate`;
         for a baseline, the assumptions of its textbook design (module
         docstring).
+    hypotheses : dict
+        The hypotheses of the theorem (or textbook design) on the loop
+        itself, each with ``.label``, ``.statement``, ``.holds``,
+        ``.reason`` and ``.required``: ``'state feedback'`` (the controller
+        reads the plant's state X itself: no sensor or observer between
+        them, or one that passes X unchanged at every sample),
+        ``'ideal actuator'`` (the plant receives the controller's u: no
+        actuator dynamics or saturation, or one that passes u unchanged at
+        every sample), ``'disturbance d'`` (the disturbance enters as the
+        plant's input d, from a signal source or not at all, d = 0); for
+        Theorems 1 and 2 also ``'adaptation law'`` ((10) or (20): no
+        leakage, the projection never reached) and ``'theta known'`` (the
+        true theta(t) or alpha given, not required: without it alpha is the
+        smallest for which Assumption 2 holds along the run).
+    outside : str
+        (property) Empty when every required hypothesis holds; otherwise
+        their reasons: every inequality is then marked ``outside``.
     samples : int
         Number of samples of the response.
     signals : dict
@@ -291,9 +376,10 @@ class CertificateReport(dict):
         ``'Vdot'`` (the printed Lyapunov function, (12) or (21), and its
         derivative from the right-hand side), ``'V_half'`` and ``'Vdot_half'``
         (``1/2 E^T P E + (alpha - alpha_hat)^2/(2 gamma)``), ``'Delta_M'``,
-        ``'eps1'``, ``'eps2'``.  For a baseline: ``'t'``, ``'E'`` and its own
-        (``'V'``, ``'Vdot'``; ``'sigma'``, ``'theta'``, ``'theta_hat'``, ``'h'``
-        ...; ``'w'``, ``'s'``).
+        ``'eps1'``, ``'eps2'``, ``'d'`` (the plant's input d).  For a
+        baseline: ``'t'``, ``'E'`` and its own (``'V'``, ``'Vdot'``;
+        ``'sigma'``, ``'theta'``, ``'theta_hat'``, ``'h'`` ...; ``'w'``,
+        ``'s'``).
     """
 
     theorem: int | None
@@ -301,22 +387,32 @@ class CertificateReport(dict):
     alpha: float
     alpha_source: str
     preconditions: dict
+    hypotheses: dict
     samples: int
     signals: dict
 
+    @property
+    def outside(self) -> str:
+        return "; ".join(f"{h.label}: {h.reason}" for h in getattr(self, "hypotheses", {})
+                         .values() if h.required and not h.holds)
+
     def summary(self) -> list[dict]:
         """One row per inequality (preconditions first): label, holds,
-        worst margin, where, fraction of samples violated."""
+        worst margin, where, fraction of samples violated, and why it is
+        outside the theorem (empty when it is not)."""
         rows = []
         for group, certs in (("precondition", self.preconditions), ("inequality", self)):
             for c in certs.values():
                 rows.append({"kind": group, "label": c.label, "holds": c.holds,
                              "worst_margin": c.worst_margin, "where_s": c.where,
-                             "fraction_violated": c.fraction_violated})
+                             "fraction_violated": c.fraction_violated,
+                             "outside": c.outside})
         return rows
 
     def __str__(self) -> str:
-        return "\n".join(str(c) for c in (*self.preconditions.values(), *self.values()))
+        unmet = [str(h) for h in getattr(self, "hypotheses", {}).values() if not h.holds]
+        return "\n".join([*unmet, *(str(c) for c in (*self.preconditions.values(),
+                                                     *self.values()))])
 
 
 def paper_theta(name: str) -> Callable[[float], np.ndarray] | None:
@@ -345,8 +441,49 @@ def paper_theta(name: str) -> Callable[[float], np.ndarray] | None:
 
 # --- the closed loop's parts ---------------------------------------------
 
+def _block_index(system, block) -> int:
+    for k, b in enumerate(system.syslist):
+        if b is block:
+            return k
+    raise ValueError(f"block {block.name!r} is not part of {system.name}")
+
+
+def _sources(system, block, label: str) -> tuple[list[tuple[Any, int, float]], bool]:
+    """What drives the input ``label`` of ``block`` in ``system``: a list of
+    (source block, its output index, gain) from the connection map, and
+    whether an external input of the loop drives it too.  An input not in
+    ``block.input_labels`` has no sources."""
+    if label not in block.input_labels:
+        return [], False
+    row = system.input_offset[_block_index(system, block)] + block.input_labels.index(label)
+    cmap = np.asarray(system.connect_map)
+    found = []
+    for k, b in enumerate(system.syslist):
+        off = system.output_offset[k]
+        for j in range(b.noutputs):
+            gain = float(cmap[row, off + j])
+            if gain != 0.0:
+                found.append((b, j, gain))
+    external = bool(np.any(np.asarray(system.input_map)[row] != 0))
+    return found, external
+
+
+def _single_source(system, block, label):
+    """The one block driving ``block.label`` with gain 1 (no external input),
+    else None."""
+    found, external = _sources(system, block, label)
+    if len(found) == 1 and not external and found[0][2] == 1.0:
+        return found[0][0]
+    return None
+
+
 def _roles(scenario):
-    """(system, blocks by role, name, design dict) of a Scenario or a loop."""
+    """(system, blocks by role, name, design dict) of a Scenario or a loop.
+
+    In a loop given as a system the controller and the plant are found by
+    type; the adaptation law, the disturbance and the reference by what
+    they are wired to (the block driving the controller's ``alpha_hat``,
+    the plant's ``d``, the controller's ``yr[0]``), else by their signals."""
     if isinstance(scenario, ct.InterconnectedSystem):
         system, design, name = scenario, {}, scenario.name
         blocks = {}
@@ -361,6 +498,18 @@ def _roles(scenario):
                 blocks["reference"] = b
             elif b.ninputs == 1 and b.nstates == 1:
                 blocks["adaptation"] = b
+        ctrl, plant = blocks.get("controller"), blocks.get("plant")
+        if ctrl is not None:
+            src = _single_source(system, ctrl, "alpha_hat")
+            if src is not None and src.nstates >= 1:
+                blocks["adaptation"] = src
+            src = _single_source(system, ctrl, "yr[0]")
+            if src is not None and src.ninputs == 0:
+                blocks["reference"] = src
+        if plant is not None:
+            src = _single_source(system, plant, "d")
+            if src is not None and src.ninputs == 0:
+                blocks["disturbance"] = src
     else:
         system = getattr(scenario, "system", None)
         blocks = dict(getattr(scenario, "blocks", {}))
@@ -369,6 +518,15 @@ def _roles(scenario):
         if not isinstance(system, ct.InterconnectedSystem):
             raise ValueError("scenario must be a Scenario or a closed loop from "
                              "adaptive_hinf.closed_loop")
+    if not system.isctime():
+        raise ValueError(f"{system.name} is a discrete-time loop (dt = {system.dt}): the "
+                         "theorems and the baselines' designs are continuous-time, their "
+                         "inequalities are not checked on a sampled loop")
+    if system.ninputs != 0:
+        raise ValueError(f"{system.name} has {system.ninputs} external inputs "
+                         f"{system.input_labels}: the certificates take a closed loop "
+                         "without inputs (as adaptive_hinf.closed_loop makes it), every "
+                         "signal generated by a block of the loop")
     for role in ("plant", "controller"):
         if role not in blocks:
             raise ValueError(f"no {role} block found in {system.name}")
@@ -556,7 +714,10 @@ class _Run:
     derivatives ``dx`` from the closed loop's right-hand side, the plant's
     state ``X`` and reference ``yr`` (``yr[k]`` the k-th derivative, k = 0..n),
     the disturbance ``d``, the error ``E = X - yr[:n]`` and ``Edot``
-    (from ``dx``), and the plant's ``f``, ``g``."""
+    (from ``dx``), and the plant's ``f``, ``g``; ``d_source`` says where d
+    came from.  ``io()`` gives every block's inputs and outputs at every
+    sample (python-control's evaluation of the loop, computed on first use:
+    for the signals the response does not record)."""
 
     system: ct.InterconnectedSystem
     blocks: dict
@@ -575,6 +736,41 @@ class _Run:
     Edot: np.ndarray
     f: np.ndarray
     g: np.ndarray
+    d_source: str = ""
+    _io: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+
+    def io(self) -> tuple[np.ndarray, np.ndarray]:
+        """(inputs, outputs) of all blocks, stacked as the loop's connection
+        map orders them, one column per sample."""
+        if self._io is None:
+            self._io = _loop_io(self.system, self.override, self.t, self.xs)
+        return self._io
+
+    def inputs_of(self, block) -> np.ndarray:
+        """The inputs of ``block`` at every sample (ninputs x samples)."""
+        k = _block_index(self.system, block)
+        off = self.system.input_offset[k]
+        return self.io()[0][off:off + block.ninputs]
+
+    def outputs_of(self, block) -> np.ndarray:
+        """The outputs of ``block`` at every sample (noutputs x samples)."""
+        k = _block_index(self.system, block)
+        off = self.system.output_offset[k]
+        return self.io()[1][off:off + block.noutputs]
+
+
+def _loop_io(system, params, t, xs) -> tuple[np.ndarray, np.ndarray]:
+    """Every block's inputs and outputs at the samples (python-control's own
+    evaluation of the interconnection)."""
+    system._update_params(params)
+    u0 = np.zeros(0)
+    U, Y = [], []
+    with np.errstate(all="ignore"):
+        for k, tk in enumerate(t):
+            ulist, ylist = system._compute_static_io(tk, xs[:, k], u0)
+            U.append(np.asarray(ulist, dtype=float))
+            Y.append(np.asarray(ylist, dtype=float)[:system.connect_map.shape[1]])
+    return np.array(U).T, np.array(Y).T
 
 
 def _run(scenario, response) -> _Run:
@@ -598,25 +794,240 @@ def _run(scenario, response) -> _Run:
     override = response.params
     n = ctrl.order
 
-    # Signals: X from the states; yr, d from the outputs.
+    # Signals: X from the states; yr, d from the outputs (what the controller
+    # and the plant receive when the response does not record them).
     X = xs[_state_slice(system, plant)]
-    yr = np.array([_signal(response, f"yr[{k}]") for k in range(n + 1)])
-    d = _signal(response, "d")
+    run = _Run(system, blocks, name, design, override, response, n, t, xs, xs, X, xs, xs,
+               xs, xs, xs, xs)
+    labels = list(response.output_labels)
+    if all(f"yr[{k}]" in labels for k in range(n + 1)):
+        yr = np.array([_signal(response, f"yr[{k}]") for k in range(n + 1)])
+    else:
+        yr = np.array([run.inputs_of(ctrl)[ctrl.input_labels.index(f"yr[{k}]")]
+                       for k in range(n + 1)])
+    found, _ = _sources(system, plant, "d")
+    if "d" in labels:
+        d, run.d_source = _signal(response, "d"), "the response's output d"
+    elif not found:
+        d, run.d_source = np.zeros_like(t), "d = 0: the plant's input d is not connected"
+    else:
+        d = run.inputs_of(plant)[plant.input_labels.index("d")]
+        run.d_source = ("the plant's input d evaluated along the run (the response records "
+                        "no output d)")
     E = X - yr[:n]
     rhs = _rhs_function(system, override)
     dx = np.array([rhs(tk, xs[:, k]) for k, tk in enumerate(t)]).T
     Edot = dx[_state_slice(system, plant)] - yr[1:]
     f = np.array([float(plant.f(X[:, k], tk)) for k, tk in enumerate(t)])
     g = np.array([float(plant.g(X[:, k], tk)) for k, tk in enumerate(t)])
-    return _Run(system, blocks, name, design, override, response, n, t, xs, dx, X, yr, d,
-                E, Edot, f, g)
+    run.dx, run.yr, run.d, run.E, run.Edot, run.f, run.g = dx, yr, d, E, Edot, f, g
+    return run
+
+
+# --- the theorems' hypotheses on the loop ---------------------------------------
+
+def _name_of(block, j: int) -> str:
+    return f"{block.name}.{block.output_labels[j]}"
+
+
+def _wiring_text(found, external) -> str:
+    parts = [_name_of(b, j) + ("" if g == 1.0 else f" (gain {g:g})") for b, j, g in found]
+    if external:
+        parts.append("an external input")
+    return " + ".join(parts) if parts else "nothing (not connected)"
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """a and b equal at every sample, to rounding."""
+    return bool(np.all(np.abs(a - b) <= _ROUNDOFF * (1.0 + np.abs(b))))
+
+
+def _where_differ(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> str:
+    """``'max |a - b| = ... at k of N samples, t in [t0, t1] s'``."""
+    diff = np.abs(a - b)
+    if diff.ndim > 1:
+        diff, scale = diff.max(axis=0), (1.0 + np.abs(b)).max(axis=0)
+    else:
+        scale = 1.0 + np.abs(b)
+    bad = diff > _ROUNDOFF * scale
+    return (f"max {float(diff.max()):.3g} at {int(bad.sum())} of {t.size} samples, "
+            f"t in [{float(t[bad][0]):.4g}, {float(t[bad][-1]):.4g}] s")
+
+
+def _state_feedback(run: _Run) -> Hypothesis:
+    """The controller's inputs x[0..n-1] are the plant's state: wired straight
+    to it, or equal to it at every sample."""
+    system, plant, ctrl, n = run.system, run.blocks["plant"], run.blocks["controller"], run.n
+    statement = ("the controller reads the plant's state X itself (state feedback: no "
+                 "sensor, observer or other block between the plant's state and the "
+                 "controller's inputs x[0..n-1])")
+    wrong = []
+    for i in range(n):
+        found, external = _sources(system, ctrl, f"x[{i}]")
+        direct = (len(found) == 1 and not external and found[0][0] is plant
+                  and found[0][1] == i and found[0][2] == 1.0)
+        if not direct:
+            wrong.append(f"x[{i}] <- {_wiring_text(found, external)}")
+    if not wrong:
+        return Hypothesis("state feedback", statement, True,
+                          f"x[0..{n - 1}] <- {plant.name}'s state")
+    blocks_between = sorted({b.name for i in range(n)
+                             for b, _, _ in _sources(system, ctrl, f"x[{i}]")[0]
+                             if b is not plant})
+    between = (f" (between them: {', '.join(blocks_between)})" if blocks_between else "")
+    wiring = "; ".join(wrong)
+    xin = np.array([run.inputs_of(ctrl)[ctrl.input_labels.index(f"x[{i}]")]
+                    for i in range(n)])
+    if _same(xin, run.X):
+        return Hypothesis("state feedback", statement, True,
+                          f"{wiring}{between}, but the controller's x equals the plant's "
+                          "state at every sample of this run")
+    return Hypothesis("state feedback", statement, False,
+                      f"the controller does not read the plant's state: {wiring}{between}; "
+                      f"|x_controller - X|: {_where_differ(xin, run.X, run.t)} (the theorems "
+                      "and the textbook designs are state feedback)", found=wiring)
+
+
+def _actuator_chain_text(system, plant, ctrl) -> str:
+    """``'controller.u -> lag -> plant.u'``, following single-input blocks
+    back from the plant's u."""
+    chain, block, label = [], plant, "u"
+    for _ in range(len(system.syslist)):
+        found, external = _sources(system, block, label)
+        if len(found) != 1 or external:
+            chain.append(_wiring_text(found, external))
+            break
+        src, j, _ = found[0]
+        if src is ctrl:
+            chain.append(_name_of(src, j))
+            break
+        kind = f"{src.nstates} state{'s' if src.nstates != 1 else ''}" if src.nstates \
+            else "static"
+        chain.append(f"{src.name} ({kind})")
+        if src.ninputs != 1:
+            break
+        block, label = src, src.input_labels[0]
+    return " -> ".join([*reversed(chain), f"{plant.name}.u"])
+
+
+def _ideal_actuator(run: _Run) -> Hypothesis:
+    """The plant's input u is the controller's output u: wired straight to it,
+    or equal to it at every sample."""
+    system, plant, ctrl = run.system, run.blocks["plant"], run.blocks["controller"]
+    statement = ("u reaches the plant as the controller computes it (no actuator dynamics, "
+                 "saturation or other block between the controller's u and the plant's u)")
+    ku = ctrl.output_labels.index("u")
+    found, external = _sources(system, plant, "u")
+    if len(found) == 1 and not external and found[0][0] is ctrl and found[0][1] == ku \
+            and found[0][2] == 1.0:
+        return Hypothesis("ideal actuator", statement, True, f"{plant.name}.u <- "
+                          f"{ctrl.name}.u")
+    chain = _actuator_chain_text(system, plant, ctrl)
+    u_plant = run.inputs_of(plant)[0]
+    u_ctrl = run.outputs_of(ctrl)[ku]
+    if _same(u_plant, u_ctrl):
+        return Hypothesis("ideal actuator", statement, True,
+                          f"{chain}, but the plant's u equals the controller's u at every "
+                          "sample of this run (a saturation never reached)")
+    return Hypothesis("ideal actuator", statement, False,
+                      f"the plant does not receive the controller's u: {chain}; |u_plant - "
+                      f"u_controller|: {_where_differ(u_plant, u_ctrl, run.t)} (actuator "
+                      "dynamics or saturation: the theorems and the textbook designs take "
+                      "the controller's u as the plant's input)", found=chain)
+
+
+def _disturbance(run: _Run) -> Hypothesis:
+    """The disturbance is the plant's input d, an exogenous signal: driven by
+    blocks without inputs, or not at all (d = 0)."""
+    system, plant = run.system, run.blocks["plant"]
+    statement = ("the disturbance enters as the plant's input d, an exogenous signal (from "
+                 "a block without inputs, or none: d = 0), known along the run")
+    found, external = _sources(system, plant, "d")
+    fed = sorted({b.name for b, _, _ in found if b.ninputs > 0})
+    if fed or external:
+        wiring = f"{plant.name}.d <- {_wiring_text(found, external)}"
+        return Hypothesis(
+            "disturbance d", statement, False,
+            f"{wiring}: "
+            + (f"{', '.join(fed)} has inputs, so d depends on the loop's signals and is "
+               "not an exogenous disturbance" if fed else "an external input of the loop"),
+            found=wiring)
+    return Hypothesis("disturbance d", statement, True,
+                      f"{plant.name}.d <- {_wiring_text(found, external)}; {run.d_source}")
+
+
+def _loop_hypotheses(run: _Run) -> dict:
+    """The hypotheses on the loop's wiring that Theorems 1 and 2 and the
+    baselines' textbook designs share."""
+    hyps = (_state_feedback(run), _ideal_actuator(run), _disturbance(run))
+    return {h.label: h for h in hyps}
+
+
+def _adaptation_hypothesis(run: _Run, tr) -> Hypothesis:
+    """(10) or (20) as printed: no leakage, the projection (if any) never reached."""
+    adapt = run.blocks["adaptation"]
+    p = _params(adapt, run.override)
+    statement = ("the adaptation law is (10) (Theorem 1) or (20) (Theorem 2), alpha_hat' = "
+                 "gamma ||phi B^T P E||: no leakage, no projection acting")
+    leak = [float(v) for k, v in p.items() if k.endswith(".leakage")]
+    amax = [float(v) for k, v in p.items() if k.endswith(".alpha_max")]
+    if leak and leak[0] > 0:
+        return Hypothesis("adaptation law", statement, False,
+                          f"{adapt.name} has leakage {leak[0]:g} (sigma-modification): "
+                          "alpha_hat' = gamma (||phi B^T P E|| - leakage alpha_hat)",
+                          found=f"leakage {leak[0]:g}")
+    if amax and math.isfinite(amax[0]):
+        top = float(np.max(tr.a_hat))
+        if top >= amax[0] * (1.0 - 1e-12):
+            k = int(np.argmax(tr.a_hat >= amax[0] * (1.0 - 1e-12)))
+            return Hypothesis("adaptation law", statement, False,
+                              f"{adapt.name}'s projection alpha_max = {amax[0]:g} is reached "
+                              f"at t = {tr.t[k]:.4g} s (alpha_hat is stopped there)",
+                              found=f"projection at alpha_max = {amax[0]:g} reached")
+        return Hypothesis("adaptation law", statement, True,
+                          f"{adapt.name} has a projection at alpha_max = {amax[0]:g}, never "
+                          f"reached (max alpha_hat = {top:.4g})")
+    return Hypothesis("adaptation law", statement, True,
+                      f"{adapt.name}: gamma = {tr.gamma:g}" + ("" if leak or amax else
+                                                               " (its leakage unknown)"))
+
+
+def _theta_hypothesis(tr) -> Hypothesis:
+    statement = ("alpha (Theorem 1) or alpha_a (Theorem 2) of V is the true bound "
+                 "max ||theta(t)|| (or ||[theta(t); d(t)]||), theta(t) known, or alpha given")
+    if tr.alpha_source.startswith("smallest"):
+        return Hypothesis("theta known", statement, False,
+                          "no theta(t) (not given, no design['theta'], no plant.theta) and no "
+                          "alpha: alpha is the smallest value for which Assumption 2 holds "
+                          "along this run, a property of the run, not of the plant",
+                          required=False)
+    return Hypothesis("theta known", statement, True, f"alpha from {tr.alpha_source}")
+
+
+_ASSUMES = {"state feedback": "state feedback (the controller reads X)",
+            "ideal actuator": "u reaching the plant unchanged",
+            "disturbance d": "an exogenous disturbance d at the plant's input",
+            "adaptation law": "the adaptation law (10)/(20) as printed"}
+
+
+def _mark_outside(certs: dict, hypotheses: dict, theorem: str, keep=()) -> None:
+    """Mark every certificate of ``certs`` (but the labels in ``keep``)
+    ``outside`` the theorem when a required hypothesis does not hold."""
+    unmet = [h for h in hypotheses.values() if h.required and not h.holds]
+    if not unmet:
+        return
+    for label, cert in certs.items():
+        why = [h for h in unmet if (label, h.label) not in keep]
+        if why:
+            cert.outside = (f"{theorem} assumes " + "; ".join(
+                f"{_ASSUMES.get(h.label, h.label)}, here {h.found or h.reason}" for h in why))
 
 
 def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
     """The theorems' quantities on top of ``run``: the controller's and the
     adaptation law's parameters, the bounds' ``L``, ``phi``, ``b``,
     ``alpha`` and the shared terms."""
-    system, blocks, name, design = run.system, run.blocks, run.name, run.design
+    system, blocks, design = run.system, run.blocks, run.design
     ctrl, adapt = blocks["controller"], blocks["adaptation"]
     t, xs, override, d, E, Edot, yr = run.t, run.xs, run.override, run.d, run.E, run.Edot, run.yr
     cp, ap = _params(ctrl, override), _params(adapt, override)
@@ -653,7 +1064,8 @@ def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
     else:
         f_unc = f
     phin = np.sqrt(phi2)
-    alpha, source = _alpha(theta, alpha, name=name, design=design, theorem=theorem,
+    alpha, source = _alpha(theta, alpha, plant=blocks["plant"], design=design,
+                           theorem=theorem,
                            disturbance=blocks.get("disturbance"), override=override, t=t,
                            d=d, f_unc=f_unc, L=L, phin=phin)
 
@@ -681,25 +1093,39 @@ def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
         eps_note)
 
 
-def _alpha(theta, alpha, *, name, design, theorem, disturbance, override, t, d, f_unc, L,
+def _theta_of(theta, design: dict, plant) -> tuple[Callable | None, str]:
+    """theta(t) and where it came from: given; the scenario's
+    ``design['theta']``; the plant's attribute ``theta`` (the true theta(t) its
+    family's default bounds refer to); else None.  Nothing is chosen by a
+    scenario's name."""
+    if theta is not None:
+        return theta, "theta given"
+    th = design.get("theta")
+    if callable(th):
+        return th, "the scenario's design['theta']"
+    th = getattr(plant, "theta", None)
+    if callable(th):
+        return th, f"the plant's theta ({plant.name}.theta)"
+    return None, ""
+
+
+def _alpha(theta, alpha, *, plant, design, theorem, disturbance, override, t, d, f_unc, L,
            phin) -> tuple[float, str]:
     """``alpha`` (Theorem 1) or ``alpha_a`` (Theorem 2) of V, and its source:
     given; ``max ||theta(t)||`` or ``max ||[theta(t); d(t)]||`` on a grid ten
-    times finer than the response's; or the smallest value for which
-    Assumption 2 holds along the trajectory."""
-    if theta is None and alpha is None:
-        theta = design.get("theta")       # a scenario that knows its plant's theta(t)
-        if not callable(theta):
-            theta = paper_theta(name)
+    times finer than the response's, theta(t) from ``_theta_of``; or the
+    smallest value for which Assumption 2 holds along the trajectory."""
     if alpha is not None:
         return float(alpha), "given"
+    theta, theta_src = _theta_of(theta, design, plant)
     if theta is not None:
         td = np.linspace(t[0], t[-1], _DENSE * (t.size - 1) + 1)
         th = np.array([np.atleast_1d(np.asarray(theta(tk), float)) for tk in td])
         sq = np.sum(th * th, axis=1)
         if theorem != 2:
             return (float(np.sqrt(sq.max())),
-                    "max ||theta(t)|| on a grid 10x finer than the response's")
+                    f"max ||theta(t)|| on a grid 10x finer than the response's, theta(t) "
+                    f"from {theta_src}")
         if disturbance is not None and disturbance.nstates == 0:
             dp = _params(disturbance, override)
             dd = np.array([float(disturbance.output(tk, [], [], params=dp)[0]) for tk in td])
@@ -708,7 +1134,8 @@ def _alpha(theta, alpha, *, name, design, theorem, disturbance, override, t, d, 
             td, sq, dd = t, np.interp(t, td, sq), d
             src = "on the response's samples"
         sq = sq + dd * dd
-        return float(np.sqrt(sq.max())), f"max ||[theta(t); d(t)]|| {src}"
+        return (float(np.sqrt(sq.max())),
+                f"max ||[theta(t); d(t)]|| {src}, theta(t) from {theta_src}")
     with np.errstate(divide="ignore", invalid="ignore"):
         need = np.where(phin > 0, (np.abs(f_unc) - L) / phin,
                         np.where(np.abs(f_unc) > L, np.inf, 0.0))
@@ -745,19 +1172,25 @@ def _assumption_2(tr: _Trajectory) -> Certificate:
                  note=f"alpha = {tr.alpha:.6g} ({tr.alpha_source})")
 
 
-def _theorem_1_weights(tr: _Trajectory, rho, Q) -> tuple[float, float, np.ndarray,
-                                                         np.ndarray, str]:
+def _theorem_1_weights(tr: _Trajectory, rho, Q, ctrl=None) -> tuple[float, float, np.ndarray,
+                                                                    np.ndarray, str]:
     """``rho``, ``r``, ``B`` and ``Q`` of Theorem 1, with a note on Q: rho and
-    Q given, else the design's; without Q, the largest (6) admits,
+    Q given, else the design's, else the controller's (``hinf_controller(...,
+    rho=, Q=)``); without Q, the largest (6) admits,
     ``-(A^T P + P A + (1/rho^2 - 1/r) P B B^T P)``."""
     rho = tr.design.get("rho") if rho is None else rho
     if rho is None:
-        raise ValueError("Theorem 1 needs the attenuation level: pass rho (and Q)")
+        rho = getattr(ctrl, "rho", None)
+    if rho is None:
+        raise ValueError("Theorem 1 needs the attenuation level: pass rho (and Q), or build "
+                         "the controller with hinf_controller(..., rho=, Q=)")
     rho = float(rho)
     r = float(tr.params[tr.prefix + "r"])
     _, B = companion(tr.n)
     if Q is None:
         Q = tr.design.get("Q")
+    if Q is None:
+        Q = getattr(ctrl, "Q", None)
     if Q is None:
         Ps, A = tr.Ps, tr.A
         Q = -(A.T @ Ps + Ps @ A + (1.0 / rho ** 2 - 1.0 / r) * (Ps @ B @ B.T @ Ps))
@@ -1030,6 +1463,11 @@ def _sliding_variable(run: _Run, P: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     return s, s * (1.0 / pn), (BtP @ run.Edot) * (1.0 / pn), pn
 
 
+def _constant(value: float, t: float) -> float:
+    """A plant parameter given as a number, as a function of t."""
+    return value
+
+
 def _regressor_theta(regressor, plant: ControlAffinePlant
                      ) -> tuple[Callable[[float], np.ndarray], str]:
     """theta(t) of a regressor of :mod:`adaptive_hinf.baselines`, from the
@@ -1038,7 +1476,9 @@ def _regressor_theta(regressor, plant: ControlAffinePlant
     ``cart_mass`` and ``pole_mass``, ``[a, b, c]`` of
     :func:`~adaptive_hinf.baselines.genesio_tesi_regressor` from its ``a``,
     ``b``, ``c``."""
-    par = getattr(plant, "parameters", {}) or {}
+    par = {k: (v if callable(v) else functools.partial(_constant, float(v)))
+           for k, v in (getattr(plant, "parameters", {}) or {}).items()
+           if callable(v) or isinstance(v, (int, float, np.number))}
     names = tuple(regressor.names)
     if names == ("m_c + m_p", "m_p") and {"cart_mass", "pole_mass"} <= par.keys():
         mc, mp = par["cart_mass"], par["pole_mass"]
@@ -1214,9 +1654,15 @@ def _mismatch(run: _Run, ctrl: BaselineController) -> tuple[np.ndarray, np.ndarr
     t, X = run.t, run.X
     f0 = np.array([float(model.f(X[:, k], tk)) for k, tk in enumerate(t)])
     g0 = np.array([float(model.g(X[:, k], tk)) for k, tk in enumerate(t)])
-    u = _signal(run.response, "u")
     labels = list(run.response.output_labels)
-    uc = _signal(run.response, "u_cmd") if "u_cmd" in labels else u
+    plant = run.blocks["plant"]
+    if "u" in labels and "u_cmd" in labels:         # closed_loop's, with an actuator
+        u, uc = _signal(run.response, "u"), _signal(run.response, "u_cmd")
+    elif "u" in labels and _single_source(run.system, plant, "u") is ctrl:
+        u = uc = _signal(run.response, "u")
+    else:                                           # what the plant and controller see
+        u = run.inputs_of(plant)[plant.input_labels.index("u")]
+        uc = run.outputs_of(ctrl)[ctrl.output_labels.index("u")]
     w_model = (run.f + run.g * u) - (f0 + g0 * uc)
     return w_model + run.d, w_model
 
@@ -1336,6 +1782,14 @@ def _check_baseline(run: _Run, *, theta, alpha, rho, Q) -> CertificateReport:
     report.alpha = alpha_
     report.alpha_source = source
     report.preconditions = pre_c
+    hyps = _loop_hypotheses(run)
+    # w = f + g u + d - (f0 + g0 u_c) carries what an actuator does to u: the
+    # corrected certificates of these two hold behind one (module docstring)
+    absorbs = {"feedback_linearizing": ("Lyapunov decrease corrected",),
+               "linear_hinf": ("dissipation corrected", "attenuation corrected")}
+    keep = {(label, "ideal actuator") for label in absorbs.get(kind, ())}
+    _mark_outside(report, hyps, f"the {kind} baseline's textbook design", keep=keep)
+    report.hypotheses = hyps
     report.samples = int(run.t.size)
     report.signals = {"t": run.t, "E": run.E, **signals}
     return report
@@ -1370,9 +1824,10 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
         parameter, used for the true ``alpha = max ||theta(t)||`` (Theorem 1)
         or ``alpha_a = max ||[theta(t); d(t)]||`` (Theorem 2) over the
         horizon.  Default: ``scenario.design['theta']`` when the scenario
-        has it (the tasks of :mod:`adaptive_hinf.gallery`), else for the
-        paper's scenarios (names starting with ``'cart_pendulum'`` or
-        ``'genesio_tesi'``) :func:`paper_theta`.  For the
+        has it (the paper's scenarios, the tasks of
+        :mod:`adaptive_hinf.gallery`), else the plant block's attribute
+        ``theta`` (the true theta(t) its default bounds refer to), else none;
+        nothing is chosen by a scenario's name.  For the
         certainty-equivalence baseline: the true values of its regressor's
         parameters (``[m_c + m_p, m_p]``, ``[a, b, c]``); default from the
         plant's ``parameters``.  For the sliding mode: the theta of
@@ -1410,7 +1865,25 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
         (certainty equivalence, feedback linearisation); ``'sliding
         condition'``, ``'sliding condition corrected'``, ``'boundary layer'``
         (sliding mode); ``'dissipation'``, ``'attenuation'`` and their
-        ``' corrected'`` (linear H-infinity).
+        ``' corrected'`` (linear H-infinity).  ``.hypotheses`` holds the
+        hypotheses of the theorem (or textbook design) on the loop: state
+        feedback (the controller reads the plant's state X itself), an
+        ideal actuator (u reaches the plant without dynamics or saturation),
+        the disturbance as the plant's input d, and for the theorems the
+        adaptation law (10)/(20) and whether theta(t) is known.  Where a
+        required one does not hold (an observer, an actuator lag, a
+        saturation that acts, a leakage) the inequalities are still
+        evaluated, and each is marked ``outside`` the theorem with the reason
+        (``CertificateReport.outside``), in its printed form too.
+
+    Raises
+    ------
+    ValueError
+        For bad arguments; a loop that is not a continuous-time closed loop
+        without external inputs, with a plant of the toolbox and a controller
+        of Theorem 1 or 2 or of :mod:`adaptive_hinf.baselines`; a response
+        without the loop's states or not starting at t = 0; Theorem 1
+        without rho (given, the scenario's or the controller's).
 
     Examples
     --------
@@ -1433,6 +1906,20 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     >>> report = ah.certificates.check(s, s.simulate(T=5.0))
     >>> report.baseline, report["dissipation"].holds, report["dissipation corrected"].holds
     ('linear_hinf', False, True)
+
+    Behind an actuator lag the loop is outside Theorem 1: the inequalities are
+    evaluated and marked with the hypothesis the loop does not meet:
+
+    >>> import control as ct
+    >>> import numpy as np
+    >>> s = ah.paper.cart_pendulum_scenario(case=1, rho=0.3)
+    >>> loop = ah.closed_loop(**s.blocks, actuator=ct.tf([20], [1, 20], name="lag"))
+    >>> r = ah.simulate(loop, 2.0, ah.initial_state(loop, {"plant": [0.05, 0.0]}))
+    >>> report = ah.certificates.check(loop, r, rho=0.3, Q=2 * np.eye(2))
+    >>> report.hypotheses["ideal actuator"].holds
+    False
+    >>> print(report["(16)"].outside)
+    Theorem 1 assumes u reaching the plant unchanged, here controller.u -> lag (1 state) -> plant.u
     """
     run = _run(scenario, response)
     if isinstance(run.blocks["controller"], BaselineController):
@@ -1441,7 +1928,7 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     report = CertificateReport()
     pre_c = {"Assumption 1": _assumption_1(tr), "Assumption 2": _assumption_2(tr)}
     if tr.theorem == 1:
-        rho_, r, B, Q_, q_note = _theorem_1_weights(tr, rho, Q)
+        rho_, r, B, Q_, q_note = _theorem_1_weights(tr, rho, Q, run.blocks["controller"])
         pre_c["(6)"] = _condition_6(tr, rho_, r, B, Q_, q_note)
         w1 = _theorem_1_terms(tr, rho_, r, Q_)
         report["(16)"], report["(16) corrected"] = _inequality_16(tr, w1)
@@ -1455,12 +1942,17 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
         report["(25)"], report["(25) corrected"] = _inequality_25(tr, w2)
         V, Vdot = w2.V, w2.Vdot
 
+    hyps = _loop_hypotheses(run)
+    hyps["adaptation law"] = _adaptation_hypothesis(run, tr)
+    hyps["theta known"] = _theta_hypothesis(tr)
+    _mark_outside(report, hyps, f"Theorem {tr.theorem}")
     report.theorem = tr.theorem
     report.alpha = tr.alpha
     report.alpha_source = tr.alpha_source
     report.preconditions = pre_c
+    report.hypotheses = hyps
     report.samples = int(tr.t.size)
     report.signals = {"t": tr.t, "E": tr.E, "alpha_hat": tr.a_hat, "s": tr.s, "V": V,
                       "Vdot": Vdot, "V_half": tr.V_half, "Vdot_half": tr.Vdot_half,
-                      "Delta_M": tr.delta_M, "eps1": tr.e1, "eps2": tr.e2}
+                      "Delta_M": tr.delta_M, "eps1": tr.e1, "eps2": tr.e2, "d": tr.d}
     return report

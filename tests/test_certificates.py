@@ -10,6 +10,7 @@ breaks).
 from __future__ import annotations
 
 import copy
+import warnings
 
 import numpy as np
 import pytest
@@ -185,12 +186,31 @@ def test_gt_printed_p_fails_preconditions():
     assert not rep["(24) corrected"].holds
 
 
-def test_smallest_alpha_default_for_a_loop_without_theta(genesio_tesi_run):
+def test_a_bare_loop_takes_theta_from_its_plant_not_from_a_name(genesio_tesi_run):
+    """A loop without a scenario (no design['theta']): the plant's attribute theta, the
+    same theta(t) as the scenario's, so the same alpha."""
     s, r = genesio_tesi_run
-    rep = check(s.system, r)                       # no name, no theta: alpha from the plant
+    rep = check(s.system, r)
+    assert "plant's theta" in rep.alpha_source
+    assert rep.alpha == check(s, r).alpha
+    assert rep.hypotheses["theta known"].holds
+
+
+def test_smallest_alpha_default_for_a_loop_without_theta(genesio_tesi_run):
+    """A plant given as f, g has no theta: alpha is the smallest for which Assumption 2
+    holds along the run, and the report says that theta is not known (not required)."""
+    s, r = genesio_tesi_run
+    gt = s.blocks["plant"]
+    bare = ah.control_affine_plant(gt.f, gt.g, 3)        # the same dynamics, no theta
+    assert getattr(bare, "theta", None) is None
+    loop = ah.closed_loop(**dict(s.blocks, plant=bare))
+    rep = check(loop, r)                       # the same states: r is a response of loop
     assert "smallest" in rep.alpha_source
     assert rep.preconditions["Assumption 2"].worst_margin == pytest.approx(0.0, abs=1e-9)
     assert rep.alpha <= check(s, r).alpha
+    theta_known = rep.hypotheses["theta known"]
+    assert not theta_known.holds and not theta_known.required
+    assert rep.outside == "" and all(c.outside == "" for c in rep.values())
 
 
 # --- audit of Assumptions 1-2 -----------------------------------------------
@@ -252,3 +272,185 @@ def test_audit_catches_b_not_positive_and_wrong_alpha():
         ah.bounds.audit(ah.cart_pendulum(), ah.cart_pendulum_bounds(), CART_BOX)
     with pytest.raises(ValueError, match="box"):
         ah.bounds.audit(ah.cart_pendulum(), ah.cart_pendulum_bounds(), [(-1, 1)], alpha=1.0)
+
+
+# --- the theorems' hypotheses on the loop ---------------------------------------------
+
+import control as ct  # noqa: E402
+
+ANGLE = dict(inputs=2, outputs=["y[0]"], name="sensor")      # the angle alone measured
+
+
+def _cart_variant(T=2.0, **wiring):
+    """The paper's cart loop (case 1, rho = 0.3) with extra blocks, simulated for T s."""
+    s = ah.paper.cart_pendulum_scenario(1, 0.3)
+    loop = ah.closed_loop(**s.blocks, **wiring)
+    x0 = ah.initial_state(loop, {"plant": [0.05, 0.0]})
+    return s, loop, ah.simulate(loop, np.linspace(0.0, T, 401), x0)
+
+
+def _outside_everywhere(report, hypothesis):
+    """Every inequality is marked outside, naming the hypothesis; a failing one is
+    never printed as a bare FAILS."""
+    for label, cert in report.items():
+        assert cert.outside.startswith("Theorem 1 assumes"), label
+        assert report.hypotheses[hypothesis].found in cert.outside, label
+        assert "[outside: Theorem 1 assumes" in str(cert), label
+    assert report.outside.startswith(hypothesis)
+    assert all(row["outside"] for row in report.summary() if row["kind"] == "inequality")
+
+
+def test_the_papers_loops_meet_every_hypothesis(cart_case1_rho03):
+    s, r = cart_case1_rho03
+    rep = check(s, r)
+    assert sorted(rep.hypotheses) == ["adaptation law", "disturbance d", "ideal actuator",
+                                      "state feedback", "theta known"]
+    assert all(h.holds for h in rep.hypotheses.values())
+    assert rep.outside == "" and all(c.outside == "" for c in rep.values())
+    assert "hypothesis" not in str(rep)                 # nothing to report
+
+
+@pytest.mark.parametrize("observer", [
+    lambda: ah.observers.high_gain_observer(2, limits=[1.0, 5.0]),
+    lambda: ah.observers.luenberger_observer(2, [-20.0, -30.0], limits=[1.0, 5.0])],
+    ids=["high_gain", "luenberger"])
+def test_an_observer_between_plant_and_controller_is_outside_theorem_1(observer):
+    s, loop, r = _cart_variant(sensor=ct.ss([], [], [], [[1, 0]], **ANGLE), observer=observer())
+    rep = check(loop, r, rho=0.3, Q=2 * np.eye(2))
+    sf = rep.hypotheses["state feedback"]
+    assert not sf.holds and sf.required
+    assert sf.found == "x[0] <- observer.xhat[0]; x[1] <- observer.xhat[1]"
+    assert "between them: observer" in sf.reason
+    assert rep.hypotheses["ideal actuator"].holds and rep.hypotheses["disturbance d"].holds
+    _outside_everywhere(rep, "state feedback")
+    # the estimate starts at 0 while x1(0) = 0.05: the law acts on a wrong E at first
+    xhat = np.asarray(r.outputs)[list(r.output_labels).index("xhat[0]")]
+    assert xhat[0] == 0.0 and np.asarray(r.states)[0, 0] == 0.05
+
+
+@pytest.mark.parametrize("actuator, found", [
+    (lambda: ct.tf([20], [1, 20], name="lag"), "controller.u -> lag (1 state) -> plant.u"),
+    (lambda: ah.saturation(3.5), "controller.u -> actuator (static) -> plant.u")],
+    ids=["lag", "saturation"])
+def test_an_actuator_between_controller_and_plant_is_outside_theorem_1(actuator, found):
+    # the unsaturated law asks 3.75 N at t = 0 (tests/test_practical.py): 3.5 N clips it
+    s, loop, r = _cart_variant(actuator=actuator())
+    rep = check(loop, r, rho=0.3, Q=2 * np.eye(2))
+    act = rep.hypotheses["ideal actuator"]
+    assert not act.holds and act.found == found
+    assert rep.hypotheses["state feedback"].holds
+    _outside_everywhere(rep, "ideal actuator")
+
+
+def test_a_saturation_never_reached_meets_the_hypothesis():
+    """A limit of 1e6 N passes u unchanged at every sample: the run is the ideal
+    actuator's, and so are its certificates."""
+    s, loop, r = _cart_variant(actuator=ah.saturation(1e6))
+    rep = check(loop, r, rho=0.3, Q=2 * np.eye(2))
+    act = rep.hypotheses["ideal actuator"]
+    assert act.holds and "equals the controller's u at every sample" in act.reason
+    assert rep.outside == "" and all(c.outside == "" for c in rep.values())
+
+
+def _without_disturbance(s):
+    """The paper's cart loop wired by hand without a disturbance block: the plant's d
+    is not connected and the loop has no output d (nor yr)."""
+    b = s.blocks
+    connections = ([["plant.u", "controller.u"], ["controller.x[0]", "plant.x[0]"],
+                    ["controller.x[1]", "plant.x[1]"],
+                    ["controller.alpha_hat", "adaptation.alpha_hat"],
+                    ["adaptation.phi_s_norm", "controller.phi_s_norm"]]
+                   + [[f"controller.yr[{k}]", f"reference.yr[{k}]"] for k in range(3)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")      # plant.d and controller.s left unconnected
+        return ct.interconnect([b["plant"], b["reference"], b["controller"], b["adaptation"]],
+                               connections=connections, inplist=[],
+                               outlist=["plant.x[0]", "plant.x[1]", "plant.u"],
+                               outputs=["x[0]", "x[1]", "u"], name="hand")
+
+
+def test_a_loop_without_disturbance_is_checked_with_d_zero():
+    """Refused before ("the response has no output 'd'"); now d = 0, the plant's
+    input not being connected, and yr what the controller receives: the same
+    certificates as the loop with closed_loop's zero disturbance, on the same run."""
+    s = ah.paper.cart_pendulum_scenario(1, 0.3)
+    hand = _without_disturbance(s)
+    zero = ah.closed_loop(**dict(s.blocks, disturbance=None))
+    assert hand.state_labels == zero.state_labels
+    r = ah.simulate(zero, np.linspace(0.0, 2.0, 401),
+                    ah.initial_state(zero, {"plant": [0.05, 0.0]}))
+    rep = check(hand, r, rho=0.3, Q=2 * np.eye(2))
+    ref = check(zero, r, rho=0.3, Q=2 * np.eye(2))
+    dist = rep.hypotheses["disturbance d"]
+    assert dist.holds and "not connected" in dist.reason
+    assert all(h.holds for h in rep.hypotheses.values())
+    for label, cert in ref.items():
+        np.testing.assert_array_equal(rep[label].margin, cert.margin)
+        assert cert.outside == rep[label].outside == ""
+
+
+def test_a_disturbance_fed_by_the_loop_is_not_exogenous():
+    s = ah.paper.cart_pendulum_scenario(1, 0.3)
+    b = s.blocks
+    coupling = ct.ss([], [], [], [[0.5, 0.0]], inputs=["a", "b"], outputs=["w"],
+                     name="coupling")
+    connections = ([["plant.u", "controller.u"], ["controller.x[0]", "plant.x[0]"],
+                    ["controller.x[1]", "plant.x[1]"], ["plant.d", "coupling.w"],
+                    ["coupling.a", "plant.x[0]"], ["coupling.b", "plant.x[1]"],
+                    ["controller.alpha_hat", "adaptation.alpha_hat"],
+                    ["adaptation.phi_s_norm", "controller.phi_s_norm"]]
+                   + [[f"controller.yr[{k}]", f"reference.yr[{k}]"] for k in range(3)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        loop = ct.interconnect([b["plant"], b["reference"], b["controller"], b["adaptation"],
+                                coupling], connections=connections, inplist=[],
+                               outlist=["plant.x[0]", "plant.x[1]"], outputs=["x[0]", "x[1]"],
+                               name="coupled")
+    r = ah.simulate(loop, np.linspace(0.0, 1.0, 201),
+                    ah.initial_state(loop, {"plant": [0.05, 0.0]}))
+    rep = check(loop, r, rho=0.3, Q=2 * np.eye(2))
+    dist = rep.hypotheses["disturbance d"]
+    assert not dist.holds and dist.found == "plant.d <- coupling.w"
+    assert "not an exogenous disturbance" in dist.reason
+    _outside_everywhere(rep, "disturbance d")
+    # d is what the plant received, 0.5 x1 (the response does not record it)
+    np.testing.assert_allclose(rep.signals["d"], 0.5 * np.asarray(r.states)[0], rtol=1e-12)
+
+
+def test_a_robustified_adaptation_law_is_outside_the_printed_law():
+    s = ah.paper.cart_pendulum_scenario(1, 0.3)
+    leak = ah.closed_loop(**dict(s.blocks, adaptation=ah.adaptation_law(0.5, leakage=0.1)))
+    r = ah.simulate(leak, 2.0, ah.initial_state(leak, {"plant": [0.05, 0.0]}))
+    rep = check(leak, r, rho=0.3)
+    law = rep.hypotheses["adaptation law"]
+    assert not law.holds and law.found == "leakage 0.1"
+    _outside_everywhere(rep, "adaptation law")
+    high = ah.closed_loop(**dict(s.blocks, adaptation=ah.adaptation_law(0.5, alpha_max=100.0)))
+    rep = check(high, ah.simulate(high, 2.0, ah.initial_state(high, {"plant": [0.05, 0.0]})),
+                rho=0.3)
+    assert rep.hypotheses["adaptation law"].holds and rep.outside == ""
+
+
+def test_a_sampled_loop_is_refused_as_outside_the_continuous_time_theorems():
+    s = ah.paper.cart_pendulum_scenario(1, 0.3)
+    loop = ah.sampled_closed_loop(**s.blocks, dt=1e-3)
+    r = ah.simulate(loop, 0.01, ah.initial_state(loop, {"sampled_plant": [0.05, 0.0]}))
+    with pytest.raises(ValueError, match="discrete-time loop .* continuous-time"):
+        check(loop, r)
+
+
+def test_theta_is_never_chosen_by_the_scenarios_name():
+    """A scenario named 'cart_pendulum...' whose plant has other masses and whose
+    design carries no theta: alpha from the plant's own theta, not paper_theta."""
+    import dataclasses
+
+    s = ah.paper.cart_pendulum_scenario(1, 0.3, pole_mass_scale=0.5)
+    bare = dataclasses.replace(s, design={k: v for k, v in s.design.items() if k != "theta"})
+    assert bare.name.startswith("cart_pendulum")
+    r = bare.simulate(2.0)
+    rep = check(bare, r)
+    assert "plant's theta" in rep.alpha_source
+    tt = np.linspace(0.0, 2.0, 8001)
+    mp = 0.5 * ah.paper_pole_mass(tt)
+    assert rep.alpha == pytest.approx((mp / (ah.paper_cart_mass(tt) + mp)).max(), rel=1e-5)
+    assert paper_theta(bare.name)(tt)[0].max() - rep.alpha > 0.1     # the paper's masses

@@ -337,6 +337,54 @@ def test_frozen_theorems_are_refused_with_the_reason():
             ah.certificates.check(s, s.simulate(1.0))
 
 
-def test_theorem_theta_of_other_plants_is_none():
-    assert ah.paper.theorem_theta(ah.mass_spring_damper()) is None
+def test_theorem_theta_is_the_plants_own():
+    """paper.theorem_theta is the plant's attribute theta (what check reads for a loop
+    without a scenario); a plant given as f, g has none."""
+    msd = ah.mass_spring_damper()
+    assert callable(msd.theta) and ah.paper.theorem_theta(msd) is msd.theta
+    assert ah.paper.theorem_theta(ah.control_affine_plant(msd.f, msd.g, 2)) is None
     assert ah.paper.theorem_theta(object()) is None
+
+
+# --- the textbook designs' hypotheses on the loop ------------------------------------------
+
+LAG = 20.0      # rad/s: a first-order actuator the comparison can put before the plant
+
+
+def test_behind_an_actuator_lag_the_textbook_certificates_are_outside_their_design():
+    """linear H-infinity: w = f + g u + d - (f0 + g0 u_c) takes in what the lag does to
+    u, so the corrected certificates stay inside (and hold); the textbook's are
+    outside.  Certainty equivalence: its identity needs u = the law, all outside."""
+    s = bl.comparison_scenario("cart_pendulum", "linear_hinf", actuator_lag=LAG)
+    rep = check(s, s.simulate(T=3.0))
+    act = rep.hypotheses["ideal actuator"]
+    assert not act.holds and act.found == "controller.u -> lag (1 state) -> plant.u"
+    for label in ("dissipation", "attenuation"):
+        assert rep[label].outside.startswith("the linear_hinf baseline's textbook design")
+        assert rep[label + " corrected"].outside == ""
+        assert rep[label + " corrected"].holds, label
+    s = bl.comparison_scenario("cart_pendulum", "certainty_equivalence", actuator_lag=LAG)
+    rep = check(s, s.simulate(T=3.0))
+    assert not rep.hypotheses["ideal actuator"].holds
+    assert all("lag (1 state)" in c.outside for c in rep.values())
+    assert not rep["Lyapunov decrease corrected"].holds       # measured: fails behind it
+    assert "[outside:" in str(rep["Lyapunov decrease corrected"])
+
+
+def test_the_comparisons_ideal_loops_meet_the_hypotheses(cart_ce, cart_hinf):
+    for s, r in (cart_ce, cart_hinf):
+        rep = check(s, r)
+        assert all(h.holds for h in rep.hypotheses.values()), rep.hypotheses
+        assert rep.outside == "" and all(c.outside == "" for c in rep.values())
+
+
+def test_the_comparisons_sliding_mode_on_the_cart_saturates_at_first():
+    """Measured: behind its tuned limit (TUNED_LIMITS) the cart's sliding-mode law is
+    clipped during its first 10 ms only; its certificates hold, but outside the
+    textbook design, which takes u unclipped."""
+    s = bl.comparison_scenario("cart_pendulum", "sliding_mode")
+    rep = check(s, s.simulate(T=2.0))
+    act = rep.hypotheses["ideal actuator"]
+    assert not act.holds and act.found == "controller.u -> actuator (static) -> plant.u"
+    assert act.reason.split("t in [")[1].startswith("0, 0.01]")
+    assert all(c.holds and c.outside for c in rep.values())
