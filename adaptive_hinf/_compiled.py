@@ -76,9 +76,11 @@ scalar code); a function numba cannot compile.
 from __future__ import annotations
 
 import builtins
+import functools
 import hashlib
 import importlib
 import importlib.util
+import inspect
 import math
 import os
 import re
@@ -193,15 +195,50 @@ _LIBRARIES = frozenset({"numpy", "scipy", "numba", "math", "cmath", "builtins"})
 
 def _python_function(value) -> types.FunctionType | None:
     """The plain Python function to compile for ``value``, or None: a
-    function or lambda not from a library numba knows, or the function of a
-    :class:`~adaptive_hinf._codegen.ScalarFunction`."""
+    function or lambda not from a library numba knows, the function of a
+    :class:`~adaptive_hinf._codegen.ScalarFunction`, or a function standing
+    for a :func:`functools.partial` of one (:func:`_partial_function`)."""
     if isinstance(value, ScalarFunction):
         return value._fn
+    if isinstance(value, functools.partial):
+        return _partial_function(value)
     if isinstance(value, types.FunctionType) and not _is_dispatcher(value):
         module = (getattr(value, "__module__", None) or "").partition(".")[0]
         if module not in _LIBRARIES:
             return value
     return None
+
+
+#: functools.partial -> the plain function standing for it
+_PARTIALS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _partial_function(value: functools.partial) -> types.FunctionType | None:
+    """``partial(fn, *args)`` (no keywords) as a plain function
+    ``fn_(*rest) = fn(*args, *rest)`` whose globals hold ``fn`` and ``args``
+    (which numba then freezes), once per partial object; None when ``fn`` is
+    not a plain Python function or the arguments left are not plain ones."""
+    hit = _PARTIALS.get(value)
+    if hit is not None:
+        return hit
+    fn = _python_function(value.func)
+    if fn is None or value.keywords:
+        return None
+    try:
+        rest = list(inspect.signature(value).parameters.values())
+    except (TypeError, ValueError):
+        return None
+    if any(p.kind is not inspect.Parameter.POSITIONAL_OR_KEYWORD for p in rest):
+        return None
+    bound = [f"_partial_arg{i}" for i in range(len(value.args))]
+    names = [p.name for p in rest]
+    glob: dict[str, Any] = {"_partial_fn": fn, **dict(zip(bound, value.args, strict=True))}
+    exec(f"def {fn.__name__}({', '.join(names)}):\n"  # noqa: S102 - our own wrapper
+         f"    return _partial_fn({', '.join(bound + names)})\n", glob)
+    wrapper = glob[fn.__name__]
+    wrapper.__qualname__ = f"partial({fn.__qualname__})"
+    _PARTIALS[value] = wrapper
+    return wrapper
 
 
 def _code_names(code: types.CodeType) -> set[str]:
@@ -364,7 +401,11 @@ class _Writer:
         name = python_constant(block, tok)
         if name in self.reads:
             return self.reads[name]
-        value = self.parts.blocks[block].constants[tok]
+        owner = self.parts.blocks[block]
+        if tok not in owner.constants:
+            raise _NotCompilable(f"block {owner.name!r}: its template reads {tok}, which "
+                                 "its setup does not give")
+        value = owner.constants[tok]
         text = self._read(block, tok, name, value)
         self.reads[name] = text
         return text

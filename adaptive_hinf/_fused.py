@@ -49,6 +49,20 @@ template (:func:`block_code`).  Three kinds of block are known:
   states) it is not.  A block that overrides python-control's ``_rhs``/``_out``
   (a nested interconnection) is called through those.
 
+The blocks' lines are written through two callbacks, so that a compiler
+gets its own code from the generator instead of rewriting the text:
+:class:`FusedParts` (``FusedSystem.parts``) holds the loop's structure (its
+blocks as :class:`FusedBlock`, with their constants and declared stops) and
+``FusedParts.code(const, stop)``, the per-block lines (:class:`FusedCode`)
+with every reference to a block's constant ``k_<name>`` written by ``const``
+(a :data:`ConstantNamer`) and every call of a declared stop (a line
+``k_fail(args)`` of its own, for ``'k_fail'`` in ``BlockCode.stops``) by
+``stop`` (a :data:`StopWriter`).  The Python fused code is the one with
+:func:`python_constant` (the global ``b<i>k_<name>``, bound in the code's
+namespace) and :func:`python_stop` (the call itself, which raises);
+``adaptive_hinf._compiled`` asks for ``k[<index>]`` reads of its constant
+array and ``return _stop(...)``.
+
 Where feed-through blocks read each other in a cycle and one of them is
 foreign (a user's observer written with an output function that reads its
 state only, say), that block is evaluated first, with zero inputs, as in
