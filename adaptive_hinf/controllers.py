@@ -227,6 +227,37 @@ def _describe(v) -> str:
     return f"{type(v).__name__} {v!r}"[:80]
 
 
+def _check_bound_value(fname: str, v, p: int, X: np.ndarray, of_x: str) -> None:
+    """The result ``v`` of ``bounds.<fname>(X)``: real scalars for L and b, a
+    vector of p values for phi, three real scalars for evaluate (the second,
+    a squared norm, >= 0)."""
+    if fname in ("L", "b") and not _is_real_scalar(v):
+        raise ValueError(f"bounds.{fname}(X) must return a real scalar (a float) "
+                         f"{of_x}, got {_describe(v)}")
+    if fname == "phi":
+        ph = np.asarray(v)
+        if ph.dtype.kind not in "iuf" or ph.ndim > 1:
+            raise ValueError(f"bounds.phi(X) must return a vector of n_params = {p} "
+                             f"real values {of_x}, got {_describe(v)}")
+        if ph.size != p:
+            raise ValueError(
+                f"phi(X) has {ph.size} entr{'y' if ph.size == 1 else 'ies'} but "
+                f"n_params = {p}: bounds.phi(X) is the regressor of the n_params "
+                "unknown parameters theta(t), one entry per parameter; give "
+                "UncertaintyBounds the n_params of its phi")
+    if fname == "evaluate":
+        try:
+            ok = len(v) == 3 and all(_is_real_scalar(x) for x in v)
+        except TypeError:
+            ok = False
+        if not ok:
+            raise ValueError("bounds.evaluate(X) must return three real scalars "
+                             f"(L(X), ||phi(X)||^2, b(X)) {of_x}, got {_describe(v)}")
+        if float(v[1]) < 0:
+            raise ValueError(f"bounds.evaluate(X) returns ||phi(X)||^2 = {v[1]!r} < 0 "
+                             f"at X = {X.tolist()}: its second value is a squared norm")
+
+
 def _probe_bounds(bounds: UncertaintyBounds, n: int) -> None:
     """Call ``bounds.L``, ``phi``, ``b`` and ``evaluate`` at test states of
     length n and refuse a mistake of signature: an exception that is not a
@@ -259,36 +290,9 @@ def _probe_bounds(bounds: UncertaintyBounds, n: int) -> None:
                     f"X = {X.tolist()} {of_x}; the bounds must be functions of the plant's "
                     f"state alone, for a plant of order {n} (are they written for another "
                     "plant, or for (X, t)?)") from exc
-        for fname, v in vals.items():
-            if fname in checked:
-                continue
-            checked.add(fname)
-            if fname in ("L", "b") and not _is_real_scalar(v):
-                raise ValueError(f"bounds.{fname}(X) must return a real scalar (a float) "
-                                 f"{of_x}, got {_describe(v)}")
-            if fname == "phi":
-                ph = np.asarray(v)
-                if ph.dtype.kind not in "iuf" or ph.ndim > 1:
-                    raise ValueError(f"bounds.phi(X) must return a vector of n_params = {p} "
-                                     f"real values {of_x}, got {_describe(v)}")
-                if ph.size != p:
-                    raise ValueError(
-                        f"phi(X) has {ph.size} entr{'y' if ph.size == 1 else 'ies'} but "
-                        f"n_params = {p}: bounds.phi(X) is the regressor of the n_params "
-                        "unknown parameters theta(t), one entry per parameter; give "
-                        "UncertaintyBounds the n_params of its phi")
-            if fname == "evaluate":
-                try:
-                    ok = len(v) == 3 and all(_is_real_scalar(x) for x in v)
-                except TypeError:
-                    ok = False
-                if not ok:
-                    raise ValueError("bounds.evaluate(X) must return three real scalars "
-                                     f"(L(X), ||phi(X)||^2, b(X)) {of_x}, got {_describe(v)}")
-                if float(v[1]) < 0:
-                    raise ValueError(f"bounds.evaluate(X) returns ||phi(X)||^2 = {v[1]!r} < 0 "
-                                     f"at X = {X.tolist()}: its second value is a squared "
-                                     "norm")
+            if fname not in checked:     # checked as soon as it has a value
+                checked.add(fname)
+                _check_bound_value(fname, vals[fname], p, X, of_x)
         if len(vals) == len(names):
             ph = np.asarray(vals["phi"], dtype=float)
             want = (float(vals["L"]), float(np.dot(ph.ravel(), ph.ravel())), float(vals["b"]))
