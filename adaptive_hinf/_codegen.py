@@ -28,6 +28,7 @@ import re
 import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import CodeType
 
 import numpy as np
 
@@ -168,23 +169,33 @@ class BlockFunctions:
         self.code = code
         self.name = name
         self._out_src, self._upd_src = _sources(code)
-        self._compile()     # a template that does not compile fails here, not in a run
+        self._forget()
+        self._compiled()     # a template that does not compile fails here, not in a run
 
-    def _compile(self) -> None:
-        self._out_code = compile(self._out_src, f"<{self.name} output>", "exec")
-        self._upd_code = (compile(self._upd_src, f"<{self.name} update>", "exec")
-                          if self._upd_src else None)
-        self._params, self._out, self._upd = _UNBOUND, None, None
+    def _forget(self) -> None:
+        """Drop the compiled code and functions (made again on the next call)."""
+        self._out_code: CodeType | None = None
+        self._upd_code: CodeType | None = None
+        self._params: object = _UNBOUND     # the dictionary _out, _upd were made for
+        self._out: Callable | None = None
+        self._upd: Callable | None = None
+
+    def _compiled(self) -> tuple[CodeType, CodeType | None]:
+        """The code of the output and update functions, compiled on first use."""
+        if self._out_code is None:
+            self._out_code = compile(self._out_src, f"<{self.name} output>", "exec")
+            self._upd_code = (compile(self._upd_src, f"<{self.name} update>", "exec")
+                              if self._upd_src else None)
+        return self._out_code, self._upd_code
 
     def _bind(self, params: dict) -> None:
         """Compile the functions with the constants of ``params``."""
-        if self._out_code is None:
-            self._compile()
+        out_code, upd_code = self._compiled()
         ns = dict(MATH)
         ns.update(self.code.setup(params))
-        exec(self._out_code, ns)  # noqa: S102 - our own template
-        if self._upd_code is not None:
-            exec(self._upd_code, ns)  # noqa: S102
+        exec(out_code, ns)  # noqa: S102 - our own template
+        if upd_code is not None:
+            exec(upd_code, ns)  # noqa: S102
         self._out, self._upd = ns["_out"], ns.get("_upd")
         self._params = params
 
@@ -208,8 +219,7 @@ class BlockFunctions:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._out_code = self._upd_code = None
-        self._params, self._out, self._upd = _UNBOUND, None, None
+        self._forget()
 
     def __repr__(self) -> str:
         return f"BlockFunctions({self.name!r})"

@@ -176,15 +176,16 @@ def _replacements() -> dict[types.CodeType, tuple[Callable, str | None]]:
 
 def _portable(fn: object) -> object:
     """``fn``, or what replaces it if python-control made it."""
-    code = getattr(fn, "__code__", None)
-    entry = _replacements().get(code) if code is not None else None
+    if not isinstance(fn, types.FunctionType):
+        return fn
+    entry = _replacements().get(fn.__code__)
     if entry is None:
         return fn
     make, var = entry
     if var is None:
         return make
-    cell = fn.__closure__[code.co_freevars.index(var)]   # type: ignore[attr-defined]
-    return make(cell.cell_contents)
+    cells = dict(zip(fn.__code__.co_freevars, fn.__closure__ or (), strict=True))
+    return make(cells[var].cell_contents)
 
 
 #: The attributes a system's state starts with.
@@ -204,7 +205,7 @@ def _reduce_system(system: ct.NonlinearIOSystem):
     for attr in ("updfcn", "outfcn"):
         if attr in state:
             state[attr] = _portable(state[attr])
-    return copyreg.__newobj__, (type(system),), state
+    return copyreg.__newobj__, (type(system),), state   # type: ignore[attr-defined]
 
 
 _OWN_PICKLING = ("__reduce__", "__reduce_ex__", "__getstate__", "__setstate__")

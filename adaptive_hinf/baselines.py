@@ -364,7 +364,7 @@ def certainty_equivalence_controller(regressor: Regressor, P: ArrayLike, *, kd: 
 
 # --- sliding mode ---------------------------------------------------------------------
 
-def _smc_constants(evaluate: Callable, BtP: np.ndarray, keys: dict, params: dict) -> dict:
+def _smc_constants(evaluate, BtP: np.ndarray, keys: dict, params: dict) -> dict:
     """The constants of :func:`sliding_mode_controller` (its ``setup``)."""
     consts = _s_consts(BtP)
     consts.update({"k_eval": evaluate, "k_fail": _singular("b(X)"),
