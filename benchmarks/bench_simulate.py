@@ -43,6 +43,14 @@ with the same solver settings (medians of ``--repeat`` interleaved runs), and th
 cost of one evaluation of the fused right-hand side is timed (``timeit``: one call
 at each of 200 states of the trajectory, median of 9 rounds interleaved over the
 loops) against the toolbox-only loop's.
+
+A section on the plants of one's own (alone with ``--own-plants-only``): a
+pendulum arm with a changing payload written as plain module-level Python
+``f(X, t)``, ``g(X, t)`` and bounds (the plant of notebook 08, section 6), and
+every gallery task, each run by ``simulate`` on its Python right-hand side
+(``integrator='odeint'``) and compiled (``integrator='numba'``, compiled
+beforehand; the compile time is reported apart), medians of ``--repeat``
+interleaved runs and their ratio.
 """
 
 from __future__ import annotations
@@ -258,10 +266,15 @@ def main():
                     help="use the compiled loops already cached (default: a fresh cache)")
     ap.add_argument("--no-composition", action="store_true",
                     help="leave out the section on python-control blocks in the loop")
+    ap.add_argument("--own-plants-only", action="store_true",
+                    help="run the section on a user's plant and the gallery tasks alone")
     args = ap.parse_args()
     names = args.scenario or list(ah.paper.SCENARIOS)
     if args.composition_only:
         composition(args.repeat)
+        return
+    if args.own_plants_only:
+        own_plants(args.repeat, args.keep_cache)
         return
 
     ways = _ways()
@@ -357,6 +370,92 @@ def main():
     if not args.no_composition:
         print()
         composition(args.repeat)
+    if NUMBA:
+        print()
+        own_plants(args.repeat, keep_cache=True)
+
+
+# --- a plant of one's own, and the gallery, compiled against the Python path ---
+
+# numba compiles what the functions read: floats at module level, not a dict
+ARM_INERTIA, ARM_MOMENT, ARM_REACH, ARM_FRICTION, GRAVITY = 0.02, 0.05, 0.4, 0.05, 9.81
+ARM_I_NOM = ARM_INERTIA + 0.5 * ARM_REACH ** 2
+ARM_I_MAX = ARM_INERTIA + 0.6 * ARM_REACH ** 2
+ARM_THETA0 = (-(ARM_MOMENT + 0.5 * ARM_REACH) * GRAVITY / ARM_I_NOM, -ARM_FRICTION / ARM_I_NOM)
+
+
+def arm_payload(t):
+    return 0.5 + 0.1 * math.sin(0.5 * t)
+
+
+def arm_f(X, t):
+    inertia = ARM_INERTIA + arm_payload(t) * ARM_REACH * ARM_REACH
+    torque = (ARM_MOMENT + arm_payload(t) * ARM_REACH) * GRAVITY
+    return -(torque * math.sin(X[0]) + ARM_FRICTION * X[1]) / inertia
+
+
+def arm_g(X, t):
+    return 1.0 / (ARM_INERTIA + arm_payload(t) * ARM_REACH * ARM_REACH)
+
+
+def arm_L(X):
+    return abs(ARM_THETA0[0] * math.sin(X[0]) + ARM_THETA0[1] * X[1])
+
+
+def arm_phi(X):
+    return np.array([math.sin(X[0]), X[1]])
+
+
+def arm_b(X):
+    return 1.0 / ARM_I_MAX
+
+
+def arm_scenario():
+    """The pendulum arm of notebook 08, section 6, as a loop of plain Python functions."""
+    K = ah.design.hurwitz_gain(2, [-2.0, -3.0])
+    A, (_, B) = ah.design.closed_loop_matrix(K), ah.design.companion(2)
+    P = ah.design.solve_riccati_inequality(A, B, 100.0 * np.eye(2), 0.5, 0.25)
+    loop = ah.closed_loop(
+        plant=ah.control_affine_plant(arm_f, arm_g, n=2),
+        reference=ah.sinusoid_reference(0.8, 0.5, 2),
+        disturbance=ah.sinusoid_disturbance(0.5, 3.0),
+        controller=ah.hinf_controller(ah.UncertaintyBounds(arm_L, arm_phi, arm_b, 2), K, P,
+                                      r=0.25),
+        adaptation=ah.adaptation_law(1.0))
+    return loop, ah.initial_state(loop, {"plant": [0.2, 0.0]}), 20.0
+
+
+def own_plants(repeat, keep_cache=False):
+    """A user's plant and every gallery task: Python path against compiled."""
+    if not keep_cache:
+        os.environ["ADAPTIVE_HINF_CACHE"] = tempfile.mkdtemp(prefix="ah_bench_cache_")
+    loops = {"own plant (plain Python)": arm_scenario()}
+    for name in ah.gallery.SCENARIOS:
+        s = ah.gallery.scenario(name)
+        loops[f"gallery: {name}"] = (s.system, s.initial_state, s.T)
+    print("A plant of one's own and the gallery tasks: median wall time [s] of whole calls "
+          f"over {repeat} interleaved runs, Python right-hand side (odeint) against compiled "
+          "(numba)")
+    print(f"{'loop':34s} {'compile':>8s} {'python':>8s} {'numba':>8s} {'ratio':>6s} "
+          f"{'max|diff|':>9s}")
+    for label, (system, x0, T) in loops.items():
+        tp = np.linspace(0.0, T, 2001)
+        first = ah.simulate(system, tp, x0, integrator="numba")
+        if first.integrator != "numba":
+            print(f"{label:34s} not compiled")
+            continue
+        times: dict = {"odeint": [], "numba": []}
+        last = {}
+        for _ in range(repeat):
+            for integ in times:
+                start = time.perf_counter()
+                last[integ] = ah.simulate(system, tp, x0, integrator=integ)
+                times[integ].append(time.perf_counter() - start)
+        med = {k: statistics.median(v) for k, v in times.items()}
+        diff = float(np.abs(last["numba"].states - last["odeint"].states).max())
+        print(f"{label:34s} {first.compile_time_s:8.2f} {med['odeint']:8.3f} "
+              f"{med['numba']:8.3f} {med['odeint'] / med['numba']:6.1f} {diff:9.1e}",
+              flush=True)
 
 
 # --- python-control's blocks in the loop ------------------------------------
