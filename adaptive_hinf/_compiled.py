@@ -196,10 +196,11 @@ _LIBRARIES = frozenset({"numpy", "scipy", "numba", "math", "cmath", "builtins"})
 def _python_function(value) -> types.FunctionType | None:
     """The plain Python function to compile for ``value``, or None: a
     function or lambda not from a library numba knows, the function of a
-    :class:`~adaptive_hinf._codegen.ScalarFunction`, or a function standing
+    :class:`~adaptive_hinf._codegen.ScalarFunction` (not of a subclass that
+    does more when called, e.g. checks a domain first), or a function standing
     for a :func:`functools.partial` of one (:func:`_partial_function`)."""
     if isinstance(value, ScalarFunction):
-        return value._fn
+        return value._fn if type(value).__call__ is ScalarFunction.__call__ else None
     if isinstance(value, functools.partial):
         return _partial_function(value)
     if isinstance(value, types.FunctionType) and not _is_dispatcher(value):
