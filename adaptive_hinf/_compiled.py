@@ -23,9 +23,10 @@ callback, which gives
   Python function (a user's ``f(X, t)``, ``g(X, t)``, the bounds' ``L``,
   ``phi``, ``b`` and the ``evaluate`` combining them, a reference's or a
   disturbance's ``fun``, a :class:`~adaptive_hinf._codegen.ScalarFunction`
-  the fuser did not write out) given to ``numba.njit`` (:func:`jit_function`,
-  once per function object in the process), with the plain Python functions
-  it calls through its globals or closure variables compiled the same way.
+  the fuser did not write out, a :func:`functools.partial` of one) given to
+  ``numba.njit`` (:func:`jit_function`, once per function object in the
+  process), with the plain Python functions it calls through its globals or
+  closure variables compiled the same way.
 
 A block's declared stops (:attr:`BlockCode.stops
 <adaptive_hinf._codegen.BlockCode>`: ``b(X) <= 0`` in a controller, a state
