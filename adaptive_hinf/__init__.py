@@ -10,6 +10,7 @@ their adaptation laws, gain design, and the paper's two examples.
 
 from . import baselines, certificates, design, gallery, observers, paper, plotting, sweep
 from ._naming import SimulationError
+from ._symbolic import state_symbols
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
 from .adaptation import adaptation_law
 
@@ -104,6 +105,7 @@ __all__ = [
     "baselines", "random_disturbance", "chirp_disturbance",
     # one model, written once
     "PlantFamily", "Parameter", "TimeLaw", "sinusoid_law", "FAMILIES", "register_family",
+    "state_symbols",
 ]
 
 _CITATION = """\

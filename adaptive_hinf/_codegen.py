@@ -44,7 +44,7 @@ MATH_FUNCTIONS = ("sin", "cos", "tan", "exp", "log", "sqrt", "fabs", "tanh", "si
 MATH_CONSTANTS = {"pi": math.pi, "inf": math.inf}
 #: Names every template may use.
 MATH = {**{name: getattr(math, name) for name in MATH_FUNCTIONS}, **MATH_CONSTANTS,
-        "np": np, "float": float, "_array": np.array}
+        "np": np, "float": float, "_array": np.array, "_dot": np.dot}
 
 
 @dataclass(frozen=True)
@@ -101,7 +101,7 @@ _TOKEN = re.compile(r"\b(?:(u|x|y|dx)(\d+)|(X)|(k_\w+|_\w+))\b")
 def rename(template: str, mapping: Callable[[str, int | None, str], str]) -> str:
     """Rewrite the names of a template: ``mapping(kind, index, token)`` gives
     the new text for each ``u<i>``, ``x<i>``, ``y<i>``, ``dx<i>``, ``X``,
-    ``k_*`` and ``_*`` token."""
+    ``k_*`` and ``_*`` token (not the names of :data:`MATH`)."""
 
     def sub(m):
         if m.group(1):
@@ -109,6 +109,8 @@ def rename(template: str, mapping: Callable[[str, int | None, str], str]) -> str
         if m.group(3):
             return mapping("X", None, "X")
         tok = m.group(4)
+        if tok in MATH:             # the templates' own names (_array, _dot)
+            return tok
         return mapping("k" if tok.startswith("k_") else "tmp", None, tok)
 
     return _TOKEN.sub(sub, template)

@@ -282,6 +282,11 @@ def jit_function(fn: Callable) -> Any:
     return _jit(py, {}).dispatcher
 
 
+def _jit_or_none(fn: types.FunctionType | None, active: dict) -> _Jitted | None:
+    """:func:`_jit` of a function, None for none."""
+    return None if fn is None else _jit(fn, active)
+
+
 def _jit(fn: types.FunctionType, active: dict) -> _Jitted:
     if fn in active:                                # recursion
         return active[fn]
@@ -290,7 +295,7 @@ def _jit(fn: types.FunctionType, active: dict) -> _Jitted:
     hit = _JITTED.get(fn)
     if hit is not None and hit.fingerprint == fingerprint:
         active[fn] = hit
-        if all(_jit(_python_function(v), active) is hit.children[name]
+        if all(_jit_or_none(_python_function(v), active) is hit.children[name]
                for _, name, v in refs if name in hit.children):
             return hit
         del active[fn]
@@ -491,6 +496,8 @@ def _math_imports() -> str:
             continue                                   # float, ...
         else:
             module, attr = getattr(value, "__module__", None), getattr(value, "__name__", "")
+            if not isinstance(module, str):
+                continue
             try:
                 found = getattr(importlib.import_module(module), attr) is value
             except (ImportError, TypeError, ValueError, AttributeError):
@@ -508,8 +515,9 @@ def _foreign(parts: FusedParts) -> str | None:
     for b in parts.blocks:
         if b.kind == "foreign":
             # the block's own functions (python-control fills in defaults of its own)
-            own = (("updfcn", b.system.updfcn if b.system.nstates else None),
-                   ("outfcn", b.system.outfcn))
+            system: Any = b.system
+            own = (("updfcn", system.updfcn if system.nstates else None),
+                   ("outfcn", system.outfcn))
             fns = [f"{what} {getattr(fn, '__qualname__', repr(fn))}" for what, fn in own
                    if fn is not None and not getattr(fn, "__qualname__", "").startswith(
                        "NonlinearIOSystem.")]

@@ -64,6 +64,7 @@ from .design import (
     companion,
     solve_riccati_inequality,
 )
+from .models import TimeLaw
 from .plants import ControlAffinePlant
 
 if TYPE_CHECKING:
@@ -653,19 +654,19 @@ _GT_ALPHA = 6.75      # max ||theta(t)|| of the paper's theta(t), 6.731, rounded
 _FACTORY = f"{__name__}:comparison_scenario"
 
 
-def _bounded_multisine(seed: int, corner: float, components: int = 8):
-    """A non-periodic function of t with values in [-1, 1]: the mean of
-    ``components`` sinusoids with the frequencies and phases of
-    :func:`adaptive_hinf.random_disturbance`."""
+def _multisine_law(seed: int, corner: float, mean: float, amplitude: float,
+                   components: int = 8) -> TimeLaw:
+    """``mean + amplitude r(t)`` as a law, r a non-periodic function of t with
+    values in [-1, 1]: the mean of ``components`` sinusoids with the
+    frequencies and phases of :func:`adaptive_hinf.random_disturbance`."""
     from .signals import _multisine
 
     w, ph = _multisine(seed, corner, components, 10.0 * corner)
-    wl, pl = w.tolist(), ph.tolist()
-    sin, n = math.sin, float(components)
-
-    def r(t):
-        return sum(sin(a * t + b) for a, b in zip(wl, pl, strict=True)) / n
-    return r
+    terms = " + ".join(f"sin(w{k} * t + p{k})" for k in range(components))
+    coeffs = {**{f"w{k}": float(v) for k, v in enumerate(w)},
+              **{f"p{k}": float(v) for k, v in enumerate(ph)}}
+    return TimeLaw(f"mean + amplitude * (({terms}) / {float(components)!r})",
+                   "a bounded multisine", mean=mean, amplitude=amplitude, **coeffs)
 
 
 def _choice(value, allowed, what):
@@ -827,14 +828,11 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
         smc_alpha, smc_D = 0.5, 2.0
         plant_block = base.blocks["plant"]
         if variation == "random":
-            from .plants import cart_pendulum, paper_pole_mass
+            from .plants import cart_pendulum
 
-            r, m0 = _bounded_multisine(seed, omega), _CART_NOMINAL[0]
-
-            def pole_mass(t):
-                return mps * paper_pole_mass(t)
-            plant_block = cart_pendulum(cart_mass=lambda t: m0 + amplitude * r(t),
-                                        pole_mass=pole_mass)
+            plant_block = cart_pendulum(
+                cart_mass=_multisine_law(seed, omega, _CART_NOMINAL[0], amplitude),
+                pole_mass=paper.cart_masses(pole_mass_scale=mps)[1])
     else:
         amps = tuple(amplitude * a for a in _GT_AMPLITUDE)
         base = paper.genesio_tesi_scenario(theta_amplitude=amps,
@@ -850,11 +848,9 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
         if variation == "random":
             from .plants import genesio_tesi
 
-            rs = [_bounded_multisine(seed + i, omega) for i in range(3)]
-            m_, a_ = _GT_MEAN, amps
-            plant_block = genesio_tesi(a=lambda t: m_[0] + a_[0] * rs[0](t),
-                                       b=lambda t: m_[1] + a_[1] * rs[1](t),
-                                       c=lambda t: m_[2] + a_[2] * rs[2](t))
+            a, b, c = (_multisine_law(seed + i, omega, _GT_MEAN[i], amps[i])
+                       for i in range(3))
+            plant_block = genesio_tesi(a=a, b=b, c=c)
     adapt = base.blocks["adaptation"]
     if controller.startswith("theorem"):
         ctrl = base.blocks["controller"]
@@ -1294,7 +1290,8 @@ def _comparison_design_set(kw: dict, T: float, response=None) -> str:
     ``||theta(t)|| <= alpha``.  Theorem 2's bounds hold for every theta; the
     certainty-equivalence, feedback-linearising and linear H-infinity designs
     use no bounds."""
-    from .sweep import DEFAULT_NPOINTS, _masses_outside
+    from .plants import _masses_outside
+    from .sweep import DEFAULT_NPOINTS
 
     ctrl, cart = kw["controller"], kw["plant"] == "cart_pendulum"
     smc = ctrl == "sliding_mode"
@@ -1306,11 +1303,9 @@ def _comparison_design_set(kw: dict, T: float, response=None) -> str:
         from .plants import paper_pole_mass
 
         if kw["variation"] == "random":
-            r = _bounded_multisine(kw["seed"], kw["omega"])
-            wave = np.array([r(tk) for tk in t])
+            mc = _multisine_law(kw["seed"], kw["omega"], _CART_NOMINAL[0], kw["amplitude"])(t)
         else:
-            wave = np.sin(kw["omega"] * t)
-        mc = _CART_NOMINAL[0] + kw["amplitude"] * wave
+            mc = _CART_NOMINAL[0] + kw["amplitude"] * np.sin(kw["omega"] * t)
         mp = kw["pole_mass_scale"] * paper_pole_mass(t)
         masses = _masses_outside(t, mc, mp, _CART_M_MAX)
         if masses:

@@ -10,6 +10,7 @@ The controllers of the paper know the plant only through three functions:
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -79,6 +80,12 @@ class UncertaintyBounds:
     description: str = ""
     evaluate: Callable[[np.ndarray], tuple[float, float, float]] | None = None
 
+    def __reduce__(self):
+        return _reduce_bounds(self)
+
+    def __setstate__(self, state):
+        _set_state(self, state)
+
     def __post_init__(self):
         if _any_expression(self.L, self.phi, self.b):
             _expressions_to_template(self)
@@ -93,10 +100,7 @@ class UncertaintyBounds:
             raise ValueError(f"description must be a string, got {self.description!r}")
         if self.evaluate is None:
             L, phi, b = self.L, self.phi, self.b
-
-            def evaluate(X):
-                ph = phi(X)
-                return L(X), float(np.dot(ph, ph)), b(X)
+            evaluate = functools.partial(_combined, L, phi, b)
 
             if all(_is_numba(fn) for fn in (L, phi, b)):
                 # numba functions: so is their combination, which a compiled
@@ -110,8 +114,30 @@ class UncertaintyBounds:
                 evaluate = numba.njit(combined)
 
             object.__setattr__(self, "evaluate", evaluate)
+            object.__setattr__(self, "_evaluate_made", True)
         elif not callable(self.evaluate):
             raise ValueError("UncertaintyBounds.evaluate must be callable")
+
+
+def _combined(L, phi, b, X):
+    """``(L(X), ||phi(X)||^2, b(X))`` from the three functions (what the
+    controllers read when no ``evaluate`` is given)."""
+    ph = phi(X)
+    return L(X), float(np.dot(ph, ph)), b(X)
+
+
+def _reduce_bounds(self):
+    """Pickle as the arguments that rebuild the bounds (the ``evaluate`` made
+    from L, phi, b is made again), with what the expressions left."""
+    evaluate = None if getattr(self, "_evaluate_made", False) else self.evaluate
+    state = {k: v for k, v in vars(self).items() if k == "expressions"}
+    return (UncertaintyBounds, (self.L, self.phi, self.b, self.n_params, self.description,
+                                evaluate), state or None)
+
+
+def _set_state(self, state):
+    for key, value in state.items():
+        object.__setattr__(self, key, value)
 
 
 def _any_expression(L, phi, b) -> bool:
@@ -142,7 +168,7 @@ def _expressions_to_template(self) -> None:
     body = scalar_function("bounds_terms", [("L", self.L), *[(f"phi{i}", e)
                                                             for i, e in enumerate(phi)],
                                             ("b", self.b)], X, t).body
-    made = template_bounds("symbolic", p, body, description=self.description)
+    made = template_bounds("symbolic", int(p), body, description=self.description)
     for fname in ("L", "phi", "b", "evaluate"):
         object.__setattr__(self, fname, getattr(made, fname))
     object.__setattr__(self, "expressions", {"L": items[0], "phi": phi, "b": items[-1]})

@@ -76,7 +76,7 @@ from .plants import (
     mass_spring_damper,
     van_der_pol,
 )
-from .references import drive_reference, function_reference, sinusoid_reference
+from .references import drive_reference, sinusoid_reference
 from .signals import sinusoid_disturbance, zero_disturbance
 
 __all__ = ["SCENARIOS", "scenario", "mass_spring_damper_task", "van_der_pol_task",
@@ -207,18 +207,6 @@ def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, b
     return Scenario(name=name, system=system, initial_state=x0_full, T=float(T),
                     error_components=(0,), blocks=blocks, design=design,
                     description=description.format(rho=rho), recipe=recipe)
-
-
-def _sinusoid_offset(offset, amplitude, w, n):
-    """yr = offset + amplitude sin(w t) and its derivatives up to order n."""
-    def fun(t):
-        s, c = math.sin(w * t), math.cos(w * t)
-        out = [offset + amplitude * s]
-        for k in range(1, n + 1):
-            base = (c, -s, -c, s)[(k - 1) % 4]
-            out.append(amplitude * w ** k * base)
-        return out
-    return fun
 
 
 # --- mass-spring-damper ------------------------------------------------------------
@@ -385,7 +373,7 @@ def magnetic_levitation_task(
     return _theorem1(
         "magnetic_levitation", given, plant=plant,
         bounds=magnetic_levitation_bounds(inductance_min=0.009, compensation=0.01),
-        reference=function_reference(_sinusoid_offset(-0.05, -0.005, 1.0, 2), 2),
+        reference=sinusoid_reference(-0.005, 1.0, 2, offset=-0.05),
         disturbance=zero_disturbance(), n=2, theta=plant.theta,
         box=[(-0.08, -0.03), (-0.2, 0.2)],
         description="magnetic levitation (current input), Theorem 1, rho = {rho:g}",

@@ -42,12 +42,15 @@ import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction
 from ._naming import SimulationError, check_finite, check_positive
+
+if TYPE_CHECKING:
+    from .plants import ControlAffinePlant
 
 __all__ = ["TimeLaw", "Parameter", "PlantFamily", "sinusoid_law", "FAMILIES",
            "register_family"]
@@ -477,9 +480,7 @@ class PlantFamily:
             if isinstance(v, TimeLaw):
                 names = {c: f"{p.name}__{c}" for c in v.coefficients}
                 if literal:
-                    lines.append(f"{p.name} = " + _IDENT.sub(
-                        lambda m, v=v: repr(v.coefficients[m.group(1)])
-                        if m.group(1) in v.coefficients else m.group(1), v.expression))
+                    lines.append(f"{p.name} = {v.template(_literals(v.coefficients))}")
                 else:
                     params += list(names.values())
                     args += list(v.coefficients.values())
@@ -496,7 +497,7 @@ class PlantFamily:
         return ScalarFunction(f"{self.name}_fg", tuple(params), ("f", "g"), body), tuple(args)
 
     def plant(self, *, name: str = "plant", states: Sequence[str] | None = None,
-              **values: Any):
+              **values: Any) -> ControlAffinePlant:
         """A :class:`~adaptive_hinf.ControlAffinePlant` of this family.
 
         Parameters
@@ -528,6 +529,11 @@ class PlantFamily:
         if self.design_set is None:
             return ""
         return self.design_set(dict(values), T, **bound_values)
+
+
+def _literals(coefficients: dict[str, float]) -> dict[str, str]:
+    """Each coefficient's name mapped to its value written as a literal."""
+    return {k: repr(float(v)) for k, v in coefficients.items()}
 
 
 def _theta(theta: Callable, values: dict, t: float) -> np.ndarray:

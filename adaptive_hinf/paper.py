@@ -14,6 +14,7 @@ designed from ``A^T P + P A = -I`` because the printed one is not symmetric.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import warnings
 from collections.abc import Callable
@@ -86,7 +87,13 @@ class Scenario:
     recipe : tuple of (str, dict)
         What rebuilds the scenario: the factory as ``'module:function'`` and
         its keyword arguments, plain picklable values (see :meth:`Scenario.rebuild`).
-        Studies send the recipe, not the blocks, to worker processes.
+        Studies send the recipe, not the blocks, to worker processes.  A
+        scenario built from blocks has none: studies then send the scenario
+        itself (it pickles) and vary its blocks' parameters and its plant's
+        initial state (:meth:`Scenario.varied`).
+    params : dict
+        python-control parameter values (``'<block>.<name>'``) that override
+        the blocks' own in :meth:`Scenario.simulate` (empty: the blocks' own).
 
     Examples
     --------
@@ -110,6 +117,54 @@ class Scenario:
     design: dict = field(default_factory=dict)
     description: str = ""
     recipe: tuple = ("", {})
+    params: dict = field(default_factory=dict)
+
+    def parameter_names(self) -> list[str]:
+        """What :meth:`varied` (and a study of a scenario without a recipe) can
+        change: the loop's python-control parameters and ``'initial_state'``."""
+        return list(self.system.params) + ["initial_state"]
+
+    def varied(self, **values: Any) -> Scenario:
+        """The same loop with other parameter values and plant initial state.
+
+        Parameters
+        ----------
+        **values
+            python-control parameters of the loop by their names (e.g.
+            ``**{'adaptation.gamma': 2.0}``: see :meth:`parameter_names`), and
+            ``initial_state``, the plant's initial state.
+
+        Returns
+        -------
+        Scenario
+            Sharing the blocks; its ``params`` hold the new values.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+        >>> v = s.varied(**{"adaptation.gamma": 2.0}, initial_state=[0.1, 0.0])
+        >>> v.params, v.initial_state[:2]
+        ({'adaptation.gamma': 2.0}, array([0.1, 0. ]))
+        """
+        known = set(self.system.params)
+        unknown = [k for k in values if k not in known and k != "initial_state"]
+        if unknown:
+            raise ValueError(f"scenario {self.name!r} has no parameter(s) {unknown}; "
+                             f"it has {self.parameter_names()}")
+        params = {**self.params}
+        for key, value in values.items():
+            if key != "initial_state":
+                params[key] = check_finite(value, key)
+        x0 = self.initial_state.copy()
+        if "initial_state" in values:
+            n = self.blocks["plant"].nstates
+            X0 = as_real_array(values["initial_state"], "initial_state").reshape(-1)
+            if X0.shape != (n,) or not np.all(np.isfinite(X0)):
+                raise ValueError(f"initial_state must be the plant's {n} finite states, "
+                                 f"got {values['initial_state']!r}")
+            x0[:n] = X0
+        return dataclasses.replace(self, initial_state=x0, params=params)
 
     def rebuild(self, **changes: Any) -> Scenario:
         """A new scenario from ``recipe``, with ``changes`` to its keyword
@@ -146,6 +201,8 @@ class Scenario:
             if X0.shape != (n,):
                 raise ValueError(f"X0 must hold the plant's {n} states, got {X0.size}")
             x0[:n] = X0
+        if self.params:
+            solver_options = {"params": dict(self.params), **solver_options}
         return simulate(self.system, np.linspace(0.0, T, DEFAULT_NPOINTS), x0,
                         **solver_options)
 
@@ -561,7 +618,7 @@ def _gt_paper() -> Scenario:
 
 
 #: The six scenarios of the reproduction, by name.
-SCENARIOS = {
+SCENARIOS: dict[str, Callable[[], Scenario]] = {
     "cart_pendulum_case1_rho1": functools.partial(cart_pendulum_scenario, 1, 1.0),
     "cart_pendulum_case1_rho0.3": functools.partial(cart_pendulum_scenario, 1, 0.3),
     "cart_pendulum_case2_rho1": functools.partial(cart_pendulum_scenario, 2, 1.0),

@@ -143,6 +143,8 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
                            + [f"_f, _g = k_fg(X, t{''.join(', ' + c for c in call)})",
                               f"dx{n - 1} = _f + _g * u0 + u1"])
         plant = cls.__new__(cls)
+        f: Any
+        g: Any
         if any(callable(a) for a in args):
             f = _Evaluated(fg, args, 0, family.stops)
             g = _Evaluated(fg, args, 1, family.stops)
@@ -439,7 +441,8 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
         Gravitational acceleration (m/s^2), default 9.8.
     cart_mass, pole_mass : TimeLaw, callable or float, optional
         ``m_c(t)`` and ``m_p(t)`` (kg); default the profiles of Sect. 4.1,
-        :data:`~adaptive_hinf.plants.PAPER_CART_MASS` and :data:`~adaptive_hinf.plants.PAPER_POLE_MASS`.  A
+        :data:`~adaptive_hinf.plants.PAPER_CART_MASS` and
+        :data:`~adaptive_hinf.plants.PAPER_POLE_MASS`.  A
         :class:`~adaptive_hinf.TimeLaw` is written into the plant's template
         (so the loop compiles); a plain function of t is called.
 
@@ -534,7 +537,7 @@ def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
     given = [v is not None for v in (a, b, c)]
     if any(given) and not all(given):
         raise ValueError("give all of a, b, c, or none (for theta(t) of Sect. 4.2)")
-    values = {} if not any(given) else {"a": a, "b": b, "c": c}
+    values: dict[str, Any] = {} if not any(given) else {"a": a, "b": b, "c": c}
     return GENESIO_TESI.plant(name=name, **values)
 
 
@@ -882,8 +885,8 @@ magnetic_levitation_coefficient.law = MAGNETIC_LEVITATION_COEFFICIENT  # type: i
 
 
 def _ball_at_coil(t: float, X) -> str:
-    return (f"the ball touches the coil face (gap y = -x1 = {-X[0]!r} m <= 0) at t = {t!r} s: "
-            "the model holds for gaps y > 0")
+    return (f"the ball touches the coil face (gap y = -x1 = {-float(X[0])!r} m <= 0) at "
+            f"t = {float(t)!r} s: the model holds for gaps y > 0")
 
 
 def _levitation_theta(values: dict, t: float) -> np.ndarray:
@@ -1342,8 +1345,8 @@ def chaotic_gyro(*, alpha2: TimeLaw | Callable[[float], float] | float = 100.0,
 
 
 def _gyro_beyond_pi(t: float, X) -> str:
-    return (f"the gyro's angle x1 = {X[0]!r} rad at t = {t!r} s is at or beyond +-pi, "
-            "where its model is singular")
+    return (f"the gyro's angle x1 = {float(X[0])!r} rad at t = {float(t)!r} s is at or "
+            "beyond +-pi, where its model is singular")
 
 
 #: The nominal coefficients of the gyro (Chen 2002), which its bounds take as known.

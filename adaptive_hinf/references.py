@@ -45,19 +45,22 @@ def _check_order(n) -> int:
     return int(n)
 
 
-def _sinusoid_constants(kA: str, kw: str, kp: str, n: int, params: dict) -> dict:
+def _sinusoid_constants(kA: str, kw: str, kp: str, n: int, params: dict,
+                        ko: str | None = None) -> dict:
     """The constants of :func:`sinusoid_reference` (its ``setup``)."""
     amp, om = params[kA], params[kw]
     consts = {"k_w": om, "k_ph": params[kp]}
+    if ko is not None:
+        consts["k_off"] = params[ko]
     for k in range(n + 1):   # d^k/dt^k sin = sin, cos, -sin, -cos, ...
         consts[f"k_c{k}"] = (-1.0 if k % 4 >= 2 else 1.0) * amp * om ** k
     return consts
 
 
 def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
-                       phase: float = 0.0, name: str = "reference"
+                       phase: float = 0.0, offset: float = 0.0, name: str = "reference"
                        ) -> ct.NonlinearIOSystem:
-    """Sinusoidal reference ``yr(t) = amplitude sin(frequency t + phase)``.
+    """Sinusoidal reference ``yr(t) = offset + amplitude sin(frequency t + phase)``.
 
     Parameters
     ----------
@@ -69,6 +72,9 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
         Plant order: the block outputs ``yr`` and its derivatives up to order n.
     phase : float, optional
         Phase (rad), default 0.
+    offset : float, optional
+        Constant added to ``yr`` (units of the plant output), default 0
+        (a parameter of the block only when given).
     name : str, optional
         Block name, default ``'reference'``.
 
@@ -76,7 +82,8 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
     -------
     control.NonlinearIOSystem
         No inputs or states; outputs ``yr[0]``..``yr[n]``; parameters
-        ``'<name>.amplitude'``, ``'<name>.frequency'``, ``'<name>.phase'``.
+        ``'<name>.amplitude'``, ``'<name>.frequency'``, ``'<name>.phase'``
+        (and ``'<name>.offset'`` when an offset is given).
 
     Examples
     --------
@@ -94,14 +101,19 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
     A = check_finite(amplitude, "amplitude")
     w = check_positive(frequency, "frequency")
     ph = check_finite(phase, "phase")
+    off = check_finite(offset, "offset")
     check_name(name)
-    keys = param_keys(name, ["amplitude", "frequency", "phase"])
-    kA, kw, kp = keys["amplitude"], keys["frequency"], keys["phase"]
-    setup = functools.partial(_sinusoid_constants, kA, kw, kp, n)
+    keys = param_keys(name, ["amplitude", "frequency", "phase", "offset"])
+    kA, kw, kp, ko = keys["amplitude"], keys["frequency"], keys["phase"], keys["offset"]
+    params = {kA: A, kw: w, kp: ph}
+    if off != 0.0:
+        params[ko] = off
+    setup = functools.partial(_sinusoid_constants, kA, kw, kp, n, ko=ko if off else None)
     output = "_arg = k_w * t + k_ph\n_s = sin(_arg)\n_c = cos(_arg)\n" + "\n".join(
-        f"y{k} = k_c{k} * {'_s' if k % 2 == 0 else '_c'}" for k in range(n + 1))
+        f"y{k} = {'k_off + ' if k == 0 and off else ''}k_c{k} * "
+        f"{'_s' if k % 2 == 0 else '_c'}" for k in range(n + 1))
     return _block(BlockCode(0, n + 1, 0, setup, output, feedthrough=False), name,
-                  outputs=reference_names(n), params={kA: A, kw: w, kp: ph})
+                  outputs=reference_names(n), params=params)
 
 
 def function_reference(fun: Callable[[float], ArrayLike], n: int, *,

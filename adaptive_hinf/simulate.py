@@ -69,11 +69,16 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
       right-hand side compiled by numba, called by LSODA with no Python in
       between; compiled once per loop structure and cached on disk across
       processes (``$ADAPTIVE_HINF_CACHE``, default ``~/.cache/adaptive_hinf``),
-      the one-time cost in ``compile_time_s``.  The paper's blocks compile,
-      and so do a user's ``f``, ``g``, ``L``, ``phi``, ``b`` written as numba
-      functions; a Python function or a foreign python-control block in the
-      loop gives ``odeint`` on the Python right-hand side, with a warning
-      saying which block (also in ``response.note``).  Compiled arithmetic may
+      the one-time cost in ``compile_time_s``.  Every block of the toolbox
+      compiles (its arithmetic is a template), and so do a user's plain
+      Python ``f``, ``g``, ``L``, ``phi``, ``b`` and the functions of
+      :func:`~adaptive_hinf.function_reference` and
+      :func:`~adaptive_hinf.function_disturbance` where numba can compile
+      them (with the functions they call; such a loop is compiled in each
+      process, numba's disk cache does not hold it); where it cannot, or for
+      a foreign python-control block, ``odeint`` runs on the Python
+      right-hand side with a one-line warning naming the block, the function
+      and numba's reason (also in ``response.note``).  Compiled arithmetic may
       round differently in the last bits (math library, no fused
       operations), so its trajectory is the Python one's to the solver's
       accuracy, not to the bit.

@@ -25,6 +25,15 @@ The factory must be importable where the runs execute (a function of a module
 on the workers' path, not one defined in a notebook cell, for worker processes
 that are spawned rather than forked and for dask).
 
+A scenario built from blocks, with no recipe (a plant of one's own wired with
+:func:`adaptive_hinf.closed_loop` into a ``Scenario``), needs no factory: the
+scenario itself is pickled to the workers and each run varies it
+(:meth:`adaptive_hinf.paper.Scenario.varied`): the loop's python-control
+parameters by name (``'adaptation.gamma'``, ``'controller.delta1'``, ...) and
+the plant's ``initial_state``.  Its functions must pickle (defined with ``def``
+at module level, or given as expressions); with worker processes that are
+spawned, or with dask, the module that defines them must be importable there.
+
 With ``out=PATH`` every record is appended to a JSON-lines file as its run
 finishes; ``resume=True`` runs only the missing ones.
 """
@@ -47,8 +56,9 @@ from collections import deque
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
+import control as ct
 import numpy as np
 
 from .simulate import DEFAULT_NPOINTS, tracking_error
@@ -312,6 +322,7 @@ class _Task:
     T: float | None
     check: Callable | None = None
     max_evaluations: int = DEFAULT_MAX_EVALUATIONS
+    scenario: Any = None          # a scenario without a recipe: varied, not rebuilt
 
 
 def _factory(name: str) -> Callable:
@@ -361,7 +372,8 @@ def _run_inner(task: _Task) -> dict:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            scenario = _factory(task.factory)(**task.kwargs)
+            scenario = (task.scenario.varied(**task.kwargs) if task.scenario is not None
+                        else _factory(task.factory)(**task.kwargs))
         except Exception as exc:   # noqa: BLE001 - an infeasible design, recorded
             rec.update(feasible=False, message=f"{type(exc).__name__}: {exc}")
             return rec
@@ -663,18 +675,30 @@ def _as_scenario(scenario: Scenario | str) -> Scenario:
     if not isinstance(scenario, paper.Scenario):
         raise ValueError(f"scenario must be a paper.Scenario or the name of one of "
                          f"paper.SCENARIOS, got {type(scenario).__name__}")
-    factory, kwargs = scenario.recipe
-    if not factory:
-        raise ValueError(f"scenario {scenario.name!r} has no recipe (factory and keyword "
-                         "values) to rebuild it from in a worker; sweeps need one")
+    if not scenario.recipe[0] and not isinstance(scenario.system, ct.InterconnectedSystem):
+        raise ValueError(f"scenario {scenario.name!r} has neither a recipe (factory and "
+                         "keyword values) to rebuild it from in a worker nor a loop (an "
+                         "InterconnectedSystem) to vary; sweeps need one of them")
     return scenario
+
+
+#: The factory of a scenario without a recipe (built from blocks): its runs
+#: are the scenario itself, pickled to the workers and varied there.
+OWN_LOOP = ""
 
 
 def _signature(factory: str) -> inspect.Signature:
     return inspect.signature(_factory(factory))
 
 
-def _check_names(names, factory: str, what: str) -> None:
+def _check_names(names, factory: str, what: str, scenario: Scenario | None = None) -> None:
+    if factory == OWN_LOOP and scenario is not None:
+        known = scenario.parameter_names()
+        for name in names:
+            if name not in known:
+                raise ValueError(f"unknown name {name!r} in {what}: scenario "
+                                 f"{scenario.name!r} (built from blocks) varies {known}")
+        return
     params = _signature(factory).parameters
     var_kw = any(p.kind is p.VAR_KEYWORD for p in params.values())
     for name in names:
@@ -722,14 +746,19 @@ def _check_executor(executor, workers):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
 
 
-def _nominal(factory: str, base: dict, name: str):
+def _nominal(factory: str, base: dict, name: str, scenario: Scenario | None = None):
     if name in base:
         return base[name]
+    if factory == OWN_LOOP and scenario is not None:
+        if name == "initial_state":
+            return scenario.initial_state[:scenario.blocks["plant"].nstates].tolist()
+        return scenario.params.get(name, scenario.system.params.get(name))
     p = _signature(factory).parameters.get(name)
     return None if p is None or p.default is p.empty else p.default
 
 
-def _perturbation_table(factory: str, base: dict, perturb) -> dict:
+def _perturbation_table(factory: str, base: dict, perturb,
+                        scenario: Scenario | None = None) -> dict:
     if perturb is not None and not isinstance(perturb, Mapping):
         raise ValueError(f"perturb must be a dict {{name: distribution}}, got "
                          f"{type(perturb).__name__}")
@@ -738,7 +767,7 @@ def _perturbation_table(factory: str, base: dict, perturb) -> dict:
         raise ValueError(f"no default perturbations for scenarios of {factory}: pass "
                          "perturb={name: distribution} naming its keywords")
     table = dict(default or {})
-    _check_names(list(perturb or {}), factory, "perturb")
+    _check_names(list(perturb or {}), factory, "perturb", scenario)
     for name, dist in (perturb or {}).items():
         if dist is None:
             table.pop(name, None)
@@ -887,11 +916,11 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
     progress = _check_flag(progress, "progress")
     resume = _check_flag(resume, "resume")
     budget = _check_budget(max_evaluations)
-    table = _perturbation_table(factory, base, perturb)
+    table = _perturbation_table(factory, base, perturb, scenario)
     runs = []
     for child in np.random.SeedSequence(int(seed)).spawn(int(n)):
         runs.append({name: _draw(dist, name, _stream(child, name),
-                                 _nominal(factory, base, name))
+                                 _nominal(factory, base, name, scenario))
                      for name, dist in table.items()})
     header = {"kind": "monte_carlo", "factory": factory, "scenario": scenario.name,
               "base": _plain(base), "seed": int(seed), "n": int(n), "T": T,
@@ -942,7 +971,7 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
     if not isinstance(values, Mapping) or not values:
         raise ValueError(f"values must be a non-empty dict {{name: sequence of values}}, "
                          f"got {values!r}")
-    _check_names(list(values), factory, "the grid")
+    _check_names(list(values), factory, "the grid", scenario)
     for name, vals in values.items():
         if isinstance(vals, (str, bytes, Mapping)) or not hasattr(vals, "__iter__") \
                 or len(list(vals)) == 0:
@@ -1053,8 +1082,9 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
             with path.open("w") as fhead:
                 fhead.write(json.dumps(_encode({"format": _FORMAT, **header})) + "\n")
     check = _DESIGN_SETS.get(factory)
-    tasks = [_Task(i, factory, {**base, **runs[i]}, T, check, header["max_evaluations"])
-             for i in range(len(runs)) if i not in done]
+    own = scenario if factory == OWN_LOOP else None
+    tasks = [_Task(i, factory, {**base, **runs[i]}, T, check, header["max_evaluations"],
+                   own) for i in range(len(runs)) if i not in done]
     bar = _progress_bar(len(runs), len(done), progress, scenario.name)
     fh = path.open("a") if path is not None else None
 

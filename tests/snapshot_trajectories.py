@@ -1,6 +1,11 @@
 """Trajectories of every paper scenario and gallery task, for a before/after comparison."""
-import sys, warnings, numpy as np
+import sys
+import warnings
+
+import numpy as np
+
 import adaptive_hinf as ah
+
 out = {}
 names = [("paper", n) for n in ah.paper.SCENARIOS] + [("gallery", n) for n in ah.gallery.SCENARIOS]
 for kind, n in names:

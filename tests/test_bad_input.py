@@ -1623,3 +1623,91 @@ def test_certificates_of_a_baseline_need_theta_for_an_unnamed_plant(baseline_run
     loop = ah.closed_loop(**blocks)
     r2 = ah.simulate(loop, np.linspace(0.0, 0.5, 11), s.initial_state)
     refused(lambda: ah.certificates.check(loop, r2), "theta")
+
+
+# --- models: families, parameters, time laws, expressions ------------------------------
+
+def _family(**kw):
+    args = dict(name="arm", order=2, parameters=[ah.Parameter("k", 1.0)],
+                body="f = -k * X[0]\ng = 1.0")
+    args.update(kw)
+    return ah.PlantFamily(**args)
+
+
+@pytest.mark.parametrize("kwargs, names", [
+    (dict(name="an arm"), ("name",)),
+    (dict(order=0), ("order",)),
+    (dict(order=2.0), ("order",)),
+    (dict(parameters=[1.0]), ("parameters", "Parameter")),
+    (dict(body="f = 1.0"), ("f", "g")),
+    (dict(body="f = 1.0\ng = 1.0\nx + 1"), ("assign",)),
+    (dict(state_units=("m",)), ("state_units",)),
+    (dict(stops=(("X.sum() > 1", print),)), ("stop",)),
+    (dict(stops=(("X[0] > 1", "message"),)), ("message",)),
+])
+def test_plant_family_refuses(kwargs, names):
+    refused(lambda: _family(**kwargs), *names)
+
+
+def test_plant_family_plant_refuses_unknown_and_bad_values():
+    fam = _family(parameters=[ah.Parameter("k", 1.0, positive=True)])
+    refused(lambda: fam.plant(mass=1.0), "mass")
+    refused(lambda: fam.plant(k=-1.0), "k")
+    refused(lambda: fam.plant(k="1"), "k")
+    refused(lambda: fam.plant(name="a.b"), "name")
+
+
+@pytest.mark.parametrize("args, kwargs, names", [
+    (("t", 1.0), {}, ("name",)),
+    (("X", 1.0), {}, ("name",)),
+    (("sin", 1.0), {}, ("name",)),
+    (("_k", 1.0), {}, ("name",)),
+    (("k", float("nan")), {}, ("k",)),
+    (("k", "1.0"), {}, ("k",)),
+    (("k", -1.0), {"positive": True}, ("k",)),
+])
+def test_parameter_refuses(args, kwargs, names):
+    refused(lambda: ah.Parameter(*args, **kwargs), *names)
+
+
+@pytest.mark.parametrize("args, kwargs, names", [
+    ((1.0,), {}, ("expression",)),
+    (("t",), {"description": 3}, ("description",)),
+    (("a * t",), {}, ("a",)),
+    (("t.real",), {}, ("Attribute",)),
+    (("open(t)",), {}, ("open",)),
+    (("t ** k",), {"k": float("inf")}, ("k",)),
+    (("t",), {"sin": 1.0}, ("reserved",)),
+    (("(t",), {}, ("expression",)),
+])
+def test_time_law_refuses(args, kwargs, names):
+    refused(lambda: ah.TimeLaw(*args, **kwargs), *names)
+
+
+@pytest.mark.parametrize("args, names", [
+    ((float("nan"), 1.0, 1.0), ("mean",)),
+    ((0.0, "1", 1.0), ("amplitude",)),
+    ((0.0, 1.0, float("inf")), ("frequency",)),
+    ((0.0, 1.0, 1.0, None), ("phase",)),
+])
+def test_sinusoid_law_refuses(args, names):
+    refused(lambda: ah.sinusoid_law(*args), *names)
+
+
+def test_register_family_refuses_what_is_not_a_family():
+    refused(lambda: ah.register_family("cart_pendulum"), "family")
+
+
+@pytest.mark.parametrize("n", [0, -1, 1.5, True, "2"])
+def test_state_symbols_refuses(n):
+    pytest.importorskip("sympy")
+    refused(lambda: ah.state_symbols(n), "number of states")
+
+
+def test_expression_plants_and_bounds_refuse_foreign_symbols():
+    sp = pytest.importorskip("sympy")
+    X, t = ah.state_symbols(2)
+    y = sp.Symbol("y", real=True)
+    refused(lambda: ah.control_affine_plant(X[0] * y, 1, n=2), "y")
+    refused(lambda: ah.UncertaintyBounds(X[0], [X[1], X[0]], 1, n_params=1), "n_params")
+    refused(lambda: ah.control_affine_plant(X[0], 1, n=2, theta=3.0), "theta")

@@ -123,7 +123,7 @@ def no_numba_scipy():
     ("f", r"block 'plant': numba cannot compile its f, the Python function f_with_erf: "
           r"Unknown attribute 'erf' of type Module\(<module 'scipy\.special'"),
     ("phi", r"block 'controller': numba cannot compile the Python function erf_of that its "
-            r"eval \(UncertaintyBounds\.__post_init__\.<locals>\.evaluate\) calls: Unknown "
+            r"eval \(partial\(_combined\)\) calls: Unknown "
             r"attribute 'erf' of type Module\(<module 'scipy\.special'"),
 ])
 def test_a_function_numba_cannot_compile_gives_a_note_and_the_python_run(case, note,

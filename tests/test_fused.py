@@ -136,7 +136,8 @@ def test_generated_source_evaluates_each_block_once():
     assert "b3k_eval(" not in rhs_src and "b0k_fg(" not in rhs_src
     assert rhs_src.count("b3t_pp = ") == 1          # bounds once per call
     assert rhs_src.count("b0t_f, b0t_g") + rhs_src.count("b0t_f = ") == 1   # f and g once
-    assert rhs_src.count("sin(2.0 * (t))") == 1    # m_c(t) once
+    # m_c(t) = mean + amplitude sin(frequency t) once, its coefficients block constants
+    assert rhs_src.count("sin((b0k_cart_mass__frequency) * (t))") == 1
     assert "params" not in rhs_src                  # constants hoisted
 
 

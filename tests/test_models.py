@@ -309,3 +309,41 @@ def test_the_paper_scenarios_template_follows_the_values_not_the_function():
     s = ah.paper.cart_pendulum_scenario(cart_mass_amplitude=0.2)
     fused, why = fuse(s.system)
     assert why is None and "k_fg(" not in fused.source and "cart_mass" in fused.source
+
+
+# --- a sweep over a scenario built from blocks ---------------------------------------
+
+def _own_scenario():
+    plant = ah.control_affine_plant(user_f, user_g, n=2)
+    bounds = ah.UncertaintyBounds(user_L, user_phi, user_b, n_params=1)
+    K = [2.0, 2.0]
+    blocks = {"plant": plant, "reference": ah.sinusoid_reference(0.5, 1.0, 2),
+              "disturbance": ah.sinusoid_disturbance(0.2, 3.0),
+              "controller": ah.adaptive_controller(bounds, K, _lyapunov(K)),
+              "adaptation": ah.adaptation_law(0.5)}
+    loop = ah.closed_loop(**blocks)
+    return ah.paper.Scenario(name="own_arm", system=loop,
+                             initial_state=ah.initial_state(loop, {"plant": [0.3, 0.0]}),
+                             T=2.0, error_components=(0,), blocks=blocks)
+
+
+def test_a_scenario_built_from_blocks_sweeps_without_a_factory():
+    """No recipe, no module of one's own: the scenario is pickled to the workers and
+    each run varies its parameters and initial state; a run's record is that of
+    the varied scenario simulated here (the same computation: equal metrics)."""
+    s = _own_scenario()
+    perturb = {"adaptation.gamma": ah.sweep.Uniform(0.2, 2.0),
+               "initial_state": ah.sweep.Uniform([-0.2, -0.1], [0.2, 0.1])}
+    serial = ah.sweep.monte_carlo(s, 3, seed=4, perturb=perturb, progress=False)
+    pooled = ah.sweep.monte_carlo(s, 3, seed=4, perturb=perturb, progress=False, workers=2)
+    def same(rec):          # all but the wall time, which is the machine's
+        return {k: v for k, v in rec.items() if k != "wall_time_s"}
+    assert [same(r) for r in serial.records] == [same(r) for r in pooled.records]
+    rec = serial.records[1]
+    assert rec["success"], rec["message"]
+    values = {k: rec[k] for k in serial.parameters}
+    here = s.varied(**values)
+    m = here.metrics(here.simulate())
+    assert rec["max_abs_error_last_5s"] == m["max_abs_error_last_5s"]
+    with pytest.raises(ValueError, match="adaptation.gamma"):
+        ah.sweep.grid(s, {"gamma": [1.0]}, progress=False)
