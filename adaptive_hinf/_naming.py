@@ -152,3 +152,29 @@ def check_params(params, known) -> dict:
 class SimulationError(RuntimeError):
     """A simulation could not go on; the message names the time, the
     offending quantity and the state."""
+
+
+# --- functions of a user probed when a block is built ---------------------------------
+
+#: Errors a user's function may raise at one particular state without being wrong:
+#: a division by zero, an overflow, a math domain error (ValueError), a
+#: SimulationError of its own.  ValueErrors that speak of shapes
+#: (:data:`SHAPE_WORDS`) are mistakes of signature all the same (numpy's
+#: broadcasting, unpacking X).
+DOMAIN_ERRORS = (ArithmeticError, ValueError, SimulationError)
+SHAPE_WORDS = ("broadcast", "shape", "dimension", "not aligned", "unpack",
+               "array element with a sequence")
+
+
+def probe_states(n: int) -> tuple[np.ndarray, ...]:
+    """The states a user's function is tried at: 0, then two nonzero ones (a
+    function singular at 0 is tried again away from it)."""
+    return (np.zeros(n), np.full(n, 0.1), np.linspace(0.3, -0.2, n))
+
+
+def is_domain_error(exc: BaseException) -> bool:
+    """Whether ``exc`` is a domain error of the function at that state (not a
+    mistake of signature or shape)."""
+    return isinstance(exc, DOMAIN_ERRORS) and not (
+        isinstance(exc, ValueError) and not isinstance(exc, SimulationError)
+        and any(w in str(exc) for w in SHAPE_WORDS))

@@ -89,7 +89,7 @@ def _sympy() -> Any:
 # --- the symbols -------------------------------------------------------------
 
 def state_symbols(n: int) -> tuple[tuple[SympySymbol, ...], SympySymbol]:
-    """The states ``x1 ... xn`` and the time ``t``, as real sympy symbols.
+    """The states ``x1`` to ``xn`` and the time ``t``, as real sympy symbols.
 
     The states are numbered from 1 as in the paper; in the generated code the
     i-th of them is ``X[i-1]``.  sympy identifies a symbol by its name and

@@ -207,7 +207,7 @@ def template_bounds(name: str, n_params: int, body: str, *, description: str = "
     body : str
         Straight-line template of ``X`` (read as ``X[0]``, ...) assigning
         ``L``, ``phi0``, ..., ``phi{p-1}`` and ``b``, with the functions of
-        :mod:`math` the templates know.
+        ``math`` the templates know.
     description : str, optional
         Where the bound comes from.
     squared_norm : {'sum', 'dot'}, optional

@@ -32,6 +32,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._codegen import BlockCode, block_functions
+from ._naming import DOMAIN_ERRORS as _DOMAIN_ERRORS
+from ._naming import SHAPE_WORDS as _SHAPE_WORDS
 from ._naming import (
     SimulationError,
     check_name,
@@ -40,6 +42,7 @@ from ._naming import (
     reference_names,
     state_names,
 )
+from ._naming import probe_states as _test_states
 from .bounds import UncertaintyBounds
 from .design import (
     _as_gain,
@@ -201,21 +204,8 @@ def _floor(smoothing_floor, strict) -> float:
     return fl
 
 
-# Errors a bound may raise at one particular state without being wrong: a
-# division by zero, an overflow, a math domain error (ValueError), a
-# SimulationError of its own.  ValueErrors that speak of shapes are mistakes
-# of signature all the same (numpy's broadcasting, unpacking X).
-_DOMAIN_ERRORS = (ArithmeticError, ValueError, SimulationError)
-_SHAPE_WORDS = ("broadcast", "shape", "dimension", "not aligned", "unpack",
-                "array element with a sequence")
-
-
-def _test_states(n: int) -> tuple[np.ndarray, ...]:
-    """The states the bounds are tried at: 0, then two nonzero ones (a
-    function singular at 0 is tried again away from it)."""
-    return (np.zeros(n), np.full(n, 0.1), np.linspace(0.3, -0.2, n))
-
-
+# The errors a bound may raise at one particular state without being wrong, and
+# the states it is tried at, are _naming's (the plants are probed the same way).
 def _is_real_scalar(v) -> bool:
     return np.ndim(v) == 0 and np.asarray(v).dtype.kind in "iuf"
 

@@ -5,7 +5,7 @@ once, as a :class:`PlantFamily`: its parameters (values, their time laws,
 their units), ``f`` and ``g`` as one template, the conditions that leave the
 model's domain, the true ``theta(t)`` its default bounds refer to, units, the
 amplitude of its tasks' references and the check of the set its bounds were
-designed for.  From that description, :meth:`PlantFamily.plant` makes the
+designed for.  From that description, :meth:`~adaptive_hinf.PlantFamily.plant` makes the
 block (:class:`~adaptive_hinf.ControlAffinePlant`), whose own functions, the
 fused right-hand side and the compiled one all run the same template: a
 constant parameter is a block constant, a :class:`TimeLaw` is written into
@@ -100,7 +100,7 @@ class TimeLaw:
     ----------
     expression : str
         Arithmetic on ``t``, number literals, the coefficients' names and the
-        functions of :mod:`math` the templates know (``sin``, ``cos``,
+        functions of ``math`` the templates know (``sin``, ``cos``,
         ``exp``, ``tanh``, ``sqrt``, ...), e.g. ``'1 + 0.1 * sin(2 * t)'``.
     description : str, optional
         What the law describes, for the record.
@@ -359,7 +359,7 @@ class PlantFamily:
     body : str
         Straight-line template assigning ``f`` and ``g`` (one statement a
         line) from the states ``X[0]``, ..., ``X[n-1]``, the time ``t``, the
-        parameters by name and the functions of :mod:`math` the templates
+        parameters by name and the functions of ``math`` the templates
         know; temporaries are local names.
     theta : callable, optional
         ``theta(values, t) -> array``: the true parameter ``theta(t)`` that

@@ -28,6 +28,8 @@ from ._naming import (
     check_finite,
     check_name,
     check_positive,
+    is_domain_error,
+    probe_states,
     state_names,
 )
 from .models import (
@@ -152,6 +154,7 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
             lit, _ = family.function(values, literal=True)
             f = _Guarded(f"{family.name}_f", ("X", "t"), ("f",), lit.body, family.stops)
             g = _Guarded(f"{family.name}_g", ("X", "t"), ("g",), lit.body, family.stops)
+        _probe_plant(f, g, n)        # a mistake in the body is named here, not in a run
         plant.f, plant.g, plant.order = f, g, n
         plant.parameters = dict(values)
         plant.family = family
@@ -223,10 +226,34 @@ def control_affine_plant(f: ScalarFn | Any, g: ScalarFn | Any, n: int, *,
     if not callable(f) or not callable(g):
         raise ValueError("f and g must be callables f(X, t) and g(X, t), or sympy "
                          "expressions of ah.state_symbols(n)")
+    _probe_plant(f, g, n)
     plant = ControlAffinePlant(f, g, n, name=name, states=states)
     if theta is not None:
         plant.theta = _theta_function(theta)
     return plant
+
+
+def _probe_plant(f, g, n: int) -> None:
+    """Call ``f(X, t)`` and ``g(X, t)`` at test states of length n and t = 0 and
+    refuse a mistake of signature (an error that is not a domain error at that
+    state) or a result that is not a real scalar, naming the function."""
+    of_x = f"(X the state vector of length n = {n}, t the time in s)"
+    for fname, fn in (("f", f), ("g", g)):
+        for X in probe_states(n):
+            try:
+                with np.errstate(all="ignore"):
+                    value = fn(X.copy(), 0.0)
+            except Exception as exc:   # noqa: BLE001 - judged below
+                if is_domain_error(exc):
+                    continue           # singular at this state: try the next one
+                raise ValueError(
+                    f"{fname}(X, t) raised {type(exc).__name__}: {exc} at X = {X.tolist()}, "
+                    f"t = 0.0 {of_x}; write it as {fname}(X, t) with the state first "
+                    f"(is it {fname}(t, X)?) for a plant of order {n}") from exc
+            if not (np.ndim(value) == 0 and np.asarray(value).dtype.kind in "iuf"):
+                raise ValueError(f"{fname}(X, t) must return a real scalar (a float) {of_x}, "
+                                 f"got {type(value).__name__} {value!r}"[:300])
+            break
 
 
 class _LawVector:

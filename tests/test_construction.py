@@ -299,3 +299,42 @@ def test_closed_loop_blames_the_plant_against_the_controllers_K():
                        observer=ah.observers.high_gain_observer(3, limits=[1.0, 1.0, 1.0]))
     with pytest.raises(ValueError, match=r"sensor has 3 inputs but the plant is of order 2"):
         ah.closed_loop(**s.blocks, sensor=ct.ss([], [], [], np.eye(3), name="sensor"))
+
+
+# --- plants: f and g called once when the block is built -------------------------------
+
+def _f_time_first(t, X):
+    return -X[0]
+
+
+def _f_vector(X, t):
+    return np.array([X[0], 1.0])
+
+
+def _g_one(X, t):
+    return 1.0
+
+
+@pytest.mark.parametrize("f, words", [
+    (_f_time_first, r"f\(X, t\) raised TypeError.*is it f\(t, X\)\?"),
+    (_f_vector, r"f\(X, t\) must return a real scalar"),
+])
+def test_a_plant_with_a_wrong_f_is_refused_where_it_is_built(f, words):
+    with pytest.raises(ValueError, match=words):
+        ah.control_affine_plant(f, _g_one, n=2)
+
+
+def test_a_plant_singular_at_the_first_test_state_is_built():
+    """1/x1 at X = 0 is a domain error there, not a mistake: it is tried again at
+    another state and the plant is built."""
+    def f(X, t):
+        return 1.0 / float(X[0])
+
+    assert ah.control_affine_plant(f, _g_one, n=2).order == 2
+
+
+def test_a_family_with_a_mistake_in_its_body_is_refused_where_its_plant_is_built():
+    fam = ah.PlantFamily("typo", 1, parameters=[ah.Parameter("k", 1.0)],
+                         body="f = -kk * X[0]\ng = 1.0")
+    with pytest.raises(ValueError, match=r"f\(X, t\) raised NameError.*'kk'"):
+        fam.plant()
