@@ -41,7 +41,7 @@ import functools
 import math
 import re
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -50,6 +50,7 @@ from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction
 from ._naming import SimulationError, check_finite, check_positive
 
 if TYPE_CHECKING:
+    from .bounds import UncertaintyBounds
     from .plants import ControlAffinePlant
 
 __all__ = ["TimeLaw", "Parameter", "PlantFamily", "sinusoid_law", "FAMILIES",
@@ -238,6 +239,10 @@ class Parameter:
         With ``positive``, whether 0 is allowed.
     description : str, optional
         What it is.
+    range : (float, float), optional
+        The interval the family's default bounds assume the value stays in
+        (over time, for a law or a function); :meth:`PlantFamily.check_design_set`
+        reports where it leaves it.  Default: no assumption.
     """
 
     name: str
@@ -246,6 +251,7 @@ class Parameter:
     positive: bool = False
     allow_zero: bool = False
     description: str = ""
+    range: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.isidentifier() \
@@ -253,6 +259,12 @@ class Parameter:
             raise ValueError(f"parameter name {self.name!r} must be an identifier other "
                              "than t, X, the math names, and not start with '_'")
         object.__setattr__(self, "default", self.check(self.default))
+        if self.range is not None:
+            lo, hi = (float(v) for v in self.range)
+            if not lo <= hi:
+                raise ValueError(f"{self.name}: range must be (low, high) with low <= high, "
+                                 f"got {self.range!r}")
+            object.__setattr__(self, "range", (lo, hi))
 
     def check(self, value: Any) -> Any:
         """``value`` checked: a number (finite; > 0 or >= 0 where asked), a
@@ -381,7 +393,11 @@ class PlantFamily:
     design_set : callable, optional
         ``design_set(values, T, **bound_values) -> str``: why the parameter
         values leave the set the default bounds were designed for on
-        [0, T] ('' if they do not); what sweeps check.
+        [0, T] ('' if they do not), beyond the parameters' ``range``; what
+        sweeps check.
+    bounds : callable, optional
+        The factory of the family's default bounds (``bounds(**kwargs) ->
+        UncertaintyBounds``), the bounds that ``theta`` refers to.
     description : str, optional
         One line: what the plant is.
 
@@ -409,7 +425,7 @@ class PlantFamily:
     reference_amplitude: float | None = None
     design_set: Callable | None = None
     description: str = ""
-    _fg: ScalarFunction = field(init=False, repr=False, compare=False)
+    bounds: Callable | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.isidentifier():
@@ -525,10 +541,43 @@ class PlantFamily:
     def check_design_set(self, values: Mapping[str, Any], T: float, **bound_values: Any
                          ) -> str:
         """Why ``values`` leave the set the bounds were designed for on
-        [0, T], or '' (also when the family declares no such set)."""
-        if self.design_set is None:
-            return ""
-        return self.design_set(dict(values), T, **bound_values)
+        [0, T], or '': each parameter against its ``range`` (sampled at
+        ``samples`` times for a law or a function), then the family's own
+        ``design_set``.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> fam = ah.FAMILIES["mass_spring_damper"]
+        >>> fam.check_design_set(fam.values(mass=2.0), 20.0)
+        'mass = 2 kg leaves [1, 1.5] kg (at t = 0 s)'
+        """
+        samples = int(bound_values.pop("samples", 2001))
+        t = np.linspace(0.0, float(T), samples)
+        why = []
+        for p in self.parameters:
+            if p.range is None:
+                continue
+            v = np.broadcast_to(np.asarray(value_at(values[p.name], t), dtype=float), t.shape)
+            lo, hi = p.range
+            out = (v < lo) | (v > hi)
+            if np.any(out):
+                k = int(np.argmax(out))
+                why.append(f"{p.name} = {v[k]:.4g} {p.unit} leaves [{lo:g}, {hi:g}] {p.unit} "
+                           f"(at t = {t[k]:.3g} s)".replace("  ", " "))
+        if self.design_set is not None:
+            own = self.design_set(dict(values), T, samples=samples, **bound_values)
+            if own:
+                why.append(own)
+        return "; ".join(why)
+
+    def default_bounds(self, **kwargs: Any) -> UncertaintyBounds:
+        """The family's default bounds (its ``bounds`` factory called with
+        ``kwargs``); refused for a family that declares none."""
+        if self.bounds is None:
+            raise ValueError(f"family {self.name!r} declares no default bounds; give "
+                             "UncertaintyBounds (or bounds.template_bounds) yourself")
+        return self.bounds(**kwargs)
 
 
 def _literals(coefficients: dict[str, float]) -> dict[str, str]:

@@ -32,6 +32,16 @@ from ._naming import (
     probe_states,
     state_names,
 )
+from .bounds import (
+    cart_pendulum_bounds,
+    chaotic_gyro_bounds,
+    duffing_holmes_bounds,
+    flexible_joint_bounds,
+    genesio_tesi_bounds,
+    magnetic_levitation_bounds,
+    mass_spring_damper_bounds,
+    van_der_pol_bounds,
+)
 from .models import (
     Parameter,
     PlantFamily,
@@ -440,7 +450,7 @@ CART_PENDULUM = register_family(PlantFamily(
         f = (gravity * s - eta * length * x2 * x2 * s * c) / den
         g = c / (m * den)""",
     theta=_cart_theta, state_units=("rad", "rad/s"), input_unit="N",
-    reference_amplitude=0.12, design_set=_cart_design_set,
+    reference_amplitude=0.12, design_set=_cart_design_set, bounds=cart_pendulum_bounds,
     description="inverted pendulum on a cart with time-varying masses, (26)"))
 
 
@@ -523,7 +533,8 @@ GENESIO_TESI = register_family(PlantFamily(
         x1 = X[0]
         f = -a * x1 - b * X[1] - c * X[2] + x1 * x1
         g = 1.0""",
-    theta=_genesio_tesi_theta, description="Genesio-Tesi system (29) with inputs"))
+    theta=_genesio_tesi_theta, description="Genesio-Tesi system (29) with inputs",
+    bounds=genesio_tesi_bounds))
 
 
 def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
@@ -686,7 +697,8 @@ def _inverse_mass_theta(values: dict, t: float) -> np.ndarray:
 #: The mass-spring-damper with a hardening spring (Khalil, Sect. 1.2.3).
 MASS_SPRING_DAMPER = register_family(PlantFamily(
     "mass_spring_damper", 2,
-    parameters=(Parameter("mass", MASS_SPRING_DAMPER_LOAD, "kg", positive=True),
+    parameters=(Parameter("mass", MASS_SPRING_DAMPER_LOAD, "kg", positive=True,
+                          range=(1.0, 1.5)),
                 Parameter("damping", 2.0, "N s/m", positive=True, allow_zero=True),
                 Parameter("stiffness", 20.0, "N/m", positive=True, allow_zero=True),
                 Parameter("hardening", 5.0, "N/m^3", positive=True, allow_zero=True)),
@@ -696,7 +708,7 @@ MASS_SPRING_DAMPER = register_family(PlantFamily(
         f = -(damping * X[1] + (stiffness + hardening * x1 * x1) * x1) * inv
         g = inv""",
     theta=_inverse_mass_theta, state_units=("m", "m/s"), input_unit="N",
-    reference_amplitude=0.2,
+    reference_amplitude=0.2, bounds=mass_spring_damper_bounds,
     description="mass-spring-damper with a hardening spring and a changing load"))
 
 
@@ -784,7 +796,8 @@ VAN_DER_POL = register_family(PlantFamily(
         f = mu * omega * (1.0 - x1 * x1) * X[1] - omega * omega * x1
         g = gain""",
     theta=_mu_theta, state_units=("V", "V/s"), input_unit="V/s^2",
-    reference_amplitude=1.5, description="van der Pol oscillator, drifting damping"))
+    reference_amplitude=1.5, description="van der Pol oscillator, drifting damping",
+    bounds=van_der_pol_bounds))
 
 
 def van_der_pol(*, mu: TimeLaw | Callable[[float], float] | float = VAN_DER_POL_MU,
@@ -843,7 +856,7 @@ DUFFING_HOLMES = register_family(PlantFamily(
         x1 = X[0]
         f = -p1 * x1 - p2 * X[1] - x1 * x1 * x1 + q * cos(omega * t)
         g = 1.0""",
-    theta=_duffing_theta, reference_amplitude=1.0,
+    theta=_duffing_theta, reference_amplitude=1.0, bounds=duffing_holmes_bounds,
     description="forced Duffing-Holmes oscillator (chaotic)"))
 
 
@@ -948,7 +961,8 @@ MAGNETIC_LEVITATION = register_family(PlantFamily(
     parameters=(Parameter("mass", 0.1, "kg", positive=True),
                 Parameter("friction", 0.001, "N s/m", positive=True, allow_zero=True),
                 Parameter("length", 0.05, "m", positive=True),
-                Parameter("inductance", MAGNETIC_LEVITATION_COEFFICIENT, "H", positive=True),
+                Parameter("inductance", MAGNETIC_LEVITATION_COEFFICIENT, "H", positive=True,
+                          range=(0.009, math.inf)),
                 Parameter("gravity", 9.81, "m/s^2", positive=True),
                 Parameter("compensation", 0.01, "H", positive=True, allow_zero=True,
                           description="Lc of the gravity compensation, 0 for none")),
@@ -960,6 +974,7 @@ MAGNETIC_LEVITATION = register_family(PlantFamily(
         g = inductance * (length / (2.0 * mass)) / (den * den)""",
     theta=_levitation_theta, stops=(("not X[0] < 0.0", _ball_at_coil),),
     state_units=("m", "m/s"), input_unit="A^2", reference_amplitude=0.005,
+    bounds=magnetic_levitation_bounds,
     description="magnetic levitation, current input (elevation coordinates)"))
 
 
@@ -1242,7 +1257,7 @@ FLEXIBLE_JOINT = register_family(PlantFamily(
              + th5 * X[3])
         g = c / motor_inertia""",
     theta=_flexible_theta, state_units=("rad", "rad/s", "rad/s^2", "rad/s^3"),
-    input_unit="N m", reference_amplitude=0.5,
+    input_unit="N m", reference_amplitude=0.5, bounds=flexible_joint_bounds,
     description="single-link arm with an elastic joint and a changing payload"))
 
 
@@ -1403,6 +1418,7 @@ GYRO = register_family(PlantFamily(
         g = 1.0""",
     theta=_gyro_theta, stops=(("not fabs(X[0]) < pi", _gyro_beyond_pi),),
     state_units=("rad", "rad/s"), input_unit="rad/s^2", reference_amplitude=3.66,
+    bounds=chaotic_gyro_bounds,
     description="symmetric gyro with linear-plus-cubic damping (chaotic)"))
 
 

@@ -282,7 +282,26 @@ LOOPS = {
     "comparison-random-variation-lagged": (ah.baselines.comparison_scenario,
                                            ("cart_pendulum", "theorem1"),
                                            {"variation": "random", "actuator_lag": 20.0}),
+    "output-feedback-high-gain": (lambda: _output_feedback("high_gain"), (), {}),
+    "output-feedback-luenberger": (lambda: _output_feedback("luenberger"), (), {}),
 }
+
+
+def _output_feedback(kind):
+    """The cart of Case 1, rho = 0.3, the angle alone measured, an observer, and a
+    saturation and a lag between u and the plant."""
+    import control as ct
+
+    base = ah.paper.cart_pendulum_scenario(1, 0.3)
+    angle = ct.ss([], [], [], [[1, 0]], inputs=2, outputs=["y[0]"], name="sensor")
+    obs = (ah.observers.high_gain_observer(2, limits=[1.0, 2.0]) if kind == "high_gain"
+           else ah.observers.luenberger_observer(2, [-20.0, -30.0], limits=[1.0, 2.0]))
+    blocks = {**base.blocks, "sensor": angle, "observer": obs,
+              "actuator": [ah.saturation(3.5), ct.tf([50.0], [1.0, 50.0], name="lag")]}
+    loop = ah.closed_loop(**blocks)
+    x0 = ah.initial_state(loop, {"plant": [0.05, 0.0], "observer": [0.05, 0.0]})
+    return ah.paper.Scenario(f"output_feedback_{kind}", loop, x0, 2.0, (0,),
+                             {k: v for k, v in blocks.items() if k not in ("sensor",)})
 
 
 @needs_numba
@@ -347,3 +366,24 @@ def test_a_scenario_built_from_blocks_sweeps_without_a_factory():
     assert rec["max_abs_error_last_5s"] == m["max_abs_error_last_5s"]
     with pytest.raises(ValueError, match="adaptation.gamma"):
         ah.sweep.grid(s, {"gamma": [1.0]}, progress=False)
+
+
+@pytest.mark.parametrize("name", list(ah.gallery.SCENARIOS))
+def test_each_familys_default_bounds_hold_for_its_plant_and_theta(name):
+    """The family's own bounds, audited against its plant with the theta(t) it
+    declares, over the task's operating box: Assumptions 1-2 hold."""
+    s = ah.gallery.scenario(name)
+    fam = ah.FAMILIES[name]
+    plant = s.blocks["plant"]
+    result = ah.bounds.audit(plant, fam.default_bounds(), s.design["box"], T=s.T,
+                             theta=plant.theta, n_states=100, n_times=21)
+    assert result.holds, str(result)
+    assert fam.check_design_set(plant.parameters, s.T) == ""
+
+
+def test_a_parameter_outside_its_range_leaves_the_design_set():
+    fam = ah.FAMILIES["mass_spring_damper"]
+    why = fam.check_design_set(fam.values(mass=ah.TimeLaw("1.25 + 0.5 * sin(t)")), 10.0)
+    assert why.startswith("mass = ") and "leaves [1, 1.5] kg" in why
+    with pytest.raises(ValueError, match="declares no default bounds"):
+        _arm()[0].default_bounds()
