@@ -22,7 +22,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, block_functions
+from ._codegen import BlockCode, ScalarFunction, block_functions
 from ._naming import (
     as_real_array,
     check_finite,
@@ -1210,20 +1210,9 @@ def _flexible_theta(values: dict, t: float) -> np.ndarray:
     return _FlexibleJointTheta(*p)(t) - _FlexibleJointTheta(*nominal)(0.0)
 
 
-#: The single-link arm with an elastic joint (Spong 1987), in the coordinates of (1).
-FLEXIBLE_JOINT = register_family(PlantFamily(
-    "flexible_joint", 4,
-    parameters=(Parameter("link_inertia", 0.01, "kg m^2", positive=True),
-                Parameter("link_moment", 0.05, "kg m", positive=True, allow_zero=True),
-                Parameter("arm_length", 0.3, "m", positive=True),
-                Parameter("payload_mass", 0.1, "kg", positive=True, allow_zero=True),
-                Parameter("payload_swing", 0.02, "kg", positive=True, allow_zero=True),
-                Parameter("payload_frequency", 0.5, "rad/s", positive=True,
-                          allow_zero=True),
-                Parameter("stiffness", 1.0, "N m/rad", positive=True),
-                Parameter("motor_inertia", 0.01, "kg m^2", positive=True),
-                Parameter("gravity", 9.81, "m/s^2", positive=True)),
-    body="""
+# a, a', a'', c, c', c'' of the payload's law, and theta from them: written once,
+# for the plant's template and for theta(t) and the change of coordinates
+_FLEX_COEFFICIENTS = """
         sw = sin(payload_frequency * t)
         cw = cos(payload_frequency * t)
         M = payload_mass + payload_swing * sw
@@ -1242,6 +1231,8 @@ FLEXIBLE_JOINT = register_family(PlantFamily(
         c = stiffness / In
         c1 = -stiffness * I1 / In ** 2
         c2 = -stiffness * I2 / In ** 2 + 2.0 * stiffness * I1 ** 2 / In ** 3
+"""
+_FLEX_THETA = """
         th0 = (-a2 + a * c2 / c + 2.0 * a1 * c1 / c - 2.0 * a * c1 * c1 / (c * c)
                - a * stiffness / motor_inertia)
         th1 = -2.0 * a1 + 2.0 * a * c1 / c
@@ -1249,6 +1240,23 @@ FLEXIBLE_JOINT = register_family(PlantFamily(
         th3 = -a
         th4 = c2 / c - 2.0 * c1 * c1 / (c * c) - stiffness / motor_inertia - c
         th5 = 2.0 * c1 / c
+"""
+
+
+#: The single-link arm with an elastic joint (Spong 1987), in the coordinates of (1).
+FLEXIBLE_JOINT = register_family(PlantFamily(
+    "flexible_joint", 4,
+    parameters=(Parameter("link_inertia", 0.01, "kg m^2", positive=True),
+                Parameter("link_moment", 0.05, "kg m", positive=True, allow_zero=True),
+                Parameter("arm_length", 0.3, "m", positive=True),
+                Parameter("payload_mass", 0.1, "kg", positive=True, allow_zero=True),
+                Parameter("payload_swing", 0.02, "kg", positive=True, allow_zero=True),
+                Parameter("payload_frequency", 0.5, "rad/s", positive=True,
+                          allow_zero=True),
+                Parameter("stiffness", 1.0, "N m/rad", positive=True),
+                Parameter("motor_inertia", 0.01, "kg m^2", positive=True),
+                Parameter("gravity", 9.81, "m/s^2", positive=True)),
+    body=_FLEX_COEFFICIENTS + _FLEX_THETA + """
         z2 = X[1]
         z3 = X[2]
         s = sin(X[0])
@@ -1268,38 +1276,27 @@ class _FlexibleJointTheta:
         self._p = (I0, mlc, arm, M0, dM, w, k, J, grav)
 
     def coefficients(self, t):
-        """``(a, a', a'', c, c', c'')`` at t."""
-        I0, mlc, arm, M0, dM, w, k, _, grav = self._p
+        """``(a, a', a'', c, c', c'')`` at t (arrays for an array of times)."""
         if isinstance(t, float):
-            sw, cw = math.sin(w * t), math.cos(w * t)
-        else:
-            sw, cw = np.sin(w * np.asarray(t, float)), np.cos(w * np.asarray(t, float))
-        M, M1, M2 = M0 + dM * sw, dM * w * cw, -dM * w * w * sw
-        In, I1, I2 = I0 + M * arm * arm, M1 * arm * arm, M2 * arm * arm
-        N, N1, N2 = (mlc + M * arm) * grav, M1 * arm * grav, M2 * arm * grav
-        a = N / In
-        a1 = N1 / In - N * I1 / In ** 2
-        a2 = (N2 / In - 2.0 * N1 * I1 / In ** 2 - N * I2 / In ** 2
-              + 2.0 * N * I1 ** 2 / In ** 3)
-        c = k / In
-        c1 = -k * I1 / In ** 2
-        c2 = -k * I2 / In ** 2 + 2.0 * k * I1 ** 2 / In ** 3
-        return a, a1, a2, c, c1, c2
+            return _FLEX_COEFFICIENT_FN(t, *self._p)
+        values = [_FLEX_COEFFICIENT_FN(float(tk), *self._p)
+                  for tk in np.asarray(t, dtype=float).ravel()]
+        return tuple(np.array(v).reshape(np.shape(t)) for v in zip(*values, strict=True))
 
     def __call__(self, t):
         t = _check_time(t)
         if not isinstance(t, float):
             return np.array([self(float(tk)) for tk in np.atleast_1d(t)]).reshape(
                 np.shape(t) + (6,))
-        return np.array(self.from_coefficients(self.coefficients(t)))
+        return np.array(_FLEX_THETA_FN(t, *self._p))
 
-    def from_coefficients(self, coefficients) -> tuple:
-        """theta from ``(a, a', a'', c, c', c'')``."""
-        k, J = self._p[6], self._p[7]
-        a, a1, a2, c, c1, c2 = coefficients
-        return (-a2 + a * c2 / c + 2.0 * a1 * c1 / c - 2.0 * a * c1 * c1 / (c * c) - a * k / J,
-                -2.0 * a1 + 2.0 * a * c1 / c, a, -a,
-                c2 / c - 2.0 * c1 * c1 / (c * c) - k / J - c, 2.0 * c1 / c)
+
+_FLEX_COEFFICIENT_FN = ScalarFunction(
+    "flexible_joint_coefficients", ("t", *_FLEX_PARAMETERS), ("a", "a1", "a2", "c", "c1", "c2"),
+    _FLEX_COEFFICIENTS)
+_FLEX_THETA_FN = ScalarFunction(
+    "flexible_joint_theta", ("t", *_FLEX_PARAMETERS),
+    ("th0", "th1", "th2", "th3", "th4", "th5"), _FLEX_COEFFICIENTS + _FLEX_THETA)
 
 
 def flexible_joint_theta(*, link_inertia: float = 0.01, link_moment: float = 0.05,
