@@ -311,6 +311,20 @@ class _Stop:
         raise SimulationError(self.message(t, X))
 
 
+def _compiled_stops(stops: tuple, name: str) -> tuple:
+    """A family's stop conditions compiled once, with their messages."""
+    return tuple((compile(cond, f"<{name} stop>", "eval"), message) for cond, message in stops)
+
+
+def _stop_if_outside(conditions: tuple, X, t) -> None:
+    """Raise the stop of the first condition that holds at (X, t)."""
+    if conditions:
+        ns = {**MATH, "X": X, "t": t}
+        for code, message in conditions:
+            if eval(code, ns):  # noqa: S307 - the family's own condition
+                raise SimulationError(message(t, X))
+
+
 class _Guarded(ScalarFunction):
     """A plant's ``f(X, t)`` or ``g(X, t)`` as a template with the values
     written in, which other blocks inline (a drive, a nominal model), and which,
@@ -320,15 +334,10 @@ class _Guarded(ScalarFunction):
                  stops: tuple = ()) -> None:
         super().__init__(name, params, results, body)
         self.stops = tuple(stops)
-        self._conditions = tuple((compile(cond, f"<{name} stop>", "eval"), message)
-                                 for cond, message in self.stops)
+        self._conditions = _compiled_stops(self.stops, name)
 
     def __call__(self, *args):
-        if self._conditions:
-            ns = {**MATH, "X": args[0], "t": args[1]}
-            for code, message in self._conditions:
-                if eval(code, ns):  # noqa: S307 - the family's own condition
-                    raise SimulationError(message(args[1], args[0]))
+        _stop_if_outside(self._conditions, args[0], args[1])
         return self._fn(*args)
 
     def __reduce__(self):
@@ -345,12 +354,18 @@ class _Evaluated:
         self.fn, self.args, self.index, self.stops = fn, args, index, tuple(stops)
         self.__name__ = fn.name + ("" if index is None else ("_f", "_g")[index])
         self.__qualname__ = self.__name__
+        self._conditions = _compiled_stops(self.stops, self.__name__)
+
+    def __getstate__(self):
+        return {k: v for k, v in vars(self).items() if k != "_conditions"}
+
+    def __setstate__(self, state):
+        vars(self).update(state)
+        self._conditions = _compiled_stops(self.stops, self.__name__)
 
     def __call__(self, X, t):
         X = np.asarray(X, dtype=float)
-        for cond, message in self.stops:
-            if eval(cond, {**MATH, "X": X, "t": t}):  # noqa: S307 - the family's own
-                raise SimulationError(message(t, X))
+        _stop_if_outside(self._conditions, X, t)
         values = [a(t) if callable(a) else a for a in self.args]
         out = self.fn(X, t, *values)
         return out if self.index is None else out[self.index]

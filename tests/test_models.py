@@ -387,3 +387,14 @@ def test_a_parameter_outside_its_range_leaves_the_design_set():
     assert why.startswith("mass = ") and "leaves [1, 1.5] kg" in why
     with pytest.raises(ValueError, match="declares no default bounds"):
         _arm()[0].default_bounds()
+
+
+def test_a_plant_with_a_function_of_t_keeps_its_stops_and_pickles():
+    _, plant = _arm(moment=_moment)           # f, g evaluated in Python (a function of t)
+    with pytest.raises(ah.SimulationError, match="swung past 3 rad"):
+        plant.f([3.5, 0.0], 1.0)
+    back = pickle.loads(pickle.dumps(plant))
+    X = np.array([0.4, -0.2])
+    assert back.f(X, 2.0) == plant.f(X, 2.0)
+    with pytest.raises(ah.SimulationError, match="swung past 3 rad"):
+        back.g([-3.5, 0.0], 1.0)
