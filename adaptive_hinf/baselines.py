@@ -669,6 +669,18 @@ def _multisine_law(seed: int, corner: float, mean: float, amplitude: float,
                    "a bounded multisine", mean=mean, amplitude=amplitude, **coeffs)
 
 
+def _cart_mass_laws(variation: str, seed: int, omega: float, amplitude: float,
+                    pole_mass_scale: float) -> tuple[TimeLaw, TimeLaw]:
+    """The cart's masses of a comparison run: ``m_c`` about the nominal 1 kg,
+    sinusoidal or a bounded multisine, ``m_p`` the paper's profile scaled."""
+    from .paper import cart_masses
+
+    mc, mp = cart_masses(_CART_NOMINAL[0], amplitude, omega, pole_mass_scale)
+    if variation == "random":
+        mc = _multisine_law(seed, omega, _CART_NOMINAL[0], amplitude)
+    return mc, mp
+
+
 def _choice(value, allowed, what):
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"{what} must be one of {list(allowed)}, got {value!r}")
@@ -830,9 +842,8 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
         if variation == "random":
             from .plants import cart_pendulum
 
-            plant_block = cart_pendulum(
-                cart_mass=_multisine_law(seed, omega, _CART_NOMINAL[0], amplitude),
-                pole_mass=paper.cart_masses(pole_mass_scale=mps)[1])
+            mc, mp = _cart_mass_laws(variation, seed, omega, amplitude, mps)
+            plant_block = cart_pendulum(cart_mass=mc, pole_mass=mp)
     else:
         amps = tuple(amplitude * a for a in _GT_AMPLITUDE)
         base = paper.genesio_tesi_scenario(theta_amplitude=amps,
@@ -1290,7 +1301,7 @@ def _comparison_design_set(kw: dict, T: float, response=None) -> str:
     ``||theta(t)|| <= alpha``.  Theorem 2's bounds hold for every theta; the
     certainty-equivalence, feedback-linearising and linear H-infinity designs
     use no bounds."""
-    from .plants import _masses_outside
+    from .plants import CART_PENDULUM
     from .sweep import DEFAULT_NPOINTS
 
     ctrl, cart = kw["controller"], kw["plant"] == "cart_pendulum"
@@ -1299,15 +1310,11 @@ def _comparison_design_set(kw: dict, T: float, response=None) -> str:
         return ""
     t = np.linspace(0.0, T, DEFAULT_NPOINTS)
     why = []
-    if cart:
-        from .plants import paper_pole_mass
-
-        if kw["variation"] == "random":
-            mc = _multisine_law(kw["seed"], kw["omega"], _CART_NOMINAL[0], kw["amplitude"])(t)
-        else:
-            mc = _CART_NOMINAL[0] + kw["amplitude"] * np.sin(kw["omega"] * t)
-        mp = kw["pole_mass_scale"] * paper_pole_mass(t)
-        masses = _masses_outside(t, mc, mp, _CART_M_MAX)
+    if cart:       # the cart family's own check, on the run's laws
+        mc, mp = _cart_mass_laws(kw["variation"], kw["seed"], kw["omega"], kw["amplitude"],
+                                 kw["pole_mass_scale"])
+        masses = CART_PENDULUM.check_design_set({"cart_mass": mc, "pole_mass": mp}, T,
+                                                m_max=_CART_M_MAX, samples=DEFAULT_NPOINTS)
         if masses:
             why.append(masses)
     if not smc:

@@ -296,11 +296,6 @@ def _statements(body: str) -> list[str]:
     return out
 
 
-def _fixed(constants: dict, params: dict) -> dict:
-    """A block's ``setup`` whose constants do not depend on its parameters."""
-    return dict(constants)
-
-
 class _Stop:
     """A stop of a plant's simulation where its model leaves its domain."""
 

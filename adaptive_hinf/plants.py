@@ -22,7 +22,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, ScalarFunction, block_functions
+from ._codegen import BlockCode, FixedConstants, ScalarFunction, block_functions
 from ._naming import (
     as_real_array,
     check_finite,
@@ -47,7 +47,6 @@ from .models import (
     PlantFamily,
     TimeLaw,
     _Evaluated,
-    _fixed,
     _Guarded,
     _Stop,
     register_family,
@@ -111,14 +110,18 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
             last = f"dx{n - 1} = k_f(X, t) + k_g(X, t) * u0 + u1"
         else:   # f and g evaluated together, sharing their common terms
             last = f"_f, _g = k_fg(X, t)\ndx{n - 1} = _f + _g * u0 + u1"
+        users = {"k_f": "the plant's f(X, t)", "k_g": "the plant's g(X, t)"}
+        if fg is not None:
+            users["k_fg"] = "the plant's fg(X, t)"
         self._build(n, name, states, "\n".join(
             [f"dx{i} = x{i + 1}" for i in range(n - 1)] + [last]),
-            {"k_f": f, "k_g": g, "k_fg": fg})
+            {"k_f": f, "k_g": g, "k_fg": fg}, functions=users)
 
     def _build(self, n: int, name: str, states: list[str], update: str, constants: dict,
-               stops: tuple = ()) -> None:
+               stops: tuple = (), functions: dict[str, str] | None = None) -> None:
+        setup = FixedConstants(constants, block=name, functions=functions)
         self._code = BlockCode(
-            ninputs=2, noutputs=n, nstates=n, setup=functools.partial(_fixed, constants),
+            ninputs=2, noutputs=n, nstates=n, setup=setup,
             output="\n".join(f"y{i} = x{i}" for i in range(n)), update=update,
             feedthrough=False, state_outputs=True, stops=stops)
         updfcn, outfcn = block_functions(self._code, name)
@@ -137,10 +140,11 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
         states = state_names(n) if states is None else _check_states(states, n)
         fg, args = family.function(values)
         constants: dict[str, Any] = {"k_fg": fg}
-        call, pre = [], []
+        call, pre, users = [], [], {}
         for pname, value in zip(fg.params[2:], args, strict=True):
             constants[f"k_{pname}"] = value
             if callable(value):
+                users[f"k_{pname}"] = f"the parameter {pname} (a function of t)"
                 pre.append(f"_p_{pname} = k_{pname}(t)")
                 call.append(f"_p_{pname}")
             else:
@@ -171,7 +175,7 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
         plant.theta = family.theta_of(values)
         for key, value in extra.items():
             setattr(plant, key, value)
-        plant._build(n, name, states, update, constants, tuple(stops))
+        plant._build(n, name, states, update, constants, tuple(stops), functions=users)
         return plant
 
 
@@ -327,18 +331,6 @@ def _check_states(states, n: int) -> list[str]:
     if len(set(states)) != n:
         raise ValueError(f"states must be distinct, got {states!r}")
     return states
-
-
-def _as_function_of_time(value, what: str, positive: bool = False, allow_zero: bool = False
-                         ) -> Callable[[float], float]:
-    if callable(value):
-        return value
-    try:
-        v = (check_positive(value, what, allow_zero=allow_zero) if positive
-             else check_finite(value, what))
-    except ValueError as exc:
-        raise ValueError(f"{exc} (give a number or a function of t)") from None
-    return lambda t: v
 
 
 def _check_time(t):

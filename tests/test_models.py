@@ -398,3 +398,12 @@ def test_a_plant_with_a_function_of_t_keeps_its_stops_and_pickles():
     assert back.f(X, 2.0) == plant.f(X, 2.0)
     with pytest.raises(ah.SimulationError, match="swung past 3 rad"):
         back.g([-3.5, 0.0], 1.0)
+
+
+@pytest.mark.parametrize("build, what", [
+    (lambda: ah.control_affine_plant(lambda X, t: -X[0], user_g, n=2), "the plant's f"),
+    (lambda: ah.cart_pendulum(cart_mass=lambda t: 1.0), "the parameter cart_mass"),
+])
+def test_a_plant_holding_a_lambda_is_refused_by_pickle_naming_it(build, what):
+    with pytest.raises(pickle.PicklingError, match=f"{what}.*lambda.*def at module level"):
+        pickle.dumps(build())

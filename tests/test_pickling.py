@@ -436,17 +436,12 @@ def test_unpicklable_regressor():
 
 # --- scenarios and plants (their bounds and plants are other modules') -----------------
 
-@pytest.mark.parametrize("name", sorted(ah.paper.SCENARIOS))
-def test_paper_scenario_round_trip(name):
-    s = ah.paper.scenario(name)
-    s2 = round_trip(s)
-    a, b = s.simulate(T=1.0), s2.simulate(T=1.0)
-    assert same_array(a.states, b.states) and same_array(a.outputs, b.outputs)
-
-
-@pytest.mark.parametrize("name", sorted(ah.gallery.SCENARIOS))
-def test_gallery_task_round_trip(name):
-    s = ah.gallery.scenario(name)
+@pytest.mark.parametrize("make, name",
+                         [(ah.paper.scenario, n) for n in sorted(ah.paper.SCENARIOS)]
+                         + [(ah.gallery.scenario, n) for n in sorted(ah.gallery.SCENARIOS)])
+def test_scenario_round_trip(make, name):
+    """Every scenario of the reproduction and every gallery task."""
+    s = make(name)
     s2 = round_trip(s)
     a, b = s.simulate(T=1.0), s2.simulate(T=1.0)
     assert same_array(a.states, b.states) and same_array(a.outputs, b.outputs)
