@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time as _time
 import warnings
+import weakref
 from collections.abc import Sequence
 from typing import Any
 
@@ -18,7 +19,8 @@ from ._naming import as_real_array, check_params, check_positive
 
 __all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
            "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_NPOINTS", "DEFAULT_MAX_EVALUATIONS",
-           "DEFAULT_INTEGRATOR", "ODEINT_RTOL", "ODEINT_ATOL", "INTEGRATORS"]
+           "DEFAULT_INTEGRATOR", "ODEINT_RTOL", "ODEINT_ATOL", "COMPILED_RTOL",
+           "COMPILED_ATOL", "INTEGRATORS"]
 
 #: Default integration method of :func:`~adaptive_hinf.simulate` (chosen by measurement).
 DEFAULT_METHOD = "LSODA"
@@ -33,8 +35,15 @@ DEFAULT_ATOL = 1e-9
 ODEINT_RTOL = 2e-7
 #: Default absolute tolerance of the ``odeint`` integrator.
 ODEINT_ATOL = 1e-9
+#: Default relative tolerance of the ``compiled`` integrator (the compiled
+#: BDF): its largest state error against a Radau reference (rtol 1e-10) is no
+#: larger than the ``odeint`` path's at its defaults on any paper scenario or
+#: gallery task (``python benchmarks/bench_simulate.py --compiled``).
+COMPILED_RTOL = 1e-8
+#: Default absolute tolerance of the ``compiled`` integrator.
+COMPILED_ATOL = 1e-9
 #: Integrators of :func:`~adaptive_hinf.simulate`.
-INTEGRATORS = ("auto", "odeint", "solve_ivp", "numba")
+INTEGRATORS = ("auto", "odeint", "solve_ivp", "numba", "compiled")
 #: Default integrator of :func:`~adaptive_hinf.simulate`.
 DEFAULT_INTEGRATOR = "auto"
 #: Number of uniform samples on [0, T] when :func:`~adaptive_hinf.simulate` is given a horizon T.
@@ -83,6 +92,25 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
       operations), so its trajectory is the Python one's to the solver's
       accuracy, not to the bit.
 
+    * ``integrator='compiled'`` (the ``fast`` extra): the whole integration
+      compiled, no Python between two steps: the same compiled right-hand
+      side stepped by a variable-order BDF written in numba (the method of
+      scipy's ``BDF`` and MATLAB's ``ode15s``, :mod:`adaptive_hinf._stiff`),
+      the samples from its interpolating polynomial, at the tolerances
+      :data:`~adaptive_hinf.simulate.COMPILED_RTOL` (5e-8) and
+      :data:`~adaptive_hinf.simulate.COMPILED_ATOL`, where its largest state
+      error against Radau (rtol 1e-10) is no larger than ``odeint``'s at its
+      defaults on every paper scenario and gallery task; three to seven times
+      faster than ``'numba'`` (``python benchmarks/bench_compiled.py``).  The
+      integrator is compiled once per machine; the loop's ``deriv`` once per
+      loop structure, as for ``'numba'``.  Where the loop cannot be compiled
+      it falls back to ``odeint`` on the Python right-hand side with the same
+      warning.
+
+    With ``'numba'`` and ``'compiled'`` a loop is fused and compiled once per
+    system and values of its blocks' parameters (``params`` included), and
+    reused by later calls (a block changed in place afterwards is not seen:
+    build a new loop instead).
     ``'auto'`` takes ``'odeint'`` unless a ``method`` other than LSODA or
     ``solve_ivp_options`` are given (never ``'numba'``: a result does not
     depend on whether an extra is installed).  Beside the toolbox's blocks the fuser
@@ -123,9 +151,11 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         Tolerances; ``'auto'`` (the default) gives 1e-6 and 1e-9 with
         ``solve_ivp`` (:data:`~adaptive_hinf.simulate.DEFAULT_RTOL`,
         :data:`~adaptive_hinf.simulate.DEFAULT_ATOL`), 2e-7 and 1e-9 with
-        ``odeint`` (:data:`~adaptive_hinf.simulate.ODEINT_RTOL`,
-        :data:`~adaptive_hinf.simulate.ODEINT_ATOL`).
-    integrator : {'auto', 'odeint', 'solve_ivp', 'numba'}, optional
+        ``odeint`` and ``numba`` (:data:`~adaptive_hinf.simulate.ODEINT_RTOL`,
+        :data:`~adaptive_hinf.simulate.ODEINT_ATOL`), 5e-8 and 1e-9 with
+        ``compiled`` (:data:`~adaptive_hinf.simulate.COMPILED_RTOL`,
+        :data:`~adaptive_hinf.simulate.COMPILED_ATOL`).
+    integrator : {'auto', 'odeint', 'solve_ivp', 'numba', 'compiled'}, optional
         The integration loop (see above).
     fast : bool, optional
         Use the fused right-hand side when possible (default); ``False``
@@ -145,8 +175,9 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     control.TimeResponseData
         Outputs, states and times, with extra attributes ``rhs_evaluations``
         (calls of the right-hand side), ``wall_time_s`` (the integration
-        alone), ``solver`` (the method), ``integrator`` (``'odeint'``,
-        ``'solve_ivp'``, ``'numba'`` or ``'discrete-time'``) and
+        alone), ``solver`` (the method: ``'BDF'`` for ``'compiled'``),
+        ``integrator`` (``'odeint'``, ``'solve_ivp'``, ``'numba'``,
+        ``'compiled'`` or ``'discrete-time'``: the one that ran) and
         ``compile_time_s`` (numba's compilation or cache load in this call, 0
         otherwise).
 
@@ -176,8 +207,10 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
                          "closed loops without external inputs")
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
-    if integrator in ("odeint", "numba") and (method != "LSODA" or solve_ivp_options):
-        raise ValueError(f"integrator {integrator!r} is LSODA without options, got method "
+    if integrator in ("odeint", "numba", "compiled") \
+            and (method != "LSODA" or solve_ivp_options):
+        what = "the compiled BDF" if integrator == "compiled" else "LSODA"
+        raise ValueError(f"integrator {integrator!r} is {what} without options, got method "
                          f"{method!r} and options {sorted(solve_ivp_options)}; use "
                          "integrator='solve_ivp'")
     if integrator == "auto":
@@ -187,12 +220,10 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, (int, np.integer)) \
             or max_evaluations < 1:
         raise ValueError(f"max_evaluations must be an integer >= 1, got {max_evaluations!r}")
-    odeint_loop = integrator in ("odeint", "numba")
     rtol_given, atol_given = rtol, atol
-    rtol = check_positive((ODEINT_RTOL if odeint_loop else DEFAULT_RTOL)
-                          if isinstance(rtol, str) and rtol == "auto" else rtol, "rtol")
-    atol = check_positive((ODEINT_ATOL if odeint_loop else DEFAULT_ATOL)
-                          if isinstance(atol, str) and atol == "auto" else atol, "atol")
+    for value, what in ((rtol, "rtol"), (atol, "atol")):
+        if not (isinstance(value, str) and value == "auto"):
+            check_positive(value, what)
     params = check_params(params, system.params)
     if times.size == 1:
         T = float(times[0])
@@ -214,79 +245,86 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
 
     if not system.isctime():
         return _discrete(system, times, x0, params)
-    fused, reason = fuse(system, params) if fast else (None, "fast=False")
-    if fused is None:
-        if fast:
-            warnings.warn(f"simulate: {reason}; using python-control's evaluation of "
-                          f"{system.name} (slower, same result)", stacklevel=2)
-        rhs, out, counter = _python_control_path(system, params)
-    else:
-        rhs, out, counter = fused.rhs, fused.outputs, fused.counter
-    counter[1], counter[2] = times[0], x0
-    counter[3] = max_evaluations
-
-    compiled, compile_time, note = None, 0.0, None
-    if integrator == "numba":
-        from ._compiled import compile_loop
-        compiled, note = compile_loop(fused) if fused is not None else (None, reason)
+    compiled, fused, compile_time, note = None, None, 0.0, None
+    if integrator in ("numba", "compiled"):
+        compiled, fused, compile_time, note = _compiled_loop(system, params, fast)
         if compiled is None:
             warnings.warn(f"simulate: right-hand side not compiled ({note}); odeint on "
                           "the Python one", stacklevel=2)
-        else:
-            compile_time = compiled.compile_time_s
+            integrator = "odeint"
+    defaults = {"compiled": (COMPILED_RTOL, COMPILED_ATOL), "solve_ivp": (DEFAULT_RTOL,
+                DEFAULT_ATOL)}.get(integrator, (ODEINT_RTOL, ODEINT_ATOL))
+    rtol = defaults[0] if isinstance(rtol, str) else float(rtol)
+    atol = defaults[1] if isinstance(atol, str) else float(atol)
+    retry = dict(params=params, method=method, rtol=rtol_given, atol=atol_given, fast=fast,
+                 max_evaluations=max_evaluations)
     if compiled is not None:
-        assert fused is not None
         k = compiled.fresh_constants(max_evaluations)
-        start = _time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ODEintWarning)
-            xs, info = odeint(compiled.rhs, x0, times, args=(k,), tfirst=True, rtol=rtol,
-                              atol=atol, full_output=True, mxstep=_MXSTEP)
-        wall = _time.perf_counter() - start
-        compiled.raise_error(k, system, fused)
-        if info["message"] != "Integration successful.":
-            # solve_ivp's stop names the state (odeint does not give it)
-            return _retry_with_solve_ivp(info["message"], system, times, x0, params=params,
-                                         method=method, rtol=rtol_given, atol=atol_given,
-                                         fast=fast, max_evaluations=max_evaluations)
-        tout, states = times, xs.T
-        counter[0] = int(k[0])
-    elif odeint_loop:
-        start = _time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ODEintWarning)
-            xs, info = odeint(rhs, x0, times, tfirst=True, rtol=rtol, atol=atol,
-                              full_output=True, mxstep=_MXSTEP)
-        wall = _time.perf_counter() - start
-        # odeint hands the right-hand side a view of its own work array: forget it
-        counter[2] = None
-        if info["message"] != "Integration successful.":
-            # solve_ivp's stop names the state (odeint does not give it)
-            return _retry_with_solve_ivp(info["message"], system, times, x0, params=params,
-                                         method=method, rtol=rtol_given, atol=atol_given,
-                                         fast=fast, max_evaluations=max_evaluations)
-        tout, states = times, xs.T
-    else:
-        start = _time.perf_counter()
-        soln = solve_ivp(rhs, (times[0], times[-1]), x0, method=method, t_eval=times,
-                         rtol=rtol, atol=atol, **solve_ivp_options)
-        wall = _time.perf_counter() - start
-        if not soln.success:
-            raise solver_stop_error(system, method, counter[1], times[-1], soln.message,
-                                    counter[2])
-        tout, states = soln.t, soln.y
-    count = counter[0]
-
-    if compiled is not None and fused is not None:
+        if integrator == "compiled":
+            compile_time += compiled.prepare_integrator()
+            start = _time.perf_counter()
+            xs, info, y_end = compiled.integrate(times, x0, k, rtol, atol)
+            wall = _time.perf_counter() - start
+            _raise_compiled_error(compiled, k, system, params, fused)
+            if info[0] != 0.0:
+                raise solver_stop_error(system, "BDF (compiled)", float(info[5]), times[-1],
+                                        _STIFF_FAILURES.get(int(info[0]), "failed"), y_end)
+            method = "BDF"
+        else:
+            start = _time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ODEintWarning)
+                xs, info = odeint(compiled.rhs, x0, times, args=(k,), tfirst=True,
+                                  rtol=rtol, atol=atol, full_output=True, mxstep=_MXSTEP)
+            wall = _time.perf_counter() - start
+            _raise_compiled_error(compiled, k, system, params, fused)
+            if info["message"] != "Integration successful.":
+                # solve_ivp's stop names the state (odeint does not give it)
+                return _retry_with_solve_ivp(info["message"], system, times, x0, **retry)
+        tout, states, count = times, xs.T, int(k[0])
         k[2] = 0.0
-        y = compiled.outputs_all(tout, np.ascontiguousarray(states.T), k)
-        compiled.raise_error(k, system, fused)
-    elif fused is not None and fused.outputs_all is not None:
-        y = fused.outputs_all(tout, states.T)
+        y = compiled.outputs_all(tout, np.ascontiguousarray(xs), k)
+        _raise_compiled_error(compiled, k, system, params, fused)
     else:
-        y = np.empty((system.noutputs, tout.size))
-        for i, t in enumerate(tout):
-            y[:, i] = out(t, states[:, i])
+        fused, reason = fuse(system, params) if fast else (None, "fast=False")
+        if fused is None:
+            if fast:
+                warnings.warn(f"simulate: {reason}; using python-control's evaluation of "
+                              f"{system.name} (slower, same result)", stacklevel=2)
+            rhs, out, counter = _python_control_path(system, params)
+        else:
+            rhs, out, counter = fused.rhs, fused.outputs, fused.counter
+        counter[1], counter[2] = times[0], x0
+        counter[3] = max_evaluations
+        if integrator == "odeint":
+            start = _time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ODEintWarning)
+                xs, info = odeint(rhs, x0, times, tfirst=True, rtol=rtol, atol=atol,
+                                  full_output=True, mxstep=_MXSTEP)
+            wall = _time.perf_counter() - start
+            # odeint hands the right-hand side a view of its own work array: forget it
+            counter[2] = None
+            if info["message"] != "Integration successful.":
+                # solve_ivp's stop names the state (odeint does not give it)
+                return _retry_with_solve_ivp(info["message"], system, times, x0, **retry)
+            tout, states = times, xs.T
+        else:
+            start = _time.perf_counter()
+            soln = solve_ivp(rhs, (times[0], times[-1]), x0, method=method, t_eval=times,
+                             rtol=rtol, atol=atol, **solve_ivp_options)
+            wall = _time.perf_counter() - start
+            if not soln.success:
+                raise solver_stop_error(system, method, counter[1], times[-1], soln.message,
+                                        counter[2])
+            tout, states = soln.t, soln.y
+        count = counter[0]
+        if fused is not None and fused.outputs_all is not None:
+            y = fused.outputs_all(tout, states.T)
+        else:
+            y = np.empty((system.noutputs, tout.size))
+            for i, t in enumerate(tout):
+                y[:, i] = out(t, states[:, i])
     response = ct.TimeResponseData(
         tout, y, states, np.zeros((0, tout.size)), params=params, issiso=False,
         output_labels=system.output_labels, state_labels=system.state_labels,
@@ -295,8 +333,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     response.rhs_evaluations = count
     response.wall_time_s = wall
     response.solver = method
-    response.integrator = integrator if compiled is not None or integrator != "numba" \
-        else "odeint"
+    response.integrator = integrator
     response.compile_time_s = compile_time
     if note:
         response.note = note
@@ -305,6 +342,62 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
 
 #: odeint's limit of steps between two output times (ours is the budget of evaluations).
 _MXSTEP = 2 ** 31 - 1
+#: why the compiled BDF stopped, by its status (:mod:`adaptive_hinf._stiff`)
+_STIFF_FAILURES = {
+    2: "the step size fell below the spacing of floating-point numbers at this time (the "
+       "loop is nearly discontinuous there, or diverges)",
+    3: "the Newton matrix I - c J stayed singular as the step shrank",
+}
+
+
+#: compiled loops by system, then by the values of its blocks' parameters
+_LOOPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _frozen(value):
+    """A hashable stand-in for a parameter value (numbers and arrays by value)."""
+    if isinstance(value, np.ndarray):
+        return ("array", value.dtype.str, value.shape, value.tobytes())
+    if isinstance(value, (list, tuple)):
+        return (type(value).__name__, tuple(_frozen(v) for v in value))
+    try:
+        hash(value)
+    except TypeError:
+        return ("id", id(value))
+    return value
+
+
+def _compiled_loop(system, params, fast):
+    """The compiled loop of ``system`` with ``params`` (cached per system and
+    parameter values, since fusing and writing the module cost milliseconds
+    per call): ``(loop, fused or None, compile seconds, note)``; ``loop`` is
+    None when it cannot be compiled, ``note`` says why."""
+    if not fast:
+        return None, None, 0.0, "fast=False"
+    from ._compiled import compile_loop
+
+    system._update_params(params)
+    key = tuple(tuple(sorted((name, _frozen(v)) for name, v in b._current_params.items()))
+                for b in system.syslist) if isinstance(system, ct.InterconnectedSystem) \
+        else None
+    per_system = _LOOPS.get(system)
+    if key is not None and per_system is not None and key in per_system:
+        return per_system[key], None, 0.0, None
+    fused, reason = fuse(system, params)
+    if fused is None:
+        return None, None, 0.0, reason
+    compiled, note = compile_loop(fused)
+    if compiled is None:
+        return None, fused, 0.0, note
+    if key is not None:
+        _LOOPS.setdefault(system, {})[key] = compiled
+    return compiled, fused, compiled.compile_time_s, None
+
+
+def _raise_compiled_error(compiled, k, system, params, fused) -> None:
+    """The Python path's error for a stop recorded in ``k`` (none: no-op)."""
+    if k[2] != 0.0:
+        compiled.raise_error(k, system, fused if fused is not None else fuse(system, params)[0])
 
 
 def _retry_with_solve_ivp(message, system, times, x0, **options):

@@ -1,0 +1,469 @@
+"""A compiled stiff integrator: variable-order, variable-step BDF (NDF form).
+
+Used by :func:`adaptive_hinf.simulate` with ``integrator='compiled'`` and by the
+ensembles of :mod:`adaptive_hinf.sweep` (``engine='ensemble'``): the stepping
+loop, the error control and the sampling at the output times run in numba, so
+no Python runs between two steps (``scipy.integrate.odeint`` calls a compiled
+right-hand side through Python at every evaluation).
+
+Why a method of its own: the loops are stiff (the robust terms' slope near
+s = 0 grows as ``delta_i e^{-sigma_i t}`` shrinks, fast observers, actuator
+lags), which rules out explicit Runge-Kutta (20-30 times the evaluations of
+LSODA on the cart-pendulum, ``benchmarks/solvers.py``); of the libraries that
+step inside compiled code, numbalsoda needs a Fortran compiler to install,
+CyRK is explicit only, and diffrax needs every block written for JAX (the
+toolbox's templates are scalar code with branches, compiled by numba).
+
+The method is the one of MATLAB's ``ode15s`` and scipy's ``BDF`` (Shampine and
+Reichelt, "The MATLAB ODE suite", SIAM J. Sci. Comput. 18, 1997): backward
+differentiation formulas of orders 1 to 5 with the numerical differentiation
+formulas' ``kappa`` coefficients, the solution history held as backward
+differences rescaled on a change of step, a simplified Newton iteration on
+``I - c J`` with ``J`` by forward differences (evaluated again only when the
+iteration fails to converge), the local error from the corrector's
+correction, and the order raised or lowered after ``order + 1`` equal steps,
+whichever allows the largest step.  Output samples come from the
+interpolating polynomial of the accepted step, so the step is never cut to
+meet an output time.
+
+Every function takes the loop's derivative as its first argument,
+``deriv(t, x, k, dx)``: it writes the derivative into ``dx``, counts itself in
+``k[0]``, and on a stop (its budget ``k[1]`` used up, a block's declared
+stop, a non-finite derivative) writes the code into ``k[2]`` and returns;
+every caller checks ``k[2]`` after each call.  :func:`solve` integrates one
+run, :func:`solve_many` a batch of runs over the machine's cores.
+
+Status codes (``info[0]``): 0 the horizon reached, 1 a stop recorded in
+``k``, 2 the step size fell below the spacing of floating-point numbers at
+``t``, 3 the Newton matrix was singular at the smallest step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import float64, int64, njit, prange, types
+
+MAX_ORDER = 5
+#: NDF coefficients of Klopfenstein and Shampine (order 0 unused; order 5 is BDF5)
+_KAPPA = (0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0)
+#: gamma_q = 1 + 1/2 + ... + 1/q
+_GAMMA = tuple(float(sum(1.0 / j for j in range(1, q + 1))) for q in range(MAX_ORDER + 1))
+_ALPHA = tuple((1.0 - kap) * gam for kap, gam in zip(_KAPPA, _GAMMA, strict=True))
+_ERROR_CONST = tuple(kap * gam + 1.0 / (q + 1)
+                     for q, (kap, gam) in enumerate(zip(_KAPPA, _GAMMA, strict=True)))
+_EPS = float(np.finfo(float).eps)
+_NEWTON_MAXITER = 4
+#: the corrector's convergence test, in units of the error test's tolerance,
+#: with the convergence rate carried over from step to step (CVODE's crate)
+_NEWTON_TOL = 0.03
+_CRDOWN = 0.3
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_SAFETY = 0.9
+#: ``info`` fields: status, steps, Jacobian evaluations, LU factorisations,
+#: rejected steps, time reached, last step size
+INFO_SIZE = 7
+#: numba signature of a loop's ``deriv(t, x, k, dx)``
+DERIV_SIGNATURE = types.void(float64, float64[::1], float64[::1], float64[::1])
+_DERIV = types.FunctionType(DERIV_SIGNATURE)
+_VECTOR, _MATRIX = float64[::1], float64[:, ::1]
+
+
+@njit(cache=True)
+def _rms(v, scale):
+    s = 0.0
+    for i in range(v.size):
+        q = v[i] / scale[i]
+        s += q * q
+    return np.sqrt(s / v.size)
+
+
+@njit(cache=True)
+def _lu_factor(a, piv):
+    """In-place LU with partial pivoting; False if a pivot is zero."""
+    n = a.shape[0]
+    for j in range(n):
+        p = j
+        big = abs(a[j, j])
+        for i in range(j + 1, n):
+            if abs(a[i, j]) > big:
+                big = abs(a[i, j])
+                p = i
+        piv[j] = p
+        if big == 0.0:
+            return False
+        if p != j:
+            for c in range(n):
+                tmp = a[j, c]
+                a[j, c] = a[p, c]
+                a[p, c] = tmp
+        inv = 1.0 / a[j, j]
+        for i in range(j + 1, n):
+            a[i, j] *= inv
+            lij = a[i, j]
+            if lij != 0.0:
+                for c in range(j + 1, n):
+                    a[i, c] -= lij * a[j, c]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(lu, piv, b):
+    """Solve in place: b <- A^{-1} b."""
+    n = lu.shape[0]
+    for j in range(n):
+        p = piv[j]
+        if p != j:
+            tmp = b[j]
+            b[j] = b[p]
+            b[p] = tmp
+    for i in range(n):
+        s = b[i]
+        for c in range(i):
+            s -= lu[i, c] * b[c]
+        b[i] = s
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for c in range(i + 1, n):
+            s -= lu[i, c] * b[c]
+        b[i] = s / lu[i, i]
+
+
+@njit(cache=True)
+def _change_d(d, order, factor, r, u, ru, tmp):
+    """Rescale the backward differences d[:order + 1] to the step h * factor."""
+    q = order + 1
+    for which in range(2):
+        m = r if which == 0 else u
+        f = factor if which == 0 else 1.0
+        for j in range(q):
+            m[0, j] = 1.0
+        for i in range(1, q):
+            for j in range(q):
+                if j == 0:
+                    m[i, j] = 0.0
+                else:
+                    m[i, j] = m[i - 1, j] * (i - 1.0 - f * j) / i
+    for i in range(q):
+        for j in range(q):
+            s = 0.0
+            for m_ in range(q):
+                s += r[i, m_] * u[m_, j]
+            ru[i, j] = s
+    n = d.shape[1]
+    for j in range(q):
+        for c in range(n):
+            s = 0.0
+            for i in range(q):
+                s += ru[i, j] * d[i, c]
+            tmp[j, c] = s
+    for j in range(q):
+        for c in range(n):
+            d[j, c] = tmp[j, c]
+
+
+@njit(cache=True)
+def _jacobian(deriv, t, y, f0, k, jac, work, fwork):
+    """Forward differences; False if a stop was recorded."""
+    n = y.size
+    for j in range(n):
+        work[j] = y[j]
+    for j in range(n):
+        h = np.sqrt(_EPS) * max(abs(y[j]), 1e-3)
+        yj = y[j]
+        work[j] = yj + h
+        h = work[j] - yj
+        deriv(t, work, k, fwork)
+        if k[2] != 0.0:
+            return False
+        for i in range(n):
+            jac[i, j] = (fwork[i] - f0[i]) / h
+        work[j] = yj
+    return True
+
+
+@njit(cache=True)
+def _newton_matrix(jac, c, lu, piv):
+    n = jac.shape[0]
+    for i in range(n):
+        for j in range(n):
+            lu[i, j] = -c * jac[i, j]
+        lu[i, i] += 1.0
+    return _lu_factor(lu, piv)
+
+
+@njit(_VECTOR(_DERIV, _VECTOR, _VECTOR, _VECTOR, float64, float64, float64, _MATRIX, _VECTOR),
+      cache=True)
+def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
+    """Integrate from ``ts[0]`` (state ``x0``) to ``ts[-1]``, writing the state
+    at every ``ts[i]`` into ``xs[i]``; ``info`` receives the status and counts
+    (see the module docstring).  Returns the state at the time reached
+    (``info[5]``): ``ts[-1]``, or where a failure stopped the run (``xs``
+    then holds the samples up to there; a stop's own time and state are in
+    ``k``)."""
+    n = x0.size
+    nt = ts.size
+    t0 = ts[0]
+    t_end = ts[nt - 1]
+    for i in range(INFO_SIZE):
+        info[i] = 0.0
+    y = x0.copy()
+    for c in range(n):
+        xs[0, c] = y[c]
+    f = np.empty(n)
+    deriv(t0, y, k, f)
+    if k[2] != 0.0:
+        info[0] = 1.0
+        info[5] = t0
+        return y
+    scale = np.empty(n)
+    for c in range(n):
+        scale[c] = atol + rtol * abs(y[c])
+    # initial step (Hairer, Norsett and Wanner, Sect. II.4), for an order-1 method
+    d0 = _rms(y, scale)
+    d1 = _rms(f, scale)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, t_end - t0)
+    y1 = np.empty(n)
+    f1 = np.empty(n)
+    for c in range(n):
+        y1[c] = y[c] + h0 * f[c]
+    deriv(t0 + h0, y1, k, f1)
+    if k[2] != 0.0:
+        info[0] = 1.0
+        info[5] = t0
+        return y
+    for c in range(n):
+        f1[c] = f1[c] - f[c]
+    d2 = _rms(f1, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** 0.5
+    h = min(100.0 * h0, h1, max_step, t_end - t0)
+
+    q_max = MAX_ORDER + 3
+    d = np.zeros((q_max, n))
+    for c in range(n):
+        d[0, c] = y[c]
+        d[1, c] = f[c] * h
+    r = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    u = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    ru = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    tmp = np.empty((MAX_ORDER + 1, n))
+    jac = np.empty((n, n))
+    lu = np.empty((n, n))
+    piv = np.empty(n, int64)
+    work = np.empty(n)
+    fwork = np.empty(n)
+    y_pred = np.empty(n)
+    psi = np.empty(n)
+    dsum = np.empty(n)
+    dy = np.empty(n)
+    ynew = np.empty(n)
+    err = np.empty(n)
+    if not _jacobian(deriv, t0, y, f, k, jac, work, fwork):
+        info[0] = 1.0
+        info[5] = t0
+        return y
+    info[2] += 1.0
+    jac_current = True
+    lu_valid = False
+    order = 1
+    n_equal = 0
+    n_iter = 0
+    error_norm = 0.0
+    crate = 1.0
+    safety = _SAFETY
+    t = t0
+    newton_tol = _NEWTON_TOL
+    i_out = 1
+    while i_out < nt:
+        # one step of size h from t, retried with smaller steps until accepted
+        accepted = False
+        while not accepted:
+            if h < 10.0 * _EPS * max(abs(t), 1.0):
+                info[0] = 2.0
+                info[5] = t
+                info[6] = h
+                return y
+            t_new = t + h
+            if t_new > t_end:
+                t_new = t_end
+                _change_d(d, order, (t_new - t) / h, r, u, ru, tmp)
+                h = t_new - t
+                n_equal = 0
+                lu_valid = False
+            c_newton = h / _ALPHA[order]
+            for c in range(n):
+                s = 0.0
+                for i in range(order + 1):
+                    s += d[i, c]
+                y_pred[c] = s
+                s = 0.0
+                for i in range(1, order + 1):
+                    s += _GAMMA[i] * d[i, c]
+                psi[c] = s / _ALPHA[order]
+                scale[c] = atol + rtol * abs(y_pred[c])
+            converged = False
+            while True:
+                if not lu_valid:
+                    info[3] += 1.0
+                    if not _newton_matrix(jac, c_newton, lu, piv):
+                        break              # singular: treated as non-convergence
+                    lu_valid = True
+                    crate = 1.0
+                # simplified Newton iteration on the corrector
+                for c in range(n):
+                    ynew[c] = y_pred[c]
+                    dsum[c] = 0.0
+                dy_norm_old = -1.0
+                converged = False
+                n_iter = 0
+                for it in range(_NEWTON_MAXITER):
+                    n_iter = it + 1
+                    deriv(t_new, ynew, k, fwork)
+                    if k[2] != 0.0:
+                        info[0] = 1.0
+                        info[5] = t
+                        return y
+                    for c in range(n):
+                        dy[c] = c_newton * fwork[c] - psi[c] - dsum[c]
+                    _lu_solve(lu, piv, dy)
+                    dy_norm = _rms(dy, scale)
+                    if dy_norm_old > 0.0:
+                        rate = dy_norm / dy_norm_old
+                        if rate >= 1.0:
+                            break
+                        crate = max(_CRDOWN * crate, rate)
+                    for c in range(n):
+                        ynew[c] += dy[c]
+                        dsum[c] += dy[c]
+                    if dy_norm * min(1.0, crate) < newton_tol:
+                        converged = True
+                        break
+                    dy_norm_old = dy_norm
+                if converged:
+                    break
+                if not jac_current:
+                    deriv(t_new, y_pred, k, f)
+                    if k[2] != 0.0 or not _jacobian(deriv, t_new, y_pred, f, k, jac, work,
+                                                    fwork):
+                        info[0] = 1.0
+                        info[5] = t
+                        return y
+                    info[2] += 1.0
+                    jac_current = True
+                    lu_valid = False
+                    continue
+                break
+            if not converged:
+                factor = 0.5
+                h *= factor
+                _change_d(d, order, factor, r, u, ru, tmp)
+                n_equal = 0
+                lu_valid = False
+                info[4] += 1.0
+                continue
+            for c in range(n):
+                scale[c] = atol + rtol * abs(ynew[c])
+                err[c] = _ERROR_CONST[order] * dsum[c]
+            error_norm = _rms(err, scale)
+            # fewer Newton iterations allow a bolder step
+            safety = _SAFETY * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
+            if error_norm > 1.0:
+                factor = max(_MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
+                h *= factor
+                _change_d(d, order, factor, r, u, ru, tmp)
+                n_equal = 0
+                lu_valid = False
+                info[4] += 1.0
+                continue
+            accepted = True
+        # accept: update the differences
+        info[1] += 1.0
+        n_equal += 1
+        t = t_new
+        for c in range(n):
+            y[c] = ynew[c]
+            d[order + 2, c] = dsum[c] - d[order + 1, c]
+            d[order + 1, c] = dsum[c]
+        for i in range(order, -1, -1):
+            for c in range(n):
+                d[i, c] += d[i + 1, c]
+        jac_current = False
+        # samples in (t_old, t] from the step's interpolating polynomial
+        while i_out < nt and ts[i_out] <= t:
+            tq = ts[i_out]
+            if tq == t:
+                for c in range(n):
+                    xs[i_out, c] = y[c]
+            else:
+                for c in range(n):
+                    work[c] = d[0, c]
+                p = 1.0
+                for j in range(1, order + 1):
+                    p *= (tq - (t - (j - 1) * h)) / (j * h)
+                    for c in range(n):
+                        work[c] += d[j, c] * p
+                for c in range(n):
+                    xs[i_out, c] = work[c]
+            i_out += 1
+        if t >= t_end:
+            break
+        # order and step for the next step, after order + 1 equal steps
+        if n_equal < order + 1:
+            continue
+        for c in range(n):
+            scale[c] = atol + rtol * abs(y[c])
+        if order > 1:
+            for c in range(n):
+                fwork[c] = _ERROR_CONST[order - 1] * d[order, c]
+            e_m = _rms(fwork, scale)
+        else:
+            e_m = np.inf
+        if order < MAX_ORDER:
+            for c in range(n):
+                fwork[c] = _ERROR_CONST[order + 1] * d[order + 2, c]
+            e_p = _rms(fwork, scale)
+        else:
+            e_p = np.inf
+        f_m = e_m ** (-1.0 / order) if e_m > 0.0 else np.inf
+        f_c = error_norm ** (-1.0 / (order + 1)) if error_norm > 0.0 else np.inf
+        f_p = e_p ** (-1.0 / (order + 2)) if e_p > 0.0 else np.inf
+        if e_m == np.inf:
+            f_m = 0.0
+        if e_p == np.inf:
+            f_p = 0.0
+        best = f_c
+        delta = 0
+        if f_m > best:
+            best = f_m
+            delta = -1
+        if f_p > best:
+            best = f_p
+            delta = 1
+        order += delta
+        factor = min(_MAX_FACTOR, safety * best)
+        if h * factor > max_step:
+            factor = max_step / h
+        h *= factor
+        _change_d(d, order, factor, r, u, ru, tmp)
+        n_equal = 0
+        lu_valid = False
+    info[0] = 0.0
+    info[5] = t
+    info[6] = h
+    return y
+
+
+@njit(types.void(_DERIV, _VECTOR, _MATRIX, _MATRIX, float64, float64, float64,
+                 float64[:, :, ::1], _MATRIX), cache=True, parallel=True)
+def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos):
+    """:func:`solve` for every row of ``x0s`` and ``ks`` (one run each), the runs
+    spread over the machine's cores; ``xs[r]`` and ``infos[r]`` receive run r's."""
+    for r in prange(x0s.shape[0]):
+        solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r])

@@ -1,0 +1,180 @@
+"""The whole integration compiled (``integrator='compiled'``) against scipy's
+``odeint`` on the compiled right-hand side (``integrator='numba'``), side by
+side in one process.
+
+Section 1, one run of every paper scenario and gallery task over its horizon
+(2001 samples), whole ``simulate`` calls, the median of ``--repeat``
+interleaved runs of
+
+(n0) ``integrator='numba'`` as before the compiled integration existed: the
+     loop fused and its module written at every call (the cache of compiled
+     loops emptied before each call);
+(n)  ``integrator='numba'`` with that cache (the loop compiled once);
+(c)  ``integrator='compiled'``;
+
+their ratios n0/c and n/c, the evaluations of the right-hand side, and the
+largest state error of the ``odeint`` path at its defaults (``simulate``'s
+default, ``integrator='odeint'``: the same LSODA as (n)) and of (c) against
+Radau at rtol 1e-10, atol 1e-12 on the same fused right-hand side.
+
+Section 2: the 1000 s horizon of every paper scenario on (c) and (n) (median
+of ``--repeat-long`` runs).
+
+Section 3 (skip with ``--no-ensemble``): Monte-Carlo sweeps of the
+cart-pendulum (Case 1, rho = 1, T = 20 s, the default perturbation table):
+``sweep.monte_carlo(..., workers=2)`` as before (``engine='pool'``) on
+``--mc-pool`` runs, against ``engine='ensemble'`` on ``--mc-runs`` runs,
+per-run times and their ratio, and the peak memory (tracemalloc, this
+process) of the ensemble sweep.
+
+    python benchmarks/bench_compiled.py [--repeat 7] [--repeat-long 3]
+        [--mc-runs 1000] [--mc-pool 48] [--no-ensemble] [--only NAME ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import statistics
+import time
+import tracemalloc
+import warnings
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import adaptive_hinf as ah
+from adaptive_hinf._compiled import numba_available
+from adaptive_hinf._fused import fuse
+
+SIM = sys.modules["adaptive_hinf.simulate"]
+
+
+def loops(only):
+    out = {name: ah.paper.SCENARIOS[name]() for name in ah.paper.SCENARIOS}
+    out.update({f"gallery: {name}": ah.gallery.scenario(name) for name in ah.gallery.SCENARIOS})
+    if only:
+        out = {k: v for k, v in out.items() if any(o in k for o in only)}
+    return out
+
+
+def radau(s, tp):
+    fused, _ = fuse(s.system)
+    sol = solve_ivp(fused.rhs, (tp[0], tp[-1]), s.initial_state, method="Radau", t_eval=tp,
+                    rtol=1e-10, atol=1e-12)
+    return sol.y
+
+
+def timed(fn):
+    start = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - start, out
+
+
+def single_runs(repeat, only):
+    print("1. One run, whole simulate calls: median wall time [ms] of "
+          f"{repeat} interleaved runs")
+    print(f"{'loop':34s} {'(n0)':>7s} {'(n)':>7s} {'(c)':>7s} {'n0/c':>5s} {'n/c':>5s} "
+          f"{'evals n':>8s} {'evals c':>8s} {'err odeint':>10s} {'err c':>9s}")
+    worst = []
+    for label, s in loops(only).items():
+        tp = np.linspace(0.0, s.T, 2001)
+        x0 = s.initial_state
+        ah.simulate(s.system, tp, x0, integrator="numba")        # compile beforehand
+        ah.simulate(s.system, tp, x0, integrator="compiled")
+        ways = {
+            "n0": lambda: (SIM._LOOPS.clear(),
+                           ah.simulate(s.system, tp, x0, integrator="numba"))[1],
+            "n": lambda: ah.simulate(s.system, tp, x0, integrator="numba"),
+            "c": lambda: ah.simulate(s.system, tp, x0, integrator="compiled"),
+        }
+        times: dict = {k: [] for k in ways}
+        last = {}
+        for _ in range(repeat):
+            for key, fn in ways.items():
+                dt, last[key] = timed(fn)
+                times[key].append(dt)
+        med = {k: statistics.median(v) for k, v in times.items()}
+        ref = radau(s, tp)
+        default = ah.simulate(s.system, tp, x0)
+        e_default = float(np.abs(default.states - ref).max())
+        e_c = float(np.abs(last["c"].states - ref).max())
+        worst.append((label, med["n0"] / med["c"], med["n"] / med["c"], e_c <= e_default))
+        print(f"{label:34s} {med['n0'] * 1e3:7.2f} {med['n'] * 1e3:7.2f} {med['c'] * 1e3:7.2f} "
+              f"{med['n0'] / med['c']:5.1f} {med['n'] / med['c']:5.1f} "
+              f"{last['n'].rhs_evaluations:8d} {last['c'].rhs_evaluations:8d} "
+              f"{e_default:10.2e} {e_c:9.2e}{'' if e_c <= e_default else '  (c) less accurate'}",
+              flush=True)
+    r0 = [w[1] for w in worst]
+    r1 = [w[2] for w in worst]
+    print(f"smallest n0/c {min(r0):.1f} ({worst[int(np.argmin(r0))][0]}), smallest n/c "
+          f"{min(r1):.1f} ({worst[int(np.argmin(r1))][0]}); (c) as accurate as odeint on "
+          f"{sum(w[3] for w in worst)} of {len(worst)}")
+
+
+def long_horizons(repeat):
+    print(f"\n2. 1000 s horizons of the paper scenarios: median of {repeat} runs [s]")
+    print(f"{'scenario':34s} {'(n)':>8s} {'(c)':>8s} {'n/c':>5s} {'evals c':>8s}")
+    for name in ah.paper.SCENARIOS:
+        s = ah.paper.SCENARIOS[name]()
+        ah.simulate(s.system, 1.0, s.initial_state, integrator="compiled")
+        ah.simulate(s.system, 1.0, s.initial_state, integrator="numba")
+        tn, tc = [], []
+        for _ in range(repeat):
+            dt, _r = timed(lambda: ah.simulate(s.system, 1000.0, s.initial_state,
+                                               integrator="numba"))
+            tn.append(dt)
+            dt, rc = timed(lambda: ah.simulate(s.system, 1000.0, s.initial_state,
+                                               integrator="compiled"))
+            tc.append(dt)
+        mn, mc = statistics.median(tn), statistics.median(tc)
+        print(f"{name:34s} {mn:8.3f} {mc:8.3f} {mn / mc:5.1f} {rc.rhs_evaluations:8d}",
+              flush=True)
+
+
+def ensemble(runs, pool_runs):
+    print(f"\n3. Monte-Carlo of cart_pendulum_case1_rho1 (T = 20 s, default perturbations)")
+    s = ah.paper.SCENARIOS["cart_pendulum_case1_rho1"]()
+    ah.sweep.monte_carlo(s, 4, seed=0, progress=False, engine="ensemble")   # compile
+    dt_pool, pool = timed(lambda: ah.sweep.monte_carlo(s, pool_runs, seed=0, workers=2,
+                                                      progress=False, engine="pool"))
+    tracemalloc.start()
+    dt_ens, ens = timed(lambda: ah.sweep.monte_carlo(s, runs, seed=0, progress=False,
+                                                    engine="ensemble"))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    dt_ens2, _ = timed(lambda: ah.sweep.monte_carlo(s, runs, seed=0, progress=False,
+                                                   engine="ensemble"))
+    per_pool = dt_pool / pool_runs
+    per_ens = min(dt_ens, dt_ens2) / runs
+    print(f"pool (workers=2), {pool_runs} runs: {dt_pool:.2f} s, {per_pool * 1e3:.1f} ms/run")
+    print(f"ensemble, {runs} runs: {min(dt_ens, dt_ens2):.2f} s (best of 2), "
+          f"{per_ens * 1e3:.2f} ms/run; ratio {per_pool / per_ens:.1f}; peak traced memory "
+          f"{peak / 2**20:.0f} MiB")
+    same = [i for i in range(pool_runs)
+            if ens.records[i]["success"] == pool.records[i]["success"]]
+    print(f"records with the same outcome in both: {len(same)} of {pool_runs}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--repeat-long", type=int, default=3)
+    ap.add_argument("--mc-runs", type=int, default=1000)
+    ap.add_argument("--mc-pool", type=int, default=48)
+    ap.add_argument("--no-ensemble", action="store_true")
+    ap.add_argument("--no-long", action="store_true")
+    ap.add_argument("--only", nargs="*", default=[])
+    args = ap.parse_args()
+    if not numba_available():
+        raise SystemExit("numba is not installed: pip install 'adaptive_hinf[fast]'")
+    warnings.simplefilter("ignore")
+    single_runs(args.repeat, args.only)
+    if not args.no_long:
+        long_horizons(args.repeat_long)
+    if not args.no_ensemble:
+        ensemble(args.mc_runs, args.mc_pool)
+
+
+if __name__ == "__main__":
+    main()
