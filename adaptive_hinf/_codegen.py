@@ -23,6 +23,7 @@ Both run the same operations in the same order, so they agree to the last bit.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import textwrap
@@ -93,6 +94,14 @@ class BlockCode:
 
     def __post_init__(self):
         object.__setattr__(self, "uses_X", bool(re.search(r"\bX\b", self.output + self.update)))
+
+
+@functools.lru_cache(maxsize=4096)
+def compiled_text(source: str, filename: str, mode: str = "exec") -> CodeType:
+    """``compile(source, filename, mode)``, once per text: the templates of
+    blocks built again and again (every run of a sweep builds its scenario)
+    are the same texts, and a code object is immutable."""
+    return compile(source, filename, mode)
 
 
 _TOKEN = re.compile(r"\b(?:(u|x|y|dx)(\d+)|(X)|(k_\w+|_\w+))\b")
@@ -185,8 +194,8 @@ class BlockFunctions:
     def _compiled(self) -> tuple[CodeType, CodeType | None]:
         """The code of the output and update functions, compiled on first use."""
         if self._out_code is None:
-            self._out_code = compile(self._out_src, f"<{self.name} output>", "exec")
-            self._upd_code = (compile(self._upd_src, f"<{self.name} update>", "exec")
+            self._out_code = compiled_text(self._out_src, f"<{self.name} output>")
+            self._upd_code = (compiled_text(self._upd_src, f"<{self.name} update>")
                               if self._upd_src else None)
         return self._out_code, self._upd_code
 
@@ -341,7 +350,7 @@ class ScalarFunction:
         self.source = (f"def {name}({', '.join(params)}):\n{_indent(self.body)}\n"
                        f"    return {ret}\n")
         ns = dict(MATH)
-        exec(compile(self.source, f"<{name}>", "exec"), ns)  # noqa: S102 - our own template
+        exec(compiled_text(self.source, f"<{name}>"), ns)  # noqa: S102 - our own template
         self._fn = ns[name]
         self.__name__ = name
 

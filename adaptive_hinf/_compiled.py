@@ -77,6 +77,7 @@ scalar code); a function numba cannot compile.
 from __future__ import annotations
 
 import builtins
+import dataclasses
 import functools
 import hashlib
 import importlib
@@ -98,7 +99,7 @@ import numpy as np
 
 from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction, _indent
 from ._errors import budget_error
-from ._fused import FusedParts, python_constant
+from ._fused import FusedParts, _inlined, block_code, python_constant
 from ._naming import SimulationError
 
 __all__ = ["CompiledLoop", "compile_loop", "cache_dir", "jit_function", "numba_available"]
@@ -150,6 +151,31 @@ class CompiledLoop:
     cached: bool
     compile_time_s: float = 0.0
     module: Any = None
+    plan: tuple = ()
+    structure: tuple = ()
+
+    def with_constants(self, constants: list[dict]) -> CompiledLoop | None:
+        """This loop with the blocks' constants ``constants`` (one dict per
+        block, from :func:`structure`), read in the order of :attr:`plan`;
+        None when they do not fit it (the size of an array constant, a
+        function constant that is not the one compiled in)."""
+        values: list[float] = []
+        for block, tok, size, fn in self.plan:
+            value = constants[block].get(tok)
+            if size < 0:
+                if value is not fn:
+                    return None
+                continue
+            try:
+                arr = np.asarray(value, dtype=float).reshape(-1)
+            except (TypeError, ValueError):
+                return None
+            if arr.size != size:
+                return None
+            values.extend(arr.tolist())
+        return dataclasses.replace(
+            self, constants=np.concatenate([np.zeros(_HEADER + self.nx), np.array(values)]),
+            compile_time_s=0.0)
 
     def prepare_integrator(self) -> float:
         """Compile the loop's ``deriv`` for :mod:`adaptive_hinf._stiff` and
@@ -182,22 +208,23 @@ class CompiledLoop:
 
     def integrate_many(self, ts: np.ndarray, x0s: np.ndarray, ks: np.ndarray, rtol: float,
                        atol: float, max_step: float = math.inf
-                       ) -> tuple[np.ndarray, np.ndarray]:
-        """Runs of the loop, one per row of ``x0s`` and of ``ks`` (each a
-        :meth:`fresh_constants` array, written in place), integrated in one
-        compiled call over the machine's cores
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Runs of the loop, one per row of ``x0s`` and of ``ks`` (each row a
+        :meth:`fresh_constants` array of a loop of this structure, written in
+        place), integrated in one compiled call over the machine's cores
         (:func:`adaptive_hinf._stiff.solve_many`): the states (shape
-        ``(runs, ts.size, nx)``) and the ``info`` records (one row per run).
-        Call :meth:`prepare_integrator` first."""
+        ``(runs, ts.size, nx)``), the ``info`` records and the states at the
+        times reached (one row per run).  Call :meth:`prepare_integrator` first."""
         from ._stiff import INFO_SIZE, solve_many
 
         runs = x0s.shape[0]
         xs = np.full((runs, ts.size, self.nx), np.nan)
         infos = np.zeros((runs, INFO_SIZE))
+        ends = np.zeros((runs, self.nx))
         solve_many(self.module.deriv, np.ascontiguousarray(ts, dtype=float),
                    np.ascontiguousarray(x0s, dtype=float), ks, float(rtol), float(atol),
-                   float(max_step), xs, infos)
-        return xs, infos
+                   float(max_step), xs, infos, ends)
+        return xs, infos, ends
 
     def fresh_constants(self, budget: float) -> np.ndarray:
         k = self.constants.copy()
@@ -452,6 +479,9 @@ class _Writer:
         self.callees: dict[str, Any] = {}
         #: global name -> (block index, constant, record or None for the user's numba functions)
         self.origin: dict[str, tuple[int, str, _Jitted | None]] = {}
+        #: every constant read, in the order of ``values``: (block index, constant,
+        #: number of values, or -1 for a function with the function itself)
+        self.plan: list[tuple[int, str, int, Any]] = []
 
     def constant(self, block: int, tok: str) -> str:
         name = python_constant(block, tok)
@@ -462,8 +492,11 @@ class _Writer:
             raise _NotCompilable(f"block {owner.name!r}: its template reads {tok}, which "
                                  "its setup does not give")
         value = owner.constants[tok]
+        before = len(self.values)
         text = self._read(block, tok, name, value)
         self.reads[name] = text
+        size = len(self.values) - before
+        self.plan.append((block, tok, size, None) if size else (block, tok, -1, value))
         return text
 
     def _read(self, block, tok, name, value) -> str:
@@ -596,6 +629,31 @@ def _foreign(parts: FusedParts) -> str | None:
 _MODULES: dict[str, Any] = {}
 
 
+def structure(system, params: dict | None = None, *, update: bool = False
+              ) -> tuple[tuple, list[dict]]:
+    """What decides the code :func:`compile_loop` writes for ``system`` (its
+    wiring, and each block's template as the fuser writes it out, with the
+    number of its states, inputs and outputs), and the blocks' constants at
+    ``params`` (``update=True``: set them first; else the values the last
+    fuse set).  Two systems of the same structure run on the same compiled
+    module, each with its own constants (:meth:`CompiledLoop.with_constants`,
+    which checks that the function constants are the very ones compiled in)."""
+    if update:
+        system._update_params(params)
+    shape: list = [system.nstates, system.noutputs,
+                   np.asarray(system.connect_map).tobytes(), np.shape(system.connect_map),
+                   np.asarray(system.output_map).tobytes(), np.shape(system.output_map),
+                   np.asarray(system.input_map).tobytes(), np.shape(system.input_map)]
+    constants = []
+    for b in system.syslist:
+        code = _inlined(block_code(b), b._current_params)
+        shape.append((code.ninputs, code.noutputs, code.nstates, code.output, code.update,
+                      code.feedthrough, tuple(sorted(code.vectors.items())),
+                      code.state_outputs, code.stops))
+        constants.append(code.setup(b._current_params))
+    return tuple(shape), constants
+
+
 def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
     """Compile ``fused`` (from :func:`~adaptive_hinf._fused.fuse`), or say why not."""
     if not numba_available():
@@ -690,7 +748,8 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
         return None, module._failure
     loop = CompiledLoop(module.rhs, module.outputs_all,
                         np.concatenate([np.zeros(_HEADER + nx), np.array(writer.values)]),
-                        nx, Path(module.__file__), cache, module=module)
+                        nx, Path(module.__file__), cache, module=module,
+                        plan=tuple(writer.plan))
     if not getattr(module, "_warmed", False):
         # compile (or load numba's cache) now, for the types odeint and simulate
         # pass, so that a function numba cannot type is found before the run and

@@ -461,9 +461,12 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
 
 
 @njit(types.void(_DERIV, _VECTOR, _MATRIX, _MATRIX, float64, float64, float64,
-                 float64[:, :, ::1], _MATRIX), cache=True, parallel=True)
-def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos):
+                 float64[:, :, ::1], _MATRIX, _MATRIX), cache=True, parallel=True)
+def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends):
     """:func:`solve` for every row of ``x0s`` and ``ks`` (one run each), the runs
-    spread over the machine's cores; ``xs[r]`` and ``infos[r]`` receive run r's."""
+    spread over the machine's cores; ``xs[r]``, ``infos[r]`` and ``ends[r]`` (the
+    state at the time reached) receive run r's."""
     for r in prange(x0s.shape[0]):
-        solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r])
+        y = solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r])
+        for c in range(y.size):
+            ends[r, c] = y[c]

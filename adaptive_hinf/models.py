@@ -46,7 +46,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction
+from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction, compiled_text
 from ._naming import SimulationError, check_finite, check_positive
 
 if TYPE_CHECKING:
@@ -62,8 +62,10 @@ _NUMPY = {**{name: getattr(np, {"fabs": "abs", "asin": "arcsin", "acos": "arccos
 _IDENT = re.compile(r"\b([A-Za-z_]\w*)\b")
 
 
-def _names(expression: str, what: str) -> set[str]:
-    """The names an expression reads, refusing anything but arithmetic."""
+@functools.lru_cache(maxsize=1024)
+def _names(expression: str, what: str) -> frozenset[str]:
+    """The names an expression reads, refusing anything but arithmetic (once
+    per text: an error is raised again on every call, as it is not cached)."""
     try:
         tree = ast.parse(expression.strip(), mode="eval")
     except SyntaxError as exc:
@@ -85,7 +87,7 @@ def _names(expression: str, what: str) -> set[str]:
             raise ValueError(f"{what}: {expression!r} calls "
                              f"{ast.unparse(node.func)}, which is not one of "
                              f"{', '.join(MATH_FUNCTIONS)}")
-    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+    return frozenset(n.id for n in ast.walk(tree) if isinstance(n, ast.Name))
 
 
 class TimeLaw:
@@ -140,7 +142,7 @@ class TimeLaw:
         self.expression = " ".join(expression.split())
         self.description = description
         self.coefficients = coeffs
-        self._code = compile(self.expression, f"<TimeLaw {self.expression}>", "eval")
+        self._code = compiled_text(self.expression, f"<TimeLaw {self.expression}>", "eval")
 
     def __call__(self, t: Any) -> Any:
         if isinstance(t, (float, int)) and not isinstance(t, bool):
@@ -308,7 +310,8 @@ class _Stop:
 
 def _compiled_stops(stops: tuple, name: str) -> tuple:
     """A family's stop conditions compiled once, with their messages."""
-    return tuple((compile(cond, f"<{name} stop>", "eval"), message) for cond, message in stops)
+    return tuple((compiled_text(cond, f"<{name} stop>", "eval"), message)
+                 for cond, message in stops)
 
 
 def _stop_if_outside(conditions: tuple, X, t) -> None:

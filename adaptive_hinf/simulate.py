@@ -247,7 +247,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         return _discrete(system, times, x0, params)
     compiled, fused, compile_time, note = None, None, 0.0, None
     if integrator in ("numba", "compiled"):
-        compiled, fused, compile_time, note = _compiled_loop(system, params, fast)
+        compiled, fused, compile_time, note = compiled_loop(system, params, fast)
         if compiled is None:
             warnings.warn(f"simulate: right-hand side not compiled ({note}); odeint on "
                           "the Python one", stacklevel=2)
@@ -265,22 +265,19 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
             start = _time.perf_counter()
             xs, info, y_end = compiled.integrate(times, x0, k, rtol, atol)
             wall = _time.perf_counter() - start
-            _raise_compiled_error(compiled, k, system, params, fused)
-            if info[0] != 0.0:
-                raise solver_stop_error(system, "BDF (compiled)", float(info[5]), times[-1],
-                                        _STIFF_FAILURES.get(int(info[0]), "failed"), y_end)
-            method = "BDF"
+            return compiled_response(system, params, compiled, fused, times, xs, k, info,
+                                     y_end, wall, compile_time)
         else:
             start = _time.perf_counter()
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ODEintWarning)
                 xs, info = odeint(compiled.rhs, x0, times, args=(k,), tfirst=True,
                                   rtol=rtol, atol=atol, full_output=True, mxstep=_MXSTEP)
-            wall = _time.perf_counter() - start
-            _raise_compiled_error(compiled, k, system, params, fused)
-            if info["message"] != "Integration successful.":
-                # solve_ivp's stop names the state (odeint does not give it)
-                return _retry_with_solve_ivp(info["message"], system, times, x0, **retry)
+        wall = _time.perf_counter() - start
+        _raise_compiled_error(compiled, k, system, params, fused)
+        if info["message"] != "Integration successful.":
+            # solve_ivp's stop names the state (odeint does not give it)
+            return _retry_with_solve_ivp(info["message"], system, times, x0, **retry)
         tout, states, count = times, xs.T, int(k[0])
         k[2] = 0.0
         y = compiled.outputs_all(tout, np.ascontiguousarray(xs), k)
@@ -325,6 +322,12 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
             y = np.empty((system.noutputs, tout.size))
             for i, t in enumerate(tout):
                 y[:, i] = out(t, states[:, i])
+    return _response(system, params, tout, y, states, count, wall, method, integrator,
+                     compile_time, note)
+
+
+def _response(system, params, tout, y, states, count, wall, method, integrator,
+              compile_time, note=None) -> ct.TimeResponseData:
     response = ct.TimeResponseData(
         tout, y, states, np.zeros((0, tout.size)), params=params, issiso=False,
         output_labels=system.output_labels, state_labels=system.state_labels,
@@ -338,6 +341,25 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     if note:
         response.note = note
     return response
+
+
+def compiled_response(system, params, compiled, fused, times, xs, k, info, y_end, wall,
+                      compile_time) -> ct.TimeResponseData:
+    """The response of a run of the compiled BDF (``xs``, ``k``, ``info`` and
+    the state reached ``y_end`` from :meth:`CompiledLoop.integrate
+    <adaptive_hinf._compiled.CompiledLoop.integrate>`, or one row of
+    :meth:`~adaptive_hinf._compiled.CompiledLoop.integrate_many`): the
+    outputs at the samples, or the error the Python path raises for a stop
+    (the same message), or a :class:`SimulationError` for a failed step."""
+    _raise_compiled_error(compiled, k, system, params, fused)
+    if info[0] != 0.0:
+        raise solver_stop_error(system, "BDF (compiled)", float(info[5]), times[-1],
+                                _STIFF_FAILURES.get(int(info[0]), "failed"), y_end)
+    count = int(k[0])
+    y = compiled.outputs_all(times, np.ascontiguousarray(xs), k)
+    _raise_compiled_error(compiled, k, system, params, fused)
+    return _response(system, params, times, y, np.ascontiguousarray(xs.T), count, wall, "BDF",
+                     "compiled", compile_time)
 
 
 #: odeint's limit of steps between two output times (ours is the budget of evaluations).
@@ -367,31 +389,50 @@ def _frozen(value):
     return value
 
 
-def _compiled_loop(system, params, fast):
-    """The compiled loop of ``system`` with ``params`` (cached per system and
-    parameter values, since fusing and writing the module cost milliseconds
-    per call): ``(loop, fused or None, compile seconds, note)``; ``loop`` is
-    None when it cannot be compiled, ``note`` says why."""
+def compiled_loop(system, params, fast):
+    """The compiled loop of ``system`` with ``params``: ``(loop, fused or None,
+    compile seconds, note)``; ``loop`` is None when it cannot be compiled,
+    ``note`` says why.  Fusing and writing the module cost milliseconds per
+    call, so loops are kept per system and values of its blocks' parameters,
+    and per structure (:func:`~adaptive_hinf._compiled.structure`): a loop of
+    the same structure (the same system at other parameter values, or
+    another build of the same scenario) takes the compiled module with its
+    own constants."""
     if not fast:
         return None, None, 0.0, "fast=False"
-    from ._compiled import compile_loop
+    from ._compiled import compile_loop, structure
 
+    if not isinstance(system, ct.InterconnectedSystem):
+        fused, reason = fuse(system, params)
+        return (None, None, 0.0, reason) if fused is None else (None, fused, 0.0,
+                                                                 "not an interconnection")
     system._update_params(params)
     key = tuple(tuple(sorted((name, _frozen(v)) for name, v in b._current_params.items()))
-                for b in system.syslist) if isinstance(system, ct.InterconnectedSystem) \
-        else None
-    per_system = _LOOPS.get(system)
-    if key is not None and per_system is not None and key in per_system:
+                for b in system.syslist)
+    per_system = _LOOPS.setdefault(system, {})
+    if key in per_system:
         return per_system[key], None, 0.0, None
+    shape, constants = structure(system)
+    known = _STRUCTURES.get(shape)
+    if known is not None:
+        again = known.with_constants(constants)
+        if again is not None:
+            per_system[key] = again
+            return again, None, 0.0, None
     fused, reason = fuse(system, params)
     if fused is None:
         return None, None, 0.0, reason
     compiled, note = compile_loop(fused)
     if compiled is None:
         return None, fused, 0.0, note
-    if key is not None:
-        _LOOPS.setdefault(system, {})[key] = compiled
+    compiled.structure = shape
+    per_system[key] = compiled
+    _STRUCTURES[shape] = compiled
     return compiled, fused, compiled.compile_time_s, None
+
+
+#: a compiled loop of each structure met (the module and the order of its constants)
+_STRUCTURES: dict = {}
 
 
 def _raise_compiled_error(compiled, k, system, params, fused) -> None:

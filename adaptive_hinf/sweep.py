@@ -50,6 +50,7 @@ import math
 import multiprocessing
 import os
 import signal
+import time
 import warnings
 import zlib
 from collections import deque
@@ -61,7 +62,8 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
-from .simulate import DEFAULT_NPOINTS, tracking_error
+from .simulate import (COMPILED_ATOL, COMPILED_RTOL, DEFAULT_NPOINTS, compiled_loop,
+                       compiled_response, tracking_error)
 
 if TYPE_CHECKING:
     import pandas
@@ -323,6 +325,7 @@ class _Task:
     check: Callable | None = None
     max_evaluations: int = DEFAULT_MAX_EVALUATIONS
     scenario: Any = None          # a scenario without a recipe: varied, not rebuilt
+    integrator: str | None = None  # simulate's integrator (None: its default)
 
 
 def _factory(name: str) -> Callable:
@@ -365,23 +368,44 @@ def _run(task: _Task) -> dict:
 
 
 def _run_inner(task: _Task) -> dict:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        rec, scenario = _begin(task)
+        if scenario is not None:
+            T = scenario.T if task.T is None else task.T
+            response, failure = None, None
+            try:
+                options = {} if task.integrator is None else {"integrator": task.integrator}
+                response = scenario.simulate(T, max_evaluations=task.max_evaluations,
+                                             **options)
+            except Exception as exc:   # noqa: BLE001 - a failed run is recorded
+                failure = exc
+            _conclude(task, rec, scenario, T, response, failure)
+    rec["warnings"] = "; ".join(dict.fromkeys(str(w.message) for w in caught))
+    return rec
+
+
+def _begin(task: _Task) -> tuple[dict, Any]:
+    """A run's record before its simulation, and its scenario (None when the
+    factory refuses the values: the record says why)."""
     rec = {"feasible": True, "success": False, "message": "", "outside_design_set": False,
            "design_set_violation": "", "warnings": ""}
     rec.update({m: math.nan for m in METRICS})
     rec["error"] = None
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    try:
+        scenario = (task.scenario.varied(**task.kwargs) if task.scenario is not None
+                    else _factory(task.factory)(**task.kwargs))
+    except Exception as exc:   # noqa: BLE001 - an infeasible design, recorded
+        rec.update(feasible=False, message=f"{type(exc).__name__}: {exc}")
+        return rec, None
+    return rec, scenario
+
+
+def _conclude(task: _Task, rec: dict, scenario, T: float, response, failure) -> None:
+    """Fill in a run's record from its response (or the exception that ended it)."""
+    ncomp = len(scenario.error_components)
+    if failure is None:
         try:
-            scenario = (task.scenario.varied(**task.kwargs) if task.scenario is not None
-                        else _factory(task.factory)(**task.kwargs))
-        except Exception as exc:   # noqa: BLE001 - an infeasible design, recorded
-            rec.update(feasible=False, message=f"{type(exc).__name__}: {exc}")
-            return rec
-        T = scenario.T if task.T is None else task.T
-        ncomp = len(scenario.error_components)
-        response = None
-        try:
-            response = scenario.simulate(T, max_evaluations=task.max_evaluations)
             m = scenario.metrics(response)
             e = tracking_error(response, scenario.error_components)
             rec.update({k: m[k] for k in METRICS})
@@ -389,16 +413,79 @@ def _run_inner(task: _Task) -> dict:
             rec["success"] = True
             rec["error"] = e[:, ::_STEP].tolist()
         except Exception as exc:   # noqa: BLE001 - a failed run is recorded
-            rec["message"] = f"{type(exc).__name__}: {exc}"
-            rec["error"] = [[math.nan] * ERROR_SAMPLES for _ in range(ncomp)]
-        if task.check is not None:
-            try:
-                why = task.check(scenario.recipe[1], T, response)
-            except Exception as exc:   # noqa: BLE001
-                why = f"could not be checked ({type(exc).__name__}: {exc})"
-            rec.update(outside_design_set=bool(why), design_set_violation=why)
-    rec["warnings"] = "; ".join(dict.fromkeys(str(w.message) for w in caught))
-    return rec
+            failure, response = exc, None
+    if failure is not None:
+        rec["message"] = f"{type(failure).__name__}: {failure}"
+        rec["error"] = [[math.nan] * ERROR_SAMPLES for _ in range(ncomp)]
+    if task.check is not None:
+        try:
+            why = task.check(scenario.recipe[1], T, response)
+        except Exception as exc:   # noqa: BLE001
+            why = f"could not be checked ({type(exc).__name__}: {exc})"
+        rec.update(outside_design_set=bool(why), design_set_violation=why)
+
+
+# --- the ensemble: runs of one structure in one compiled call ----------------------
+
+#: runs integrated per compiled call of ``engine='ensemble'`` (their records are
+#: written when the chunk is done)
+ENSEMBLE_CHUNK = 128
+
+
+def _ensemble(tasks: list[_Task], emit: Callable[[_Task, dict], None],
+              chunk: int = ENSEMBLE_CHUNK) -> None:
+    """Run ``tasks`` in chunks: each run's scenario built here, the runs whose
+    loops compile and share a structure integrated together by the compiled
+    BDF over all cores (``simulate(..., integrator='compiled')`` run by run,
+    to the bit), the others one by one as :func:`_run` does; each chunk's
+    records emitted in run order."""
+    for start in range(0, len(tasks), chunk):
+        batch = tasks[start:start + chunk]
+        records: dict[int, dict] = {}
+        groups: dict[tuple, list] = {}
+        for task in batch:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                rec, scenario = _begin(task)
+                loop = None
+                if scenario is not None:
+                    T = scenario.T if task.T is None else task.T
+                    loop, _, _, _ = compiled_loop(scenario.system,
+                                                          scenario.params or None, True)
+            if scenario is None or loop is None:
+                records[task.index] = (_run(task) if scenario is not None else
+                                       {**rec, "warnings": "; ".join(
+                                           dict.fromkeys(str(w.message) for w in caught))})
+                continue
+            groups.setdefault((id(loop.module), T), []).append(
+                (task, rec, scenario, T, loop, list(caught)))
+        for runs in groups.values():
+            T = runs[0][3]
+            times = np.linspace(0.0, T, DEFAULT_NPOINTS)
+            first = runs[0][4]
+            first.prepare_integrator()
+            ks = np.array([r[4].fresh_constants(r[0].max_evaluations) for r in runs])
+            x0s = np.array([np.asarray(r[2].initial_state, dtype=float) for r in runs])
+            began = time.perf_counter()
+            xs, infos, ends = first.integrate_many(times, x0s, ks, COMPILED_RTOL, COMPILED_ATOL)
+            wall = (time.perf_counter() - began) / len(runs)
+            for i, (task, rec, scenario, T, loop, caught) in enumerate(runs):
+                with warnings.catch_warnings(record=True) as later:
+                    warnings.simplefilter("always")
+                    response, failure = None, None
+                    try:
+                        params = scenario.params or None
+                        response = compiled_response(
+                            scenario.system, params, loop, None, times, xs[i], ks[i],
+                            infos[i], ends[i], wall, 0.0)
+                    except Exception as exc:   # noqa: BLE001 - a failed run is recorded
+                        failure = exc
+                    _conclude(task, rec, scenario, T, response, failure)
+                rec["warnings"] = "; ".join(dict.fromkeys(
+                    str(w.message) for w in caught + list(later)))
+                records[task.index] = rec
+        for task in batch:
+            emit(task, records[task.index])
 
 
 # --- plain data: JSON round trip, comparison -----------------------------------------
@@ -728,6 +815,40 @@ def _check_budget(value) -> int:
     return int(value)
 
 
+ENGINES = ("auto", "ensemble", "pool")
+
+
+def _check_engine(integrator, engine, executor, workers) -> tuple[str | None, str]:
+    """The sweep's integrator and the engine that runs it (see :func:`monte_carlo`)."""
+    from ._compiled import numba_available
+    from .simulate import INTEGRATORS
+
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    if integrator is not None and (not isinstance(integrator, str)
+                                   or integrator not in INTEGRATORS):
+        raise ValueError(f"integrator must be None or one of {INTEGRATORS}, got "
+                         f"{integrator!r}")
+    parallel = executor is not None or workers is not None
+    if engine == "ensemble":
+        if parallel:
+            raise ValueError("engine='ensemble' runs in this process over all cores; "
+                             "executor and workers are for engine='pool'")
+        if integrator not in (None, "compiled"):
+            raise ValueError(f"engine='ensemble' integrates with the compiled BDF "
+                             f"(integrator='compiled'), got integrator={integrator!r}")
+        integrator = "compiled"
+    if integrator != "compiled" or parallel or engine == "pool":
+        return integrator, "pool"
+    if numba_available():
+        return integrator, "ensemble"
+    if engine == "ensemble":
+        warnings.warn("sweep: numba is not installed (pip install 'adaptive_hinf[fast]'); "
+                      "engine='ensemble' runs the simulations one by one (engine='pool')",
+                      stacklevel=3)
+    return integrator, "pool"
+
+
 def _check_flag(value, what: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{what} must be True or False, got {value!r}")
@@ -810,7 +931,8 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
                 executor: cf.Executor | None = None, workers: int | None = None,
                 progress: bool = True, T: float | None = None,
                 out: str | os.PathLike | None = None, resume: bool = False,
-                max_evaluations: int = DEFAULT_MAX_EVALUATIONS) -> SweepResult:
+                max_evaluations: int = DEFAULT_MAX_EVALUATIONS,
+                integrator: str | None = None, engine: str = "auto") -> SweepResult:
     """``n`` runs of a scenario, each with the uncertain quantities drawn afresh.
 
     Parameters
@@ -890,6 +1012,27 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
         paper's scenarios need over their horizons, so that a run grinding
         through a diverging or nearly discontinuous loop fails in about a
         second instead of half a minute.
+    integrator : str, optional
+        The integrator of every run (:func:`adaptive_hinf.simulate`'s
+        ``integrator``); default :func:`~adaptive_hinf.simulate`'s.  It is part
+        of the sweep (its ``out`` file's header): a sweep is resumed with the
+        integrator it was started with.
+    engine : {'auto', 'ensemble', 'pool'}, optional
+        How the runs execute; the records do not depend on it.  ``'pool'``:
+        each run by ``Scenario.simulate`` in this process, in the toolbox's
+        pool (``workers``) or on ``executor``.  ``'ensemble'`` (the ``fast``
+        extra; implies ``integrator='compiled'``): in this process, the runs
+        built one by one and those whose loops compile and share a structure
+        integrated together, :data:`ENSEMBLE_CHUNK` at a time, in one compiled
+        call over all cores, each to the bit as its own ``simulate(...,
+        integrator='compiled')`` (``wall_time_s`` is then the run's share of
+        its chunk's integration); the other runs one by one as with
+        ``'pool'``; the records written as each chunk finishes.  ``'auto'``
+        (default): ``'ensemble'`` for ``integrator='compiled'`` without
+        ``executor`` or ``workers``, else ``'pool'``.  Without numba,
+        ``'ensemble'`` says so in a warning and runs as ``'pool'`` (and
+        ``simulate`` falls back from ``'compiled'`` to ``'odeint'``, saying so
+        in each record's warnings).
 
     Returns
     -------
@@ -916,6 +1059,7 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
     progress = _check_flag(progress, "progress")
     resume = _check_flag(resume, "resume")
     budget = _check_budget(max_evaluations)
+    integrator, engine = _check_engine(integrator, engine, executor, workers)
     table = _perturbation_table(factory, base, perturb, scenario)
     runs = []
     for child in np.random.SeedSequence(int(seed)).spawn(int(n)):
@@ -924,15 +1068,17 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
                      for name, dist in table.items()})
     header = {"kind": "monte_carlo", "factory": factory, "scenario": scenario.name,
               "base": _plain(base), "seed": int(seed), "n": int(n), "T": T,
-              "parameters": list(table), "max_evaluations": budget}
+              "parameters": list(table), "max_evaluations": budget,
+              "integrator": integrator}
     return _sweep(header, scenario, factory, base, tuple(table), runs, T, executor,
-                  workers, progress, out, resume)
+                  workers, progress, out, resume, engine)
 
 
 def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None = None,
          workers: int | None = None, progress: bool = True, T: float | None = None,
          out: str | os.PathLike | None = None, resume: bool = False,
-         max_evaluations: int = DEFAULT_MAX_EVALUATIONS) -> SweepResult:
+         max_evaluations: int = DEFAULT_MAX_EVALUATIONS, integrator: str | None = None,
+         engine: str = "auto") -> SweepResult:
     """One run for every combination of design values.
 
     Parameters
@@ -948,7 +1094,7 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
         runs go through ``itertools.product`` of the sequences, the last name
         varying fastest.  A combination the factory refuses (e.g. (6) or the
         Hurwitz test fails) is recorded as infeasible with the reason.
-    executor, workers, progress, T, out, resume, max_evaluations
+    executor, workers, progress, T, out, resume, max_evaluations, integrator, engine
         As for :func:`monte_carlo`.
 
     Returns
@@ -982,14 +1128,16 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
     progress = _check_flag(progress, "progress")
     resume = _check_flag(resume, "resume")
     budget = _check_budget(max_evaluations)
+    integrator, engine = _check_engine(integrator, engine, executor, workers)
     names = tuple(values)
     runs = [dict(zip(names, _plain(list(combo)), strict=True))
             for combo in itertools.product(*(list(v) for v in values.values()))]
     header = {"kind": "grid", "factory": factory, "scenario": scenario.name,
               "base": _plain(base), "seed": None, "n": len(runs), "T": T,
-              "parameters": list(names), "max_evaluations": budget}
+              "parameters": list(names), "max_evaluations": budget,
+              "integrator": integrator}
     return _sweep(header, scenario, factory, base, names, runs, T, executor, workers,
-                  progress, out, resume)
+                  progress, out, resume, engine)
 
 
 # --- execution -----------------------------------------------------------------------
@@ -1032,6 +1180,8 @@ def _load(path: Path, header: dict, runs: list) -> tuple[dict, bool]:
     for key, value in header.items():
         if key == "n" and extends:
             continue
+        if key == "integrator" and key not in first and value is None:
+            continue          # a file written before sweeps chose integrators
         if _plain(first.get(key)) != _plain(value):
             raise ValueError(
                 f"out = {str(path)!r} holds another sweep: its {key} is "
@@ -1054,7 +1204,7 @@ def _load(path: Path, header: dict, runs: list) -> tuple[dict, bool]:
 
 
 def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, progress,
-           out, resume) -> SweepResult:
+           out, resume, engine="pool") -> SweepResult:
     if resume and out is None:
         raise ValueError("resume=True needs out=PATH, the file of the sweep to continue")
     if out is not None and not isinstance(out, (str, os.PathLike)):
@@ -1084,7 +1234,7 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
     check = _DESIGN_SETS.get(factory)
     own = scenario if factory == OWN_LOOP else None
     tasks = [_Task(i, factory, {**base, **runs[i]}, T, check, header["max_evaluations"],
-                   own) for i in range(len(runs)) if i not in done]
+                   own, header["integrator"]) for i in range(len(runs)) if i not in done]
     bar = _progress_bar(len(runs), len(done), progress, scenario.name)
     fh = path.open("a") if path is not None else None
 
@@ -1101,7 +1251,9 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
         return _assemble(header, scenario, factory, names, runs, done, T)
 
     try:
-        if executor is None and workers is None:
+        if engine == "ensemble":
+            _ensemble(tasks, emit)
+        elif executor is None and workers is None:
             for task in tasks:
                 emit(task, _run(task))
         elif executor is None:
