@@ -433,12 +433,13 @@ ENSEMBLE_CHUNK = 128
 
 
 def _ensemble(tasks: list[_Task], emit: Callable[[_Task, dict], None],
-              chunk: int = ENSEMBLE_CHUNK) -> None:
+              chunk: int | None = None) -> None:
     """Run ``tasks`` in chunks: each run's scenario built here, the runs whose
     loops compile and share a structure integrated together by the compiled
     BDF over all cores (``simulate(..., integrator='compiled')`` run by run,
     to the bit), the others one by one as :func:`_run` does; each chunk's
     records emitted in run order."""
+    chunk = ENSEMBLE_CHUNK if chunk is None else chunk
     for start in range(0, len(tasks), chunk):
         batch = tasks[start:start + chunk]
         records: dict[int, dict] = {}
@@ -551,6 +552,8 @@ class SweepResult:
         The Monte-Carlo seed.
     T : float
         The horizon (s).
+    integrator : str or None
+        The runs' integrator (``simulate``'s ``integrator``; None: its default).
 
     Examples
     --------
@@ -570,6 +573,7 @@ class SweepResult:
     errors: np.ndarray
     seed: int | None = None
     T: float = math.nan
+    integrator: str | None = None
     _columns: list = field(default_factory=list, repr=False)
 
     def __len__(self) -> int:
@@ -1413,5 +1417,6 @@ def _assemble(header, scenario, factory, names, runs, done, T) -> SweepResult:
     return SweepResult(kind=header["kind"], scenario=scenario.name, factory=factory,
                        parameters=tuple(names), records=records,
                        time=np.linspace(0.0, horizon, ERROR_SAMPLES), errors=errors,
-                       seed=header["seed"], T=float(horizon))
+                       seed=header["seed"], T=float(horizon),
+                       integrator=header.get("integrator"))
 
