@@ -372,26 +372,34 @@ class ScalarFunction:
         if len(args) != len(self.params) or len(targets) != len(self.results):
             raise ValueError(f"{self.name}: {len(args)} arguments and {len(targets)} "
                              f"targets for {self.params} -> {self.results}")
-        binding = dict(zip(self.params, args, strict=True))
+        return _inlined_body(self.name, self.body, self.params, self.results, tuple(targets),
+                             tuple(tuple(a) if isinstance(a, list) else a for a in args),
+                             prefix)
 
-        def sub(m):
-            name, index = m.group(1), m.group(2)
-            if name in binding:
-                value = binding[name]
-                if isinstance(value, list):
-                    if index is None:
-                        raise ValueError(f"{self.name}: vector {name} used whole")
-                    return f"({value[int(index)]})"
-                return f"({value})" + (f"[{index}]" if index is not None else "")
-            tail = f"[{index}]" if index is not None else ""
-            if name in MATH or name in _KEYWORDS:
-                return name + tail
-            return f"{prefix}{name}{tail}"
 
-        lines = [_BODY_TOKEN.sub(sub, line) for line in self.body.splitlines()
-                 if line.strip()]
-        lines += [f"{t} = {prefix}{r}" for t, r in zip(targets, self.results, strict=True)]
-        return "\n".join(lines)
+@functools.lru_cache(maxsize=4096)
+def _inlined_body(name: str, body: str, params: tuple, results: tuple, targets: tuple,
+                  args: tuple, prefix: str) -> str:
+    """:meth:`ScalarFunction.inline`, once per text (a vector argument is a tuple)."""
+    binding = dict(zip(params, args, strict=True))
+
+    def sub(m):
+        token, index = m.group(1), m.group(2)
+        if token in binding:
+            value = binding[token]
+            if isinstance(value, tuple):
+                if index is None:
+                    raise ValueError(f"{name}: vector {token} used whole")
+                return f"({value[int(index)]})"
+            return f"({value})" + (f"[{index}]" if index is not None else "")
+        tail = f"[{index}]" if index is not None else ""
+        if token in MATH or token in _KEYWORDS:
+            return token + tail
+        return f"{prefix}{token}{tail}"
+
+    lines = [_BODY_TOKEN.sub(sub, line) for line in body.splitlines() if line.strip()]
+    lines += [f"{t} = {prefix}{r}" for t, r in zip(targets, results, strict=True)]
+    return "\n".join(lines)
 
 
 _CALL = re.compile(r"^(?P<ind>\s*)(?P<targets>[A-Za-z_][\w ,]*?)\s*=\s*(?P<fn>k_\w+)"

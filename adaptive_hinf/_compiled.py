@@ -188,6 +188,7 @@ class CompiledLoop:
         from . import _stiff
 
         module.deriv.compile(_stiff.DERIV_SIGNATURE.args)
+        module._deriv_fn = _function_address(module.deriv, _stiff.DERIV_SIGNATURE)
         module._integrator_ready = True
         return time.perf_counter() - start
 
@@ -201,7 +202,7 @@ class CompiledLoop:
 
         xs = np.full((ts.size, self.nx), np.nan)
         info = np.zeros(INFO_SIZE)
-        y = solve(self.module.deriv, np.ascontiguousarray(ts, dtype=float),
+        y = solve(self.module._deriv_fn, np.ascontiguousarray(ts, dtype=float),
                   np.ascontiguousarray(x0, dtype=float), k, float(rtol), float(atol),
                   float(max_step), xs, info)
         return xs, info, y
@@ -221,7 +222,7 @@ class CompiledLoop:
         xs = np.full((runs, ts.size, self.nx), np.nan)
         infos = np.zeros((runs, INFO_SIZE))
         ends = np.zeros((runs, self.nx))
-        solve_many(self.module.deriv, np.ascontiguousarray(ts, dtype=float),
+        solve_many(self.module._deriv_fn, np.ascontiguousarray(ts, dtype=float),
                    np.ascontiguousarray(x0s, dtype=float), ks, float(rtol), float(atol),
                    float(max_step), xs, infos, ends)
         return xs, infos, ends
@@ -245,6 +246,32 @@ class CompiledLoop:
         fused.outputs(t, x)
         raise SimulationError(f"the compiled right-hand side stopped at t = {t:.6g} s "
                               f"(code {code}) where the Python one does not; state {x}")
+
+
+def _function_address(dispatcher, signature):
+    """``dispatcher`` as numba passes a first-class function, its address
+    looked up once: handed to the compiled integrator from Python, a
+    dispatcher costs about 0.1 ms of lookups per call, this object about a
+    third of that.  numba's private helper; the dispatcher itself where it
+    is missing."""
+    try:
+        from numba import types
+        from numba.experimental.function_type import _get_wrapper_address
+
+        address = _get_wrapper_address(dispatcher, signature)
+    except Exception:  # noqa: BLE001 - another numba: pass the dispatcher itself
+        return dispatcher
+
+    class _Address(types.WrapperAddressProtocol):
+        def __wrapper_address__(self):
+            return address
+
+        def signature(self):
+            return signature
+
+    held = _Address()
+    held.dispatcher = dispatcher           # keeps the compiled code alive
+    return held
 
 
 # --- plain Python functions given to numba --------------------------------------------
@@ -718,7 +745,9 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
         "    if k[0] > k[1]:\n"
         "        return _stop(2, t, x, k)\n"
         f"{body_rhs}\n"
-        f"@njit(cache={cache})\n"
+        # called through a function pointer, which no exception can cross:
+        # a division by zero gives inf or NaN, which the check below stops on
+        f"@njit(cache={cache}, error_model='numpy')\n"
         "def deriv(t, x, k, _dx):\n"
         "    if k[2] != 0.0:\n"
         "        return\n"

@@ -69,7 +69,7 @@ _DERIV = types.FunctionType(DERIV_SIGNATURE)
 _VECTOR, _MATRIX = float64[::1], float64[:, ::1]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rms(v, scale):
     s = 0.0
     for i in range(v.size):
@@ -78,7 +78,7 @@ def _rms(v, scale):
     return np.sqrt(s / v.size)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_factor(a, piv):
     """In-place LU with partial pivoting; False if a pivot is zero."""
     n = a.shape[0]
@@ -107,7 +107,7 @@ def _lu_factor(a, piv):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_solve(lu, piv, b):
     """Solve in place: b <- A^{-1} b."""
     n = lu.shape[0]
@@ -129,7 +129,7 @@ def _lu_solve(lu, piv, b):
         b[i] = s / lu[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _change_d(d, order, factor, r, u, ru, tmp):
     """Rescale the backward differences d[:order + 1] to the step h * factor."""
     q = order + 1
@@ -162,7 +162,7 @@ def _change_d(d, order, factor, r, u, ru, tmp):
             d[j, c] = tmp[j, c]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _jacobian(deriv, t, y, f0, k, jac, work, fwork):
     """Forward differences; False if a stop was recorded."""
     n = y.size
@@ -182,7 +182,7 @@ def _jacobian(deriv, t, y, f0, k, jac, work, fwork):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _newton_matrix(jac, c, lu, piv):
     n = jac.shape[0]
     for i in range(n):
@@ -193,7 +193,7 @@ def _newton_matrix(jac, c, lu, piv):
 
 
 @njit(_VECTOR(_DERIV, _VECTOR, _VECTOR, _VECTOR, float64, float64, float64, _MATRIX, _VECTOR),
-      cache=True)
+      cache=True, error_model="numpy")
 def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
     """Integrate from ``ts[0]`` (state ``x0``) to ``ts[-1]``, writing the state
     at every ``ts[i]`` into ``xs[i]``; ``info`` receives the status and counts
@@ -460,13 +460,23 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
     return y
 
 
-@njit(types.void(_DERIV, _VECTOR, _MATRIX, _MATRIX, float64, float64, float64,
-                 float64[:, :, ::1], _MATRIX, _MATRIX), cache=True, parallel=True)
-def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends):
-    """:func:`solve` for every row of ``x0s`` and ``ks`` (one run each), the runs
-    spread over the machine's cores; ``xs[r]``, ``infos[r]`` and ``ends[r]`` (the
-    state at the time reached) receive run r's."""
+def _solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends):
     for r in prange(x0s.shape[0]):
         y = solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r])
         for c in range(y.size):
             ends[r, c] = y[c]
+
+
+_MANY: list = []
+
+
+def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends) -> None:
+    """:func:`solve` for every row of ``x0s`` and ``ks`` (one run each), the runs
+    spread over the machine's cores; ``xs[r]``, ``infos[r]`` and ``ends[r]`` (the
+    state at the time reached) receive run r's.  Compiled (or loaded from
+    numba's cache) on the first call, so that single runs do not wait for it."""
+    if not _MANY:
+        _MANY.append(njit(types.void(_DERIV, _VECTOR, _MATRIX, _MATRIX, float64, float64,
+                                     float64, float64[:, :, ::1], _MATRIX, _MATRIX),
+                          cache=True, parallel=True)(_solve_many))
+    _MANY[0](deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends)

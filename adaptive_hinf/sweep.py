@@ -71,7 +71,8 @@ if TYPE_CHECKING:
     from .paper import Scenario
 
 __all__ = ["monte_carlo", "grid", "SweepResult", "SweepInterrupted", "Uniform", "Normal",
-           "register_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES", "METRICS"]
+           "register_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES", "METRICS", "ENGINES",
+           "ENSEMBLE_CHUNK"]
 
 #: Samples of the common time grid of ``SweepResult.errors`` (every 10th of
 #: the 2001 samples the metrics are computed on).
@@ -819,6 +820,7 @@ def _check_budget(value) -> int:
     return int(value)
 
 
+#: The engines of :func:`monte_carlo` and :func:`grid`.
 ENGINES = ("auto", "ensemble", "pool")
 
 
