@@ -38,7 +38,7 @@ ODEINT_ATOL = 1e-9
 #: Default relative tolerance of the ``compiled`` integrator (the compiled
 #: BDF): its largest state error against a Radau reference (rtol 1e-10) is no
 #: larger than the ``odeint`` path's at its defaults on any paper scenario or
-#: gallery task (``python benchmarks/bench_simulate.py --compiled``).
+#: gallery task (``python benchmarks/bench_compiled.py``: 3 to 34 times below).
 COMPILED_RTOL = 1e-8
 #: Default absolute tolerance of the ``compiled`` integrator.
 COMPILED_ATOL = 1e-9
@@ -97,11 +97,12 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
       side stepped by a variable-order BDF written in numba (the method of
       scipy's ``BDF`` and MATLAB's ``ode15s``, :mod:`adaptive_hinf._stiff`),
       the samples from its interpolating polynomial, at the tolerances
-      :data:`~adaptive_hinf.simulate.COMPILED_RTOL` (5e-8) and
+      :data:`~adaptive_hinf.simulate.COMPILED_RTOL` (1e-8) and
       :data:`~adaptive_hinf.simulate.COMPILED_ATOL`, where its largest state
       error against Radau (rtol 1e-10) is no larger than ``odeint``'s at its
-      defaults on every paper scenario and gallery task; three to seven times
-      faster than ``'numba'`` (``python benchmarks/bench_compiled.py``).  The
+      defaults on every paper scenario and gallery task; 2.3 to 6.9 times
+      faster than ``'numba'`` on them, the paper's scenarios at least 4.3 times
+      (``python benchmarks/bench_compiled.py``).  The
       integrator is compiled once per machine; the loop's ``deriv`` once per
       loop structure, as for ``'numba'``.  Where the loop cannot be compiled
       it falls back to ``odeint`` on the Python right-hand side with the same
@@ -152,7 +153,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         ``solve_ivp`` (:data:`~adaptive_hinf.simulate.DEFAULT_RTOL`,
         :data:`~adaptive_hinf.simulate.DEFAULT_ATOL`), 2e-7 and 1e-9 with
         ``odeint`` and ``numba`` (:data:`~adaptive_hinf.simulate.ODEINT_RTOL`,
-        :data:`~adaptive_hinf.simulate.ODEINT_ATOL`), 5e-8 and 1e-9 with
+        :data:`~adaptive_hinf.simulate.ODEINT_ATOL`), 1e-8 and 1e-9 with
         ``compiled`` (:data:`~adaptive_hinf.simulate.COMPILED_RTOL`,
         :data:`~adaptive_hinf.simulate.COMPILED_ATOL`).
     integrator : {'auto', 'odeint', 'solve_ivp', 'numba', 'compiled'}, optional

@@ -62,8 +62,14 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
-from .simulate import (COMPILED_ATOL, COMPILED_RTOL, DEFAULT_NPOINTS, compiled_loop,
-                       compiled_response, tracking_error)
+from .simulate import (
+    COMPILED_ATOL,
+    COMPILED_RTOL,
+    DEFAULT_NPOINTS,
+    compiled_loop,
+    compiled_response,
+    tracking_error,
+)
 
 if TYPE_CHECKING:
     import pandas

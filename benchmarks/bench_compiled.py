@@ -34,8 +34,8 @@ process) of the ensemble sweep.
 from __future__ import annotations
 
 import argparse
-import sys
 import statistics
+import sys
 import time
 import tracemalloc
 import warnings
@@ -82,11 +82,15 @@ def single_runs(repeat, only):
         x0 = s.initial_state
         ah.simulate(s.system, tp, x0, integrator="numba")        # compile beforehand
         ah.simulate(s.system, tp, x0, integrator="compiled")
+        def before(s=s, tp=tp, x0=x0):
+            SIM._LOOPS.clear()
+            SIM._STRUCTURES.clear()
+            return ah.simulate(s.system, tp, x0, integrator="numba")
+
         ways = {
-            "n0": lambda: (SIM._LOOPS.clear(),
-                           ah.simulate(s.system, tp, x0, integrator="numba"))[1],
-            "n": lambda: ah.simulate(s.system, tp, x0, integrator="numba"),
-            "c": lambda: ah.simulate(s.system, tp, x0, integrator="compiled"),
+            "n0": before,
+            "n": lambda s=s, tp=tp, x0=x0: ah.simulate(s.system, tp, x0, integrator="numba"),
+            "c": lambda s=s, tp=tp, x0=x0: ah.simulate(s.system, tp, x0, integrator="compiled"),
         }
         times: dict = {k: [] for k in ways}
         last = {}
@@ -121,11 +125,11 @@ def long_horizons(repeat):
         ah.simulate(s.system, 1.0, s.initial_state, integrator="numba")
         tn, tc = [], []
         for _ in range(repeat):
-            dt, _r = timed(lambda: ah.simulate(s.system, 1000.0, s.initial_state,
-                                               integrator="numba"))
+            dt, _r = timed(lambda s=s: ah.simulate(s.system, 1000.0, s.initial_state,
+                                                   integrator="numba"))
             tn.append(dt)
-            dt, rc = timed(lambda: ah.simulate(s.system, 1000.0, s.initial_state,
-                                               integrator="compiled"))
+            dt, rc = timed(lambda s=s: ah.simulate(s.system, 1000.0, s.initial_state,
+                                                   integrator="compiled"))
             tc.append(dt)
         mn, mc = statistics.median(tn), statistics.median(tc)
         print(f"{name:34s} {mn:8.3f} {mc:8.3f} {mn / mc:5.1f} {rc.rhs_evaluations:8d}",
@@ -133,7 +137,7 @@ def long_horizons(repeat):
 
 
 def ensemble(runs, pool_runs):
-    print(f"\n3. Monte-Carlo of cart_pendulum_case1_rho1 (T = 20 s, default perturbations)")
+    print("\n3. Monte-Carlo of cart_pendulum_case1_rho1 (T = 20 s, default perturbations)")
     s = ah.paper.SCENARIOS["cart_pendulum_case1_rho1"]()
     ah.sweep.monte_carlo(s, 4, seed=0, progress=False, engine="ensemble")   # compile
     dt_pool, pool = timed(lambda: ah.sweep.monte_carlo(s, pool_runs, seed=0, workers=2,

@@ -8,14 +8,11 @@ numba."""
 from __future__ import annotations
 
 import json
-import math
-import os
 import re
 import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
