@@ -95,7 +95,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     * ``integrator='compiled'`` (the ``fast`` extra): the whole integration
       compiled, no Python between two steps: the same compiled right-hand
       side stepped by a variable-order BDF written in numba (the method of
-      scipy's ``BDF`` and MATLAB's ``ode15s``, :mod:`adaptive_hinf._stiff`),
+      scipy's ``BDF`` and MATLAB's ``ode15s``, the private module ``adaptive_hinf._stiff``),
       the samples from its interpolating polynomial, at the tolerances
       :data:`~adaptive_hinf.simulate.COMPILED_RTOL` (1e-8) and
       :data:`~adaptive_hinf.simulate.COMPILED_ATOL`, where its largest state
