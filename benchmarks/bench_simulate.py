@@ -48,9 +48,10 @@ A section on the plants of one's own (alone with ``--own-plants-only``): a
 pendulum arm with a changing payload written as plain module-level Python
 ``f(X, t)``, ``g(X, t)`` and bounds (the plant of notebook 08, section 6), and
 every gallery task, each run by ``simulate`` on its Python right-hand side
-(``integrator='odeint'``) and compiled (``integrator='numba'``, compiled
-beforehand; the compile time is reported apart), medians of ``--repeat``
-interleaved runs and their ratio.
+(``integrator='odeint'``), on its compiled right-hand side under ``odeint``
+(``integrator='numba'``) and with the whole integration compiled
+(``integrator='compiled'``), compiled beforehand (the compile time is reported
+apart), medians of ``--repeat`` interleaved runs and their ratios.
 """
 
 from __future__ import annotations
@@ -434,17 +435,19 @@ def own_plants(repeat, keep_cache=False):
         s = ah.gallery.scenario(name)
         loops[f"gallery: {name}"] = (s.system, s.initial_state, s.T)
     print("A plant of one's own and the gallery tasks: median wall time [s] of whole calls "
-          f"over {repeat} interleaved runs, Python right-hand side (odeint) against compiled "
-          "(numba)")
-    print(f"{'loop':34s} {'compile':>8s} {'python':>8s} {'numba':>8s} {'ratio':>6s} "
-          f"{'max|diff|':>9s}")
+          f"over {repeat} interleaved runs, Python right-hand side (odeint) against the "
+          "compiled right-hand side under odeint (numba) and the whole integration compiled "
+          "(compiled)")
+    print(f"{'loop':34s} {'compile':>8s} {'python':>8s} {'numba':>8s} {'compiled':>8s} "
+          f"{'p/numba':>7s} {'p/comp':>7s} {'max|diff|':>9s}")
     for label, (system, x0, T) in loops.items():
         tp = np.linspace(0.0, T, 2001)
         first = ah.simulate(system, tp, x0, integrator="numba")
         if first.integrator != "numba":
             print(f"{label:34s} not compiled")
             continue
-        times: dict = {"odeint": [], "numba": []}
+        first_c = ah.simulate(system, tp, x0, integrator="compiled")
+        times: dict = {"odeint": [], "numba": [], "compiled": []}
         last = {}
         for _ in range(repeat):
             for integ in times:
@@ -452,10 +455,12 @@ def own_plants(repeat, keep_cache=False):
                 last[integ] = ah.simulate(system, tp, x0, integrator=integ)
                 times[integ].append(time.perf_counter() - start)
         med = {k: statistics.median(v) for k, v in times.items()}
-        diff = float(np.abs(last["numba"].states - last["odeint"].states).max())
-        print(f"{label:34s} {first.compile_time_s:8.2f} {med['odeint']:8.3f} "
-              f"{med['numba']:8.3f} {med['odeint'] / med['numba']:6.1f} {diff:9.1e}",
-              flush=True)
+        diff = float(max(np.abs(last[k].states - last["odeint"].states).max()
+                         for k in ("numba", "compiled")))
+        print(f"{label:34s} {first.compile_time_s + first_c.compile_time_s:8.2f} "
+              f"{med['odeint']:8.3f} {med['numba']:8.3f} {med['compiled']:8.3f} "
+              f"{med['odeint'] / med['numba']:7.1f} {med['odeint'] / med['compiled']:7.1f} "
+              f"{diff:9.1e}", flush=True)
 
 
 # --- python-control's blocks in the loop ------------------------------------
