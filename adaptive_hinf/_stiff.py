@@ -69,7 +69,7 @@ _DERIV = types.FunctionType(DERIV_SIGNATURE)
 _VECTOR, _MATRIX = float64[::1], float64[:, ::1]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _rms(v, scale):
     s = 0.0
     for i in range(v.size):
@@ -78,9 +78,10 @@ def _rms(v, scale):
     return np.sqrt(s / v.size)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _lu_factor(a, piv):
-    """In-place LU with partial pivoting; False if a pivot is zero."""
+    """In-place LU with partial pivoting, the reciprocals of the pivots on the
+    diagonal; False if a pivot is zero."""
     n = a.shape[0]
     for j in range(n):
         p = j
@@ -104,10 +105,11 @@ def _lu_factor(a, piv):
             if lij != 0.0:
                 for c in range(j + 1, n):
                     a[i, c] -= lij * a[j, c]
+        a[j, j] = inv                 # the solve multiplies by it
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _lu_solve(lu, piv, b):
     """Solve in place: b <- A^{-1} b."""
     n = lu.shape[0]
@@ -126,29 +128,36 @@ def _lu_solve(lu, piv, b):
         s = b[i]
         for c in range(i + 1, n):
             s -= lu[i, c] * b[c]
-        b[i] = s / lu[i, i]
+        b[i] = s * lu[i, i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _unit_tables(u):
+    """``u[q]``: the matrix R(q, 1) of :func:`_change_d` for each order q."""
+    for q in range(1, MAX_ORDER + 1):
+        for j in range(q + 1):
+            u[q, 0, j] = 1.0
+        for i in range(1, q + 1):
+            for j in range(q + 1):
+                u[q, i, j] = 0.0 if j == 0 else u[q, i - 1, j] * (i - 1.0 - j) / i
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _change_d(d, order, factor, r, u, ru, tmp):
-    """Rescale the backward differences d[:order + 1] to the step h * factor."""
+    """Rescale the backward differences d[:order + 1] to the step h * factor:
+    D <- (R U)^T D with R = R(order, factor), U = R(order, 1) (``u[order]``)."""
     q = order + 1
-    for which in range(2):
-        m = r if which == 0 else u
-        f = factor if which == 0 else 1.0
+    for j in range(q):
+        r[0, j] = 1.0
+    for i in range(1, q):
+        inv = 1.0 / i
         for j in range(q):
-            m[0, j] = 1.0
-        for i in range(1, q):
-            for j in range(q):
-                if j == 0:
-                    m[i, j] = 0.0
-                else:
-                    m[i, j] = m[i - 1, j] * (i - 1.0 - f * j) / i
+            r[i, j] = 0.0 if j == 0 else r[i - 1, j] * (i - 1.0 - factor * j) * inv
     for i in range(q):
         for j in range(q):
             s = 0.0
-            for m_ in range(q):
-                s += r[i, m_] * u[m_, j]
+            for m in range(q):
+                s += r[i, m] * u[order, m, j]
             ru[i, j] = s
     n = d.shape[1]
     for j in range(q):
@@ -162,7 +171,7 @@ def _change_d(d, order, factor, r, u, ru, tmp):
             d[j, c] = tmp[j, c]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _jacobian(deriv, t, y, f0, k, jac, work, fwork):
     """Forward differences; False if a stop was recorded."""
     n = y.size
@@ -182,7 +191,7 @@ def _jacobian(deriv, t, y, f0, k, jac, work, fwork):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _newton_matrix(jac, c, lu, piv):
     n = jac.shape[0]
     for i in range(n):
@@ -251,7 +260,8 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
         d[0, c] = y[c]
         d[1, c] = f[c] * h
     r = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
-    u = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    u = np.zeros((MAX_ORDER + 1, MAX_ORDER + 1, MAX_ORDER + 1))
+    _unit_tables(u)
     ru = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
     tmp = np.empty((MAX_ORDER + 1, n))
     jac = np.empty((n, n))
