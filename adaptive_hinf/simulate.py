@@ -38,7 +38,7 @@ ODEINT_ATOL = 1e-9
 #: Default relative tolerance of the ``compiled`` integrator (the compiled
 #: BDF): its largest state error against a Radau reference (rtol 1e-10) is no
 #: larger than the ``odeint`` path's at its defaults on any paper scenario or
-#: gallery task (``python benchmarks/bench_compiled.py``: 3 to 34 times below).
+#: gallery task (``python benchmarks/bench_compiled.py``: 2.7 to 24 times below).
 COMPILED_RTOL = 1e-8
 #: Default absolute tolerance of the ``compiled`` integrator.
 COMPILED_ATOL = 1e-9
@@ -100,9 +100,9 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
       :data:`~adaptive_hinf.simulate.COMPILED_RTOL` (1e-8) and
       :data:`~adaptive_hinf.simulate.COMPILED_ATOL`, where its largest state
       error against Radau (rtol 1e-10) is no larger than ``odeint``'s at its
-      defaults on every paper scenario and gallery task; 2.3 to 6.9 times
-      faster than ``'numba'`` on them, the paper's scenarios at least 4.3 times
-      (``python benchmarks/bench_compiled.py``).  The
+      defaults on every paper scenario and gallery task; several times
+      faster than ``'numba'`` (``python benchmarks/bench_compiled.py``; a run
+      of it is in the README's "Speed").  The
       integrator is compiled once per machine; the loop's ``deriv`` once per
       loop structure, as for ``'numba'``.  Where the loop cannot be compiled
       it falls back to ``odeint`` on the Python right-hand side with the same
