@@ -72,8 +72,8 @@ def test_compiled_is_as_accurate_as_odeint_against_radau(name, T):
     """The issue's criterion, on three loops over 20 s (the benchmark checks
     every loop over its full horizon).  Measured margins on these three: the
     compiled error is 10 to 21 times below odeint's over their full horizons
-    (``bench_compiled.py``; Genesio-Tesi's is 60 s, here 20 s), so a processor rounding otherwise does not turn
-    the comparison."""
+    (``bench_compiled.py``; Genesio-Tesi's is 60 s, here 20 s), so a processor
+    rounding otherwise does not turn the comparison."""
     s = dict(_loops())[name]()
     tp = np.linspace(0.0, T, 2001)
     fused, _ = fuse(s.system)
