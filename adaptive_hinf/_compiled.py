@@ -5,10 +5,15 @@
 :class:`~adaptive_hinf._fused.FusedParts`: the same per-block lines, in the
 same order, as the Python fused code) written with its own naming of the
 blocks' constants and stops (:meth:`FusedParts.code
-<adaptive_hinf._fused.FusedParts.code>`), and makes a module of two functions,
+<adaptive_hinf._fused.FusedParts.code>`), and makes a module of three functions,
 
 * ``rhs(t, x, k) -> dx``, called by :func:`scipy.integrate.odeint` directly
   (``args=(k,)``), so that no Python runs between LSODA's steps;
+* ``deriv(t, x, k, dx)``, the same lines writing into ``dx``, with numpy's
+  error model, stepped by the compiled BDF of :mod:`adaptive_hinf._stiff`
+  (:meth:`CompiledLoop.integrate`, :meth:`CompiledLoop.integrate_many`), which
+  takes it by its address as a first-class function, so that the integrator
+  is compiled once per machine rather than once per loop;
 * ``outputs_all(ts, xs, k) -> y`` at every sample,
 
 compiled by ``numba.njit``.  The generated code is never parsed again: the
@@ -64,6 +69,11 @@ numba's cache beside it.  The source holds the structure of the loop only
 the file name changes exactly when the compiled code would.  A loop calling
 functions (the user's, compiled or not by numba) is compiled without numba's
 disk cache: they are not part of the source.
+
+The constants are read in the order :attr:`CompiledLoop.plan` records, so
+that another loop of the same :func:`structure` (another build of a
+scenario, other parameter values) runs on the same module with its own
+constants (:meth:`CompiledLoop.with_constants`).
 
 What is not compiled (:func:`compile_loop` returns the reason): a loop with
 external inputs; a block called through its own python-control functions

@@ -201,6 +201,14 @@ def _newton_matrix(jac, c, lu, piv):
     return _lu_factor(lu, piv)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _stopped(info, t, y):
+    """A stop recorded in ``k`` by the right-hand side: status 1 at ``t``."""
+    info[0] = 1.0
+    info[5] = t
+    return y
+
+
 @njit(_VECTOR(_DERIV, _VECTOR, _VECTOR, _VECTOR, float64, float64, float64, _MATRIX, _VECTOR),
       cache=True, error_model="numpy")
 def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
@@ -222,9 +230,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
     f = np.empty(n)
     deriv(t0, y, k, f)
     if k[2] != 0.0:
-        info[0] = 1.0
-        info[5] = t0
-        return y
+        return _stopped(info, t0, y)
     scale = np.empty(n)
     for c in range(n):
         scale[c] = atol + rtol * abs(y[c])
@@ -242,9 +248,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
         y1[c] = y[c] + h0 * f[c]
     deriv(t0 + h0, y1, k, f1)
     if k[2] != 0.0:
-        info[0] = 1.0
-        info[5] = t0
-        return y
+        return _stopped(info, t0, y)
     for c in range(n):
         f1[c] = f1[c] - f[c]
     d2 = _rms(f1, scale) / h0
@@ -276,9 +280,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
     ynew = np.empty(n)
     err = np.empty(n)
     if not _jacobian(deriv, t0, y, f, k, jac, work, fwork):
-        info[0] = 1.0
-        info[5] = t0
-        return y
+        return _stopped(info, t0, y)
     info[2] += 1.0
     jac_current = True
     lu_valid = False
@@ -337,9 +339,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
                     n_iter = it + 1
                     deriv(t_new, ynew, k, fwork)
                     if k[2] != 0.0:
-                        info[0] = 1.0
-                        info[5] = t
-                        return y
+                        return _stopped(info, t, y)
                     for c in range(n):
                         dy[c] = c_newton * fwork[c] - psi[c] - dsum[c]
                     _lu_solve(lu, piv, dy)
@@ -362,9 +362,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
                     deriv(t_new, y_pred, k, f)
                     if k[2] != 0.0 or not _jacobian(deriv, t_new, y_pred, f, k, jac, work,
                                                     fwork):
-                        info[0] = 1.0
-                        info[5] = t
-                        return y
+                        return _stopped(info, t, y)
                     info[2] += 1.0
                     jac_current = True
                     lu_valid = False

@@ -404,9 +404,7 @@ def compiled_loop(system, params, fast):
     from ._compiled import compile_loop, structure
 
     if not isinstance(system, ct.InterconnectedSystem):
-        fused, reason = fuse(system, params)
-        return (None, None, 0.0, reason) if fused is None else (None, fused, 0.0,
-                                                                 "not an interconnection")
+        return None, None, 0.0, fuse(system, params)[1] or "not an interconnection"
     system._update_params(params)
     key = tuple(tuple(sorted((name, _frozen(v)) for name, v in b._current_params.items()))
                 for b in system.syslist)

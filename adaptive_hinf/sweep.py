@@ -420,7 +420,7 @@ def _conclude(task: _Task, rec: dict, scenario, T: float, response, failure) -> 
             rec["success"] = True
             rec["error"] = e[:, ::_STEP].tolist()
         except Exception as exc:   # noqa: BLE001 - a failed run is recorded
-            failure, response = exc, None
+            failure = exc
     if failure is not None:
         rec["message"] = f"{type(failure).__name__}: {failure}"
         rec["error"] = [[math.nan] * ERROR_SAMPLES for _ in range(ncomp)]
