@@ -406,8 +406,9 @@ def compiled_loop(system, params, fast):
     if not isinstance(system, ct.InterconnectedSystem):
         return None, None, 0.0, fuse(system, params)[1] or "not an interconnection"
     system._update_params(params)
-    key = tuple(tuple(sorted((name, _frozen(v)) for name, v in b._current_params.items()))
-                for b in system.syslist)
+    # the blocks' parameter dictionaries, in their own (fixed) order; numbers as they are
+    key = tuple(tuple((name, v if type(v) is float else _frozen(v))
+                      for name, v in b._current_params.items()) for b in system.syslist)
     per_system = _LOOPS.setdefault(system, {})
     if key in per_system:
         return per_system[key], None, 0.0, None
