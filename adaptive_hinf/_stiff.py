@@ -368,29 +368,24 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
                     lu_valid = False
                     continue
                 break
-            if not converged:
+            if converged:
+                for c in range(n):
+                    scale[c] = atol + rtol * abs(ynew[c])
+                    err[c] = _ERROR_CONST[order] * dsum[c]
+                error_norm = _rms(err, scale)
+                # fewer Newton iterations allow a bolder step
+                safety = _SAFETY * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
+                accepted = error_norm <= 1.0
+                if not accepted:
+                    factor = max(_MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
+            else:
                 factor = 0.5
+            if not accepted:      # the same step again, smaller
                 h *= factor
                 _change_d(d, order, factor, r, u, ru, tmp)
                 n_equal = 0
                 lu_valid = False
                 info[4] += 1.0
-                continue
-            for c in range(n):
-                scale[c] = atol + rtol * abs(ynew[c])
-                err[c] = _ERROR_CONST[order] * dsum[c]
-            error_norm = _rms(err, scale)
-            # fewer Newton iterations allow a bolder step
-            safety = _SAFETY * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
-            if error_norm > 1.0:
-                factor = max(_MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
-                h *= factor
-                _change_d(d, order, factor, r, u, ru, tmp)
-                n_equal = 0
-                lu_valid = False
-                info[4] += 1.0
-                continue
-            accepted = True
         # accept: update the differences
         info[1] += 1.0
         n_equal += 1
