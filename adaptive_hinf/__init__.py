@@ -8,7 +8,7 @@ H-infinity controller of Theorem 1, the adaptive controller of Theorem 2,
 their adaptation laws, gain design, and the paper's two examples.
 """
 
-from . import baselines, certificates, design, gallery, observers, paper, plotting, sweep
+from . import baselines, certificates, design, export, gallery, observers, paper, plotting, sweep
 from ._naming import SimulationError
 from ._symbolic import state_symbols
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
@@ -50,7 +50,13 @@ from .plants import (
     van_der_pol_mu,
 )
 from .references import drive_reference, function_reference, genesio_tesi_drive, sinusoid_reference
-from .sampled import sampled_adaptation_law, sampled_closed_loop, sampled_controller, sampled_plant
+from .sampled import (
+    sampled_adaptation_law,
+    sampled_closed_loop,
+    sampled_controller,
+    sampled_observer,
+    sampled_plant,
+)
 from .signals import (
     chirp_disturbance,
     function_disturbance,
@@ -81,7 +87,7 @@ def _find_version() -> str:
 __version__ = _find_version()
 
 __all__ = [
-    "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep",
+    "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",
     "SimulationError", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
     "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",
@@ -91,7 +97,7 @@ __all__ = [
     "hinf_controller", "adaptive_controller", "TrackingController",
     "adaptation_law", "saturation", "noisy_sensor", "sinusoidal_noise",
     "closed_loop", "initial_state", "sampled_closed_loop", "sampled_controller",
-    "sampled_adaptation_law", "sampled_plant",
+    "sampled_adaptation_law", "sampled_plant", "sampled_observer",
     "simulate", "tracking_error", "tracking_metrics",
     "observers", "rate_limiter",
     # the plant library

@@ -1,6 +1,7 @@
 """Command line: ``python -m adaptive_hinf reproduce --out DIR``,
 ``python -m adaptive_hinf sweep --scenario NAME -n N --seed S --out DIR``,
-``python -m adaptive_hinf tune [--actuator-lag W] [--out DIR]``."""
+``python -m adaptive_hinf tune [--actuator-lag W] [--out DIR]``,
+``python -m adaptive_hinf export-c --scenario NAME --dt DT --out DIR``."""
 
 from __future__ import annotations
 
@@ -267,6 +268,22 @@ def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = N
     return results
 
 
+def export_c(scenario_name: str, dt: float, out: str | os.PathLike, *, name: str = "ahctl",
+             float_type: str = "double", overwrite: bool = False) -> tuple[Path, Path]:
+    """Write the scenario's sampled controller as C (:func:`adaptive_hinf.export.c_controller`)
+    and print the paths and the check of the sample period."""
+    from . import export
+
+    paths = export.c_controller(scenario_name, dt, out, name=name, float_type=float_type,
+                                overwrite=overwrite)
+    limit, why = export.sample_period_limit(export.as_scenario(scenario_name))
+    print(f"{scenario_name}: the controller at dt = {dt:g} s in {float_type} "
+          f"(dt <= {limit:.3g} s: {why})")
+    for p in paths:
+        print(f"wrote {p}")
+    return paths
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m adaptive_hinf",
@@ -301,12 +318,28 @@ def main(argv=None) -> int:
                      help="tune behind a first-order actuator of this corner frequency "
                      "[rad/s] (the stored TUNED_GAINS_LAGGED: 20)")
     tun.add_argument("--out", default=None, help="directory for tuning.json")
+    exc_ = sub.add_parser("export-c", help="the sampled controller of a scenario as C99 "
+                          "(adaptive_hinf.export.c_controller)")
+    exc_.add_argument("--scenario", required=True,
+                      help="a scenario of paper.SCENARIOS or gallery.SCENARIOS")
+    exc_.add_argument("--dt", type=float, required=True, help="sample period [s]")
+    exc_.add_argument("--out", required=True, help="directory for NAME.h and NAME.c")
+    exc_.add_argument("--name", default="ahctl", help="prefix of the files and functions")
+    exc_.add_argument("--float", dest="float_type", default="double",
+                      choices=["double", "float"], help="the controller's arithmetic")
+    exc_.add_argument("--overwrite", action="store_true", help="replace existing files")
     args = parser.parse_args(argv)
     if args.command == "reproduce":
         reproduce(args.out, args.scenario, plots=not args.no_plots, gallery=args.gallery)
     elif args.command == "tune":
         try:
             tune(args.out, actuator_lag=args.actuator_lag)
+        except ValueError as exc:
+            parser.error(str(exc))
+    elif args.command == "export-c":
+        try:
+            export_c(args.scenario, args.dt, args.out, name=args.name,
+                     float_type=args.float_type, overwrite=args.overwrite)
         except ValueError as exc:
             parser.error(str(exc))
     elif args.command == "sweep":

@@ -43,7 +43,9 @@ def _controller_order(controller) -> str:
     return f"the controller {controller.name!r} is for a plant of order {n}"
 
 
-def _actuator_chain(actuator) -> list:
+def actuator_chain(actuator) -> list:
+    """The actuator blocks of a loop, in order, checked (one input, one output,
+    continuous-time); a transfer function as the state-space block it becomes."""
     if actuator is None:
         return []
     chain = list(actuator) if isinstance(actuator, (list, tuple)) else [actuator]
@@ -199,7 +201,7 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         raise ValueError("disturbance must have no inputs and one output d")
     if adaptation.ninputs != 1 or adaptation.noutputs != 1:
         raise ValueError("adaptation must have one input (phi_s_norm) and one output (alpha_hat)")
-    actuators = _actuator_chain(actuator)
+    actuators = actuator_chain(actuator)
     m = n
     if sensor is not None:
         sensor = _as_block(sensor, "sensor")

@@ -954,6 +954,20 @@ def test_sampled_plant_refuses_bad_substeps(substeps):
                                      substeps=substeps), "substeps")
 
 
+@pytest.mark.parametrize("make, words", [
+    (lambda: ah.sampled_observer(None, 1e-3), ("observer",)),
+    (lambda: ah.sampled_observer(ah.saturation(1.0), 1e-3), ("observer", "no states")),
+    (lambda: ah.sampled_observer(ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], name="lin"),
+                                 1e-3), ("observer", "template")),
+    (lambda: ah.sampled_observer(ah.observers.high_gain_observer(2, limits=[1, 1]), 0.0),
+     ("dt",)),
+    (lambda: ah.sampled_observer(ah.observers.high_gain_observer(2, limits=[1, 1]), 1e-3,
+                                 substeps=0), ("substeps",)),
+])
+def test_sampled_observer_refuses_bad_input(make, words):
+    refused(make, *words)
+
+
 def test_sampled_controller_refuses_a_non_controller():
     refused(lambda: ah.sampled_controller(None, 0.01), "controller")
 
