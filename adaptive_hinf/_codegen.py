@@ -78,6 +78,9 @@ class BlockCode:
         state outside the model's domain), called on a line of its own in the
         templates.  The compiled right-hand side replaces such a call by its
         own stop, and the Python one then raises the same message.
+    descriptions : dict
+        ``{'k_<name>': what it is}`` for the constants a reader of generated
+        code needs explained (the exported C's parameter struct).
     """
 
     ninputs: int
@@ -90,6 +93,7 @@ class BlockCode:
     vectors: dict = field(default_factory=dict)
     state_outputs: bool = False
     stops: tuple = ()
+    descriptions: dict = field(default_factory=dict)
     uses_X: bool = field(init=False)
 
     def __post_init__(self):

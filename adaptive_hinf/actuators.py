@@ -71,7 +71,8 @@ def saturation(limit: float, *, lower: float | None = None, name: str = "actuato
     keys = param_keys(name, ["lower", "upper"])
     setup = functools.partial(_saturation_constants, keys["lower"], keys["upper"])
     code = BlockCode(1, 1, 0, setup,
-                     "y0 = k_hi if u0 > k_hi else (k_lo if u0 < k_lo else u0)")
+                     "y0 = k_hi if u0 > k_hi else (k_lo if u0 < k_lo else u0)",
+                     descriptions={"k_lo": "lower limit of u", "k_hi": "upper limit of u"})
     return make_block(code, name, inputs=["u_cmd"], outputs=["u"],
                       params={keys["lower"]: lo, keys["upper"]: hi})
 

@@ -161,8 +161,17 @@ class TrackingController(ct.NonlinearIOSystem):
                "y0 = -(_um + _ua) / _b" if aug else "y0 = -(_um + _ua + _s * k_ur) / _b",
                "y1 = _s",
                "y2 = _w"])
+        described = {
+            **{f"k_p{i}": f"(B^T P)_{i}: s = sum_i (B^T P)_i e_i" for i in range(n)},
+            **{f"k_K{i}": f"K_{i} (gain of the error e_{i})" for i in range(n)},
+            "k_d1": "delta1", "k_ns1": "-sigma1 [1/s]", "k_d2": "delta2",
+            "k_ns2": "-sigma2 [1/s]",
+            "k_fl": "smoothing floor: delta_i max(exp(-sigma_i t), floor)"}
+        if not aug:
+            described["k_ur"] = "1 / (2 r)"
         self._code = BlockCode(2 * n + 2, 3, 0, setup, output, feedthrough=True,
-                               vectors={"_X": (0, n)}, stops=("k_fail",))
+                               vectors={"_X": (0, n)}, stops=("k_fail",),
+                               descriptions=described)
         outfcn = block_functions(self._code, name)[1]
 
         super().__init__(None, outfcn,

@@ -31,6 +31,7 @@ with its own ``NAME_state``.
 from __future__ import annotations
 
 import ast
+import copy
 import functools
 import math
 import os
@@ -238,11 +239,12 @@ def _parts(scenario, dt: float, target: CTarget) -> _Parts:
         cname = f"{_c_name(owner.name)}_{tok[2:]}"
         if isinstance(value, (bool, np.bool_)):
             value = float(value)
+        described = getattr(getattr(owner.system, "_code", None), "descriptions", {})
+        origin = f"{owner.name}: {described.get(tok, tok)}"
         if isinstance(value, (int, float, np.integer, np.floating)):
-            fields.append((cname, 0, [float(value)], f"{owner.name}.{tok}"))
+            fields.append((cname, 0, [float(value)], origin))
         elif isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype.kind in "biuf":
-            fields.append((cname, value.size, [float(v) for v in value],
-                           f"{owner.name}.{tok}"))
+            fields.append((cname, value.size, [float(v) for v in value], origin))
         else:
             raise ExportError(f"block {owner.name!r} of scenario {scenario.name!r} cannot be "
                               f"exported: its {tok[2:]} {_what_function(value)}, not a number "
@@ -675,6 +677,20 @@ def build(paths: Sequence[str | os.PathLike], out: str | os.PathLike | None = No
     return CController(lib, name, ny, n + 1)
 
 
+def _with_params(block, params: dict):
+    """``block`` (or each of a list of blocks) with the scenario's parameter
+    overrides of its own keys (``'<block>.<name>'``) as its parameters."""
+    if isinstance(block, (list, tuple)):
+        return [_with_params(b, params) for b in block]
+    own = {k: v for k, v in params.items()
+           if isinstance(block, ct.InputOutputSystem) and k in block.params}
+    if not own:
+        return block
+    changed = copy.copy(block)
+    changed.params = {**block.params, **own}
+    return changed
+
+
 def sampled_loop(scenario: Scenario | str, dt: float, **kwargs: Any
                  ) -> tuple[ct.InterconnectedSystem, np.ndarray]:
     """The scenario's loop sampled at ``dt`` (:func:`adaptive_hinf.sampled_closed_loop`,
@@ -691,7 +707,7 @@ def sampled_loop(scenario: Scenario | str, dt: float, **kwargs: Any
     from .sampled import sampled_closed_loop
 
     scenario = as_scenario(scenario)
-    blocks = {k: v for k, v in scenario.blocks.items()}
+    blocks = {k: _with_params(v, scenario.params) for k, v in scenario.blocks.items()}
     loop = sampled_closed_loop(**blocks, dt=dt, **kwargs)
     full = list(scenario.system.state_labels)
     prefix = loop.syslist[0].name + "_"

@@ -103,8 +103,12 @@ def _observer_block(n, gains_of, limits, input_gain, name, params, extra_keys):
     update = "_r = u0 - x0\n" + "\n".join(
         f"dx{i} = x{i + 1} + k_h{i} * _r" for i in range(n - 1))
     update += f"\ndx{n - 1} = k_b0 * u1 + k_h{n - 1} * _r"
+    described = {**{f"k_h{i}": f"output injection gain h_{i}" for i in range(n)},
+                 "k_b0": "input gain b0 (the model of g)",
+                 **{f"k_M{i}": f"saturation level of the estimate xhat[{i}]" for i in range(n)}}
     code = BlockCode(2, n, n, setup, _saturated_outputs(n, lim), update,
-                     feedthrough=False, state_outputs=lim is None or bool(np.all(np.isinf(lim))))
+                     feedthrough=False, state_outputs=lim is None or bool(np.all(np.isinf(lim))),
+                     descriptions=described)
     all_params = {keys["input_gain"]: input_gain, **params}
     return make_block(code, name, inputs=["y[0]", "u"],
                       outputs=[f"xhat[{i}]" for i in range(n)],

@@ -106,10 +106,13 @@ def _rk4_code(code: BlockCode, dt: float, substeps: int) -> BlockCode:
                   f"2.0 * {k3[i]} + {k4[i]})" for i in range(nx)]
         state = nxt
     setup = functools.partial(_rk4_constants, code.setup, dt / substeps)
+    described = {**code.descriptions, "k_rk_h": "Runge-Kutta step dt / substeps [s]",
+                 "k_rk_h2": "half the Runge-Kutta step [s]",
+                 "k_rk_h6": "a sixth of the Runge-Kutta step [s]"}
     return BlockCode(code.ninputs, code.noutputs, nx, setup, code.output,
                      "\n".join(lines), feedthrough=code.feedthrough,
                      vectors=dict(code.vectors), state_outputs=code.state_outputs,
-                     stops=code.stops)
+                     stops=code.stops, descriptions=described)
 
 
 #: the largest step ``h`` of the Runge-Kutta method times the fastest rate of a
@@ -306,11 +309,15 @@ def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
         raise ValueError("adaptation must come from adaptive_hinf.adaptation_law") from None
     kg, kl, km = (f"{name}.{k}" for k in ("gamma", "leakage", "alpha_max"))
     setup = functools.partial(_sampled_adaptation_constants, kg, kl, km, dt)
+    described = {"k_a": "exp(-gamma leakage dt), 1 without leakage",
+                 "k_b": "(1 - a) / leakage, gamma dt without leakage",
+                 "k_amax": "alpha_max of the projection (inf: none)"}
     code = BlockCode(1, 1, 1, setup, "y0 = x0",
                      "_n = k_a * x0 + k_b * u0\n"
                      "dx0 = _n if not (_n > k_amax and _n > x0) else "
                      "(x0 if x0 > k_amax else k_amax)",
-                     feedthrough=False, state_outputs=True)
+                     feedthrough=False, state_outputs=True,
+                     descriptions=described)
     return make_block(code, name, inputs=adaptation.input_labels,
                       outputs=adaptation.output_labels, states=adaptation.state_labels,
                       params=dict(p), dt=dt)

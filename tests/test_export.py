@@ -297,18 +297,38 @@ def test_bad_options_are_refused_by_name(kw, words, tmp_path):
 
 # --- the command line ----------------------------------------------------------------
 
-def test_the_command_line_writes_the_files(tmp_path):
+def test_the_command_line_writes_the_files(tmp_path, capsys):
     done = subprocess.run([sys.executable, "-m", "adaptive_hinf", "export-c", "--scenario",
                            "cart_pendulum_case1_rho1", "--dt", "1e-3", "--out",
                            str(tmp_path)], capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "ahctl.h").is_file() and (tmp_path / "ahctl.c").is_file()
-    assert "ahctl.c" in done.stdout
-    again = subprocess.run([sys.executable, "-m", "adaptive_hinf", "export-c", "--scenario",
-                            "cart_pendulum_case1_rho1", "--dt", "1e-3", "--out",
-                            str(tmp_path)], capture_output=True, text=True, check=False)
-    assert again.returncode != 0 and "overwrite" in again.stderr
-    bad = subprocess.run([sys.executable, "-m", "adaptive_hinf", "export-c", "--scenario",
-                          "genesio_tesi", "--dt", "-1", "--out", str(tmp_path / "x")],
-                         capture_output=True, text=True, check=False)
-    assert bad.returncode != 0 and "dt (the sample period) must be > 0" in bad.stderr
+    assert "ahctl.c" in done.stdout and "dt <= 0.333 s" in done.stdout
+    from adaptive_hinf.__main__ import main
+
+    for argv, words in (
+            (["--scenario", "cart_pendulum_case1_rho1", "--dt", "1e-3", "--out",
+              str(tmp_path)], "overwrite"),
+            (["--scenario", "genesio_tesi", "--dt", "-1", "--out", str(tmp_path / "x")],
+             "dt (the sample period) must be > 0"),
+            (["--scenario", "nope", "--dt", "1e-3", "--out", str(tmp_path / "x")],
+             "unknown scenario 'nope'")):
+        with pytest.raises(SystemExit) as stop:
+            main(["export-c", *argv])
+        assert stop.value.code != 0 and words in capsys.readouterr().err
+    assert main(["export-c", "--scenario", "genesio_tesi", "--dt", "1e-3", "--out",
+                 str(tmp_path / "f"), "--float", "float", "--name", "gt"]) == 0
+    assert "arithmetic in float" in (tmp_path / "f" / "gt.c").read_text()
+
+
+@needs_cc
+def test_a_varied_scenario_exports_its_own_values(tmp_path):
+    """Parameter overrides (Scenario.varied) reach both the C and the simulation."""
+    s = ah.paper.scenario("cart_pendulum_case1_rho1").varied(
+        **{"controller.delta1": 2.0, "adaptation.gamma": 2.0, "disturbance.amplitude": 3.0})
+    c, sim, _ = _run(s, 1e-3, 1.0, tmp_path)
+    assert _relative(c, sim) <= RELATIVE
+    source = (tmp_path / "double" / "ahctl.c").read_text()
+    assert ".controller_d1 = 2.0," in source and ".adaptation_b = 0.002," in source
+    plain, _, _ = _run("cart_pendulum_case1_rho1", 1e-3, 1.0, tmp_path / "plain")
+    assert np.max(np.abs(plain["u"] - c["u"])) > 1e-3      # the values made a difference
