@@ -3,10 +3,11 @@ compiler, loaded through ctypes and run in the loop with the toolbox's sampled
 plant, it gives the control sequence of :func:`adaptive_hinf.sampled_closed_loop`.
 
 The criterion is ``max |u_C - u_sim| <= 1e-12 max |u_sim|`` over every sample.
-Found (``python benchmarks/bench_export.py`` prints it for every loop): 0 (the
-same bits) on the paper's scenarios, four gallery tasks, the observer loop and
-the baselines; 3.7e-17 on the flexible joint and 1.4e-15 on the chaotic gyro,
-whose regressor's squared norm numpy sums in another order than the C.  The
+Found (``python benchmarks/bench_export.py`` prints it for every loop, over
+1.5 s): 0 (the same bits) on the paper's scenarios, four gallery tasks, the
+observer loop and the baselines; 2.7e-17 on the flexible joint and 1.4e-15 on
+the chaotic gyro, whose regressor's squared norm numpy sums in another order
+than the C.  The
 generated code does what the fused Python code does in the same order, and
 ``-std=c99`` forbids contracting ``a * b + c`` into a fused multiply-add; the
 criterion leaves room for a libm whose last bit differs from the one Python uses.
