@@ -407,7 +407,7 @@ def _source_text(scenario, dt, target, parts: _Parts, name: str) -> str:
     decl = [f"    {target.real} {v};" for v in parts.locals_]
     uses_t = any(re.search(r"\btt\b", line)
                  for line in [*parts.body, parts.command, *parts.next_states])
-    finite = " + ".join(f"nx{i}" for i in range(parts.nx)) or "u"
+    finite = "".join(f" || !isfinite(nx{i})" for i in range(parts.nx))
     nxt = [f"    const {target.real} nx{i} = {e};" for i, e in enumerate(parts.next_states)]
     store = [f"    s->x[{i}] = nx{i};" for i in range(parts.nx)]
     return (
@@ -426,7 +426,7 @@ def _source_text(scenario, dt, target, parts: _Parts, name: str) -> str:
         + "\n".join(parts.body) + "\n"
         f"    u = {parts.command};\n"
         + "\n".join(nxt) + "\n"
-        f"    if (!isfinite(u) || !isfinite({finite})) {{\n"
+        f"    if (!isfinite(u){finite}) {{\n"
         "        s->status = 2;\n        s->failed_at = t;\n        return (double) NAN;\n"
         "    }\n"
         + "\n".join(store) + "\n"

@@ -117,8 +117,8 @@ def _rk4_code(code: BlockCode, dt: float, substeps: int) -> BlockCode:
 
 #: the largest step ``h`` of the Runge-Kutta method times the fastest rate of a
 #: discretised block (the spectral radius of its Jacobian at rest): RK4's local
-#: error is then below (h |lambda|)^5 / 120 = 3e-4 of the state per step, far
-#: inside its stability interval (h |lambda| < 2.78)
+#: error is then below ``(h rate)^5 / 120 = 3e-4`` of the state per step, far
+#: inside its stability interval (``h rate < 2.78``)
 RK4_STEP_RATE = 0.5
 
 
@@ -137,7 +137,7 @@ def fastest_rate(block: ct.NonlinearIOSystem) -> float:
 
 
 def _default_substeps(block: ct.NonlinearIOSystem, dt: float) -> int:
-    """Steps of at most 1 ms and at most ``RK4_STEP_RATE / |lambda|``."""
+    """Steps of at most 1 ms and at most ``RK4_STEP_RATE / rate``."""
     rate = fastest_rate(block)
     # (the rate comes from differences: a relative margin keeps 2000.00003 1/s
     # at 1 ms from taking a fifth step)
@@ -183,9 +183,9 @@ def sampled_observer(observer: ct.NonlinearIOSystem, dt: float, *,
         Sample period (s), > 0.
     substeps : int, optional
         Runge-Kutta steps per period.  Default: steps of at most 1 ms and at
-        most ``RK4_STEP_RATE / |lambda|``, lambda the fastest eigenvalue of the
-        observer's error dynamics (a high-gain observer with epsilon = 5e-4 has
-        |lambda| = 2000 1/s: 4 steps per millisecond).
+        most ``RK4_STEP_RATE / rate``, ``rate`` the modulus of the fastest
+        eigenvalue of the observer's error dynamics (a high-gain observer with
+        epsilon = 5e-4 has rate 2000 1/s: 4 steps per millisecond).
 
     Returns
     -------
@@ -497,10 +497,38 @@ def controller_side(controller: ct.NonlinearIOSystem, adaptation: ct.NonlinearIO
                     actuator: Sequence = (), substeps: int | None = None) -> ControllerSide:
     """The blocks of a sampled loop that run at the sample period.
 
-    ``actuator``: the static blocks of the toolbox that lead the actuator chain
-    (they act on the command before the hold).  Used by
-    :func:`sampled_closed_loop` and by :func:`adaptive_hinf.export.c_controller`,
-    so that the exported code runs what the simulation ran.
+    Used by :func:`~adaptive_hinf.sampled_closed_loop` and by
+    :func:`adaptive_hinf.export.c_controller`, so that the exported code runs
+    what the simulation ran.
+
+    Parameters
+    ----------
+    controller : control.NonlinearIOSystem
+        A controller of the toolbox (:func:`~adaptive_hinf.sampled_controller` takes it).
+    adaptation : control.NonlinearIOSystem
+        Its adaptation law (:func:`adaptive_hinf.adaptation_law`: integrated
+        exactly over the period; another law of the toolbox: by Runge-Kutta).
+    dt : float
+        Sample period (s).
+    observer : control.NonlinearIOSystem, optional
+        An observer of the toolbox (:func:`~adaptive_hinf.sampled_observer` takes it).
+    actuator : sequence of blocks, optional
+        The static blocks of the toolbox that lead the actuator chain (a
+        saturation): they act on the command before the hold.
+    substeps : int, optional
+        Runge-Kutta steps per period of the blocks with states.
+
+    Returns
+    -------
+    ControllerSide
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> b = ah.paper.scenario("cart_pendulum_case1_rho1").blocks
+    >>> side = ah.sampled.controller_side(b["controller"], b["adaptation"], 1e-3)
+    >>> side.command, side.measurements
+    ('controller.u', ['controller.x[0]', 'controller.x[1]'])
     """
     sc = sampled_controller(controller, dt, substeps=substeps)
     keys = [f"{adaptation.name}.{k}" for k in ("gamma", "leakage", "alpha_max")]

@@ -333,3 +333,20 @@ def test_a_varied_scenario_exports_its_own_values(tmp_path):
     assert ".controller_d1 = 2.0," in source and ".adaptation_b = 0.002," in source
     plain, _, _ = _run("cart_pendulum_case1_rho1", 1e-3, 1.0, tmp_path / "plain")
     assert np.max(np.abs(plain["u"] - c["u"])) > 1e-3      # the values made a difference
+
+
+def test_a_foreign_observer_is_refused_by_name(tmp_path):
+    """An observer written as a plain ct.nlsys (Python functions) has no template."""
+    s = _scenario_output_feedback()
+
+    def upd(t, x, u, params):
+        return [x[1] + 40.0 * (u[0] - x[0]), 400.0 * (u[0] - x[0])]
+
+    foreign = ct.nlsys(upd, lambda t, x, u, params: x, inputs=["y[0]", "u"],
+                       outputs=["xhat[0]", "xhat[1]"], states=2, name="my_observer")
+    blocks = {**s.blocks, "observer": foreign}
+    loop = ah.closed_loop(**blocks)
+    own = ah.paper.Scenario("foreign", loop, np.zeros(loop.nstates), 1.0, (0,), blocks)
+    with pytest.raises(ExportError, match=r"observer 'my_observer' is not a block of the "
+                                          r"toolbox"):
+        ah.export.c_controller(own, 1e-4, tmp_path)
