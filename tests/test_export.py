@@ -350,3 +350,28 @@ def test_a_foreign_observer_is_refused_by_name(tmp_path):
     with pytest.raises(ExportError, match=r"observer 'my_observer' is not a block of the "
                                           r"toolbox"):
         ah.export.c_controller(own, 1e-4, tmp_path)
+
+
+@needs_cc
+def test_leakage_and_projection_are_exported(tmp_path):
+    """sigma-modification and a projection that binds (alpha_hat reaches 0.02)."""
+    s = ah.paper.scenario("cart_pendulum_case1_rho1").varied(
+        **{"adaptation.leakage": 0.5, "adaptation.alpha_max": 0.02})
+    c, sim, out = _run(s, 1e-3, 2.0, tmp_path)
+    assert _relative(c, sim) <= RELATIVE
+    assert np.max(out["alpha_hat"]) == pytest.approx(0.02, abs=1e-15)
+    source = (tmp_path / "double" / "ahctl.c").read_text()
+    a = math.exp(-0.5 * 0.5 * 1e-3)                        # exp(-gamma leakage dt)
+    assert f".adaptation_a = {a!r}," in source and ".adaptation_amax = 0.02," in source
+
+
+@needs_cc
+def test_a_luenberger_observer_exports_too(tmp_path):
+    base = _scenario_output_feedback()
+    obs = ah.observers.luenberger_observer(2, [-20.0, -30.0], limits=[1.0, 2.0])
+    blocks = {**base.blocks, "observer": obs}
+    loop = ah.closed_loop(**blocks)
+    x0 = ah.initial_state(loop, {"plant": [0.05, 0.0], "observer": [0.05, 0.0]})
+    s = ah.paper.Scenario("luenberger", loop, x0, 1.0, (0,), blocks)
+    c, sim, _ = _run(s, 1e-3, 1.0, tmp_path)
+    assert _relative(c, sim) <= RELATIVE
