@@ -8,6 +8,7 @@ H-infinity controller of Theorem 1, the adaptive controller of Theorem 2,
 their adaptation laws, gain design, and the paper's two examples.
 """
 
+# (the design module imports the assistant, which builds on it, at its end)
 from . import baselines, certificates, design, export, gallery, observers, paper, plotting, sweep
 from ._naming import SimulationError
 from ._symbolic import state_symbols
@@ -88,6 +89,7 @@ __version__ = _find_version()
 
 __all__ = [
     "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",
+    "assistant",
     "SimulationError", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
     "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",

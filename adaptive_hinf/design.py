@@ -43,7 +43,8 @@ from ._naming import as_real_array, check_positive
 __all__ = ["companion", "closed_loop_matrix", "hurwitz_gain", "solve_lyapunov",
            "solve_riccati_inequality", "check_riccati_inequality",
            "check_lyapunov_inequality", "check_symmetric_positive_definite",
-           "InequalityCheck", "hinf_norm", "lmi_synthesis", "smallest_attenuation"]
+           "InequalityCheck", "hinf_norm", "lmi_synthesis", "smallest_attenuation",
+           "sliding_surface_roots", "autodesign", "design_report"]
 
 
 _MAX_ORDER = 1000
@@ -973,3 +974,52 @@ def smallest_attenuation(A: ArrayLike, B: ArrayLike, Q: ArrayLike, r: float, *,
     if tau is None or status not in lmi._OK:
         raise ValueError(f"the bounded-real LMI could not be solved (solver {used}: {status})")
     return _rho_min(float(np.sqrt(max(tau, 0.0))), r)
+
+
+def sliding_surface_roots(P: ArrayLike) -> np.ndarray:
+    """The roots of the sliding surface ``s = B^T P E = 0``.
+
+    With ``B = e_n``, ``s = sum_i p_i e^(i)`` for ``p = P[-1, :]`` (P's last
+    row), so on ``s = 0`` the error obeys the ODE of the polynomial
+    ``p_{n-1} z^{n-1} + ... + p_1 z + p_0``: its n - 1 roots (1/s) are the
+    corners through which the error follows what is left of s.  A root slower
+    than the reference's bandwidth lets that residual through.
+
+    Parameters
+    ----------
+    P : array_like
+        n x n (n >= 2); only its last row is read.
+
+    Returns
+    -------
+    numpy.ndarray
+        The n - 1 roots, slowest first (by their real parts' magnitude).
+
+    Raises
+    ------
+    ValueError
+        For P not square, of order 1 (no surface dynamics), or with
+        ``p_{n-1} = 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> ah.design.sliding_surface_roots(np.array([[20.0, 2.0], [2.0, 6.0]]))   # 2 e + 6 e'
+    array([-0.33333333])
+    """
+    P = _square(P, None, "P")
+    n = P.shape[0]
+    if n < 2:
+        raise ValueError("P must be at least 2 x 2: for n = 1 the surface s = p e has no "
+                         "dynamics")
+    p = P[-1, :]
+    if p[-1] == 0:
+        raise ValueError("P[-1, -1] = 0: the sliding surface does not contain e^(n-1)")
+    roots = np.roots(p[::-1])
+    order = np.argsort(np.abs(roots.real), kind="stable")
+    roots = roots[order]
+    return roots.real if np.all(roots.imag == 0) else roots
+
+
+from .assistant import autodesign, design_report  # noqa: E402 - built on this module

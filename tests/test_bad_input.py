@@ -1725,3 +1725,16 @@ def test_expression_plants_and_bounds_refuse_foreign_symbols():
     refused(lambda: ah.control_affine_plant(X[0] * y, 1, n=2), "y")
     refused(lambda: ah.UncertaintyBounds(X[0], [X[1], X[0]], 1, n_params=1), "n_params")
     refused(lambda: ah.control_affine_plant(X[0], 1, n=2, theta=3.0), "theta")
+
+
+# --- the design assistant ---------------------------------------------------------------
+
+@pytest.mark.parametrize("call, names", [
+    (lambda: design.sliding_surface_roots([[1.0]]), ("P",)),
+    (lambda: design.sliding_surface_roots([[1.0, 0.0], [0.0, 0.0]]), ("P",)),
+    (lambda: design.sliding_surface_roots("P"), ("P",)),
+    (lambda: design.design_report(None), ("scenario",)),
+    (lambda: design.autodesign(None, None, None), ("plant",)),
+])
+def test_the_design_assistant_refuses_bad_input(call, names):
+    refused(call, *names)
