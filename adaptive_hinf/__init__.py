@@ -8,8 +8,20 @@ H-infinity controller of Theorem 1, the adaptive controller of Theorem 2,
 their adaptation laws, gain design, and the paper's two examples.
 """
 
-# (the design module imports the assistant, which builds on it, at its end)
-from . import baselines, certificates, design, export, gallery, observers, paper, plotting, sweep
+# adaptive_hinf.assistant is loaded by the design module (at its end: it builds on it),
+# so it is not imported here, where it would come first
+from . import (
+    baselines,
+    certificates,
+    design,
+    export,
+    gallery,
+    interactive,
+    observers,
+    paper,
+    plotting,
+    sweep,
+)
 from ._naming import SimulationError
 from ._symbolic import state_symbols
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
@@ -89,7 +101,7 @@ __version__ = _find_version()
 
 __all__ = [
     "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",
-    "assistant",
+    "assistant", "interactive",
     "SimulationError", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
     "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",

@@ -1,15 +1,16 @@
 """The design assistant: from a plant, its bounds and a reference to a verified design.
 
-:func:`autodesign` chooses K, Q, P, rho, r, gamma and the smoothing terms of
-Theorem 1 (or K, W, P of Theorem 2) for a plant the user brings, with the
+:func:`~adaptive_hinf.assistant.autodesign` chooses K, Q, P, rho, r, gamma and the
+smoothing terms of Theorem 1 (or K, W, P of Theorem 2) for a plant the user brings, with the
 toolbox's own design functions (K by pole placement,
 :func:`~adaptive_hinf.design.hurwitz_gain`; P from (6) by
 :func:`~adaptive_hinf.design.solve_riccati_inequality`, checked by
 :func:`~adaptive_hinf.design.check_riccati_inequality`), and verifies every
 candidate by simulating it.  Its search, in order:
 
-1. the reference's bandwidth ``omega_r`` (:func:`reference_bandwidth`) sets the
-   scale of the error dynamics: the poles of ``A = Lambda - B K^T`` at
+1. the reference's bandwidth ``omega_r``
+   (:func:`~adaptive_hinf.assistant.reference_bandwidth`) sets the scale of the
+   error dynamics: the poles of ``A = Lambda - B K^T`` at
    ``-lambda (1, 1.5, 2, ...)`` with ``lambda`` a multiple of ``omega_r``;
 2. the weight ``Q = q diag(lambda^(2(n-1)), ..., lambda^2, 1)`` (each error
    derivative weighted by the scale of the next), whose size ``q`` sets the
@@ -20,7 +21,7 @@ candidate by simulating it.  Its search, in order:
    over the last 5 s) among those whose peak ``|u|`` stays within ``u_max``.
 
 The design it returns is one it simulated, with (6) holding at a stated
-margin, and a :class:`DesignReport` that says what the numbers are and what
+margin, and a :class:`~adaptive_hinf.assistant.DesignReport` that says what the numbers are and what
 limits them: the sliding-surface roots against ``omega_r``, (6)'s margin, the
 bound (11) for the given disturbance, the scale of ``s`` against ``delta`` at
 ``t = 0``, the control the law asks for at ``t = 0``, the verification run,
@@ -59,7 +60,7 @@ from .export import sample_period_limit
 from .paper import Scenario
 from .signals import zero_disturbance
 
-__all__ = ["autodesign", "design_report", "AutoDesign", "DesignReport",
+__all__ = ["autodesign", "design_report", "design_from", "as_design", "AutoDesign", "DesignReport",
            "reference_bandwidth", "DEFAULT_SAMPLE_PERIOD", "SLOW_ROOT_RATIO", "SMALL_S_RATIO",
            "LARGE_ERROR_FRACTION", "MARGIN", "SEARCH_POLE_SCALES", "SEARCH_Q_SCALES",
            "SEARCH_Q_SHAPES", "SEARCH_GAMMAS"]
@@ -89,7 +90,7 @@ SEARCH_Q_SHAPES = ("identity", "graded")
 #: The adaptation gains tried around the best of the grid.
 SEARCH_GAMMAS = (0.5, 1.0, 2.0)
 
-#: The sample period :func:`autodesign` designs for by default (s): without
+#: The sample period :func:`~adaptive_hinf.assistant.autodesign` designs for by default (s): without
 #: it the search drifts to gains of 10^5 to 10^6 1/s in the linear term of the
 #: law, which no sampled controller could run.
 DEFAULT_SAMPLE_PERIOD = 1e-3
@@ -101,7 +102,6 @@ MARGIN = 0.1
 _RHO = 0.5
 _DELTA = 0.5
 _SIGMA = 0.2
-_GAMMA = 2.0
 
 
 def reference_bandwidth(reference: ct.NonlinearIOSystem, T: float = 20.0,
@@ -172,7 +172,7 @@ def reference_bandwidth(reference: ct.NonlinearIOSystem, T: float = 20.0,
 
 @dataclass
 class DesignReport:
-    """What :func:`autodesign` found, and what limits it.
+    """What :func:`~adaptive_hinf.assistant.autodesign` found, and what limits it.
 
     Attributes
     ----------
@@ -184,7 +184,7 @@ class DesignReport:
         Whether the slowest root is slower than ``SLOW_ROOT_RATIO * omega_r``.
     margin : float
         The margin of (6) (Theorem 1) or of ``A^T P + P A < 0`` (Theorem 2),
-        :attr:`~adaptive_hinf.design.InequalityCheck.margin` (negative: strict).
+        ``InequalityCheck.margin`` (negative: strict).
     bound_11 : float
         The right side of (11) on [0, T] for the given disturbance,
         ``I_0 + rho^2 int ||d||^2`` with ``I_0 = 2 (V(0) + delta1/sigma1 +
@@ -278,7 +278,7 @@ class DesignReport:
 
 @dataclass
 class AutoDesign:
-    """A design chosen and verified by :func:`autodesign`.
+    """A design chosen and verified by :func:`~adaptive_hinf.assistant.autodesign`.
 
     Attributes
     ----------
@@ -344,51 +344,119 @@ def _weights(lam: float, n: int, q: float, shape: str) -> np.ndarray:
     return q * np.diag([lam ** (2 * (n - 1 - i)) for i in range(n)])
 
 
+def design_from(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOSystem, *,
+                poles: Sequence[complex], Q: ArrayLike, rho: float | None = _RHO,
+                r: float | None = None, gamma: float = 1.0,
+                delta: Sequence[float] = (_DELTA, _DELTA),
+                sigma: Sequence[float] = (_SIGMA, _SIGMA),
+                disturbance: ct.NonlinearIOSystem | None = None,
+                x0: ArrayLike | None = None, T: float = 20.0, theorem: int = 1,
+                name: str = "design") -> Scenario:
+    """The loop of a design given by its values, built with the toolbox's design functions.
+
+    K places ``poles`` (:func:`~adaptive_hinf.design.hurwitz_gain`); P is the
+    smallest solution of (6) for ``(1 + MARGIN) Q`` (Theorem 1,
+    :func:`~adaptive_hinf.design.solve_riccati_inequality`) or of
+    ``A^T P + P A = -(1 + MARGIN) Q`` (Theorem 2), checked with Q.
+
+    Parameters
+    ----------
+    plant, bounds, reference
+        As for :func:`~adaptive_hinf.assistant.autodesign`.
+    poles : sequence of complex
+        The eigenvalues of ``A = Lambda - B K^T`` (conjugate pairs together).
+    Q : array_like
+        The weight: n x n, or n diagonal weights.
+    rho, r : float, optional
+        Attenuation level and H-infinity gain (Theorem 1); ``r = rho^2`` unless given.
+    gamma : float, optional
+        Adaptation gain.
+    delta, sigma : sequence of two floats, optional
+        The smoothing terms.
+    disturbance, x0, T, theorem, name
+        As for :func:`~adaptive_hinf.assistant.autodesign` (T the scenario's horizon).
+
+    Returns
+    -------
+    Scenario
+        Its ``design`` holds K, P, Q, rho, r, gamma, poles, delta, sigma, the
+        bounds and the check of the inequality.
+
+    Raises
+    ------
+    ValueError
+        For poles that are not stable, a Q that is not positive definite, a P
+        that fails its inequality.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> task = ah.gallery.scenario("mass_spring_damper")
+    >>> b = task.blocks
+    >>> s = ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
+    ...                              poles=[-2, -3], Q=[10, 10], gamma=2.0)
+    >>> s.design["K"]
+    array([6., 5.])
+    """
+    n = plant.noutputs
+    K = hurwitz_gain(n, poles)
+    A = closed_loop_matrix(K)
+    _, B = companion(n)
+    Qm = as_real_array(Q, "Q")
+    Qm = np.diag(Qm) if Qm.ndim == 1 else Qm
+    if Qm.shape != (n, n):
+        raise ValueError(f"Q must be {n} diagonal weights or an {n} x {n} matrix, got "
+                         f"shape {Qm.shape}")
+    d1, d2 = (check_positive(v, "delta") for v in delta)
+    s1, s2 = (check_positive(v, "sigma", allow_zero=True) for v in sigma)
+    gamma = check_positive(gamma, "gamma")
+    r_value = 0.0
+    if theorem == 1:
+        rho = check_positive(_RHO if rho is None else rho, "rho")
+        r = r_value = rho * rho if r is None else check_positive(r, "r")
+        P = solve_riccati_inequality(A, B, (1.0 + MARGIN) * Qm, rho, r_value)
+        check = check_riccati_inequality(P, A, B, Qm, rho, r_value)
+        if not check.holds:
+            raise ValueError(f"the design's P fails (6): {check.reason}")
+    else:
+        rho = r = None
+        P = solve_lyapunov(A, (1.0 + MARGIN) * Qm)
+        check = check_lyapunov_inequality(P, A)
+        if not check.holds:
+            raise ValueError(f"the design's P fails A^T P + P A < 0: {check.reason}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        if theorem == 1:
+            ctrl = hinf_controller(bounds, K, P, r=r_value, rho=rho, Q=Qm, delta1=d1,
+                                   sigma1=s1, delta2=d2, sigma2=s2)
+        else:
+            ctrl = adaptive_controller(bounds, K, P, delta1=d1, sigma1=s1, delta2=d2,
+                                       sigma2=s2)
+        blocks = {"plant": plant, "reference": reference,
+                  "disturbance": disturbance if disturbance is not None else zero_disturbance(),
+                  "controller": ctrl, "adaptation": adaptation_law(gamma)}
+        loop = closed_loop(**blocks)
+    X0 = np.zeros(n) if x0 is None else as_real_array(x0, "x0").reshape(-1)
+    x_init = initial_state(loop, {"plant": list(X0), "adaptation": 0.0})
+    design = {"K": K, "P": P, "Q": Qm, "rho": rho, "r": r, "gamma": gamma,
+              "poles": [complex(p) if complex(p).imag else float(complex(p).real)
+                        for p in poles],
+              "delta": (d1, d2), "sigma": (s1, s2), "bounds": bounds, "check": check,
+              "theorem": theorem}
+    return Scenario(name=name, system=loop, initial_state=x_init, T=float(T),
+                    error_components=(0,), blocks=blocks, design=design,
+                    description=f"Theorem {theorem}, poles {design['poles']}, gamma = {gamma:g}")
+
+
 def _build(cand: _Candidate, omega: float, plant, bounds, reference, disturbance, X0, T,
            theorem: int, name: str):
     """The design of a candidate, its loop and scenario (or an exception)."""
     n = plant.noutputs
     lam = cand.scale * omega
-    poles = [-lam * (1.0 + 0.5 * k) for k in range(n)]
-    K = hurwitz_gain(n, poles)
-    A = closed_loop_matrix(K)
-    _, B = companion(n)
-    Q = _weights(lam, n, cand.q, cand.shape)
-    rho: float | None = None
-    r: float | None = None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        if theorem == 1:
-            rho, r = _RHO, _RHO * _RHO
-            P = solve_riccati_inequality(A, B, (1.0 + MARGIN) * Q, rho, r)
-            check = check_riccati_inequality(P, A, B, Q, rho, r)
-            if not check.holds:
-                raise ValueError(f"the design's P fails (6): {check.reason}")
-            ctrl = hinf_controller(bounds, K, P, r=r, rho=rho, Q=Q, delta1=_DELTA,
-                                   sigma1=_SIGMA, delta2=_DELTA, sigma2=_SIGMA)
-        else:
-            P = solve_lyapunov(A, (1.0 + MARGIN) * Q)
-            check = check_lyapunov_inequality(P, A)
-            if not check.holds:
-                raise ValueError(f"the design's P fails A^T P + P A < 0: {check.reason}")
-            ctrl = adaptive_controller(bounds, K, P, delta1=_DELTA, sigma1=_SIGMA,
-                                       delta2=_DELTA, sigma2=_SIGMA)
-    adapt = adaptation_law(cand.gamma)
-    blocks = {"plant": plant, "reference": reference, "disturbance": disturbance,
-              "controller": ctrl, "adaptation": adapt}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        loop = closed_loop(**blocks)
-    x0 = initial_state(loop, {"plant": list(X0), "adaptation": 0.0})
-    design = {"K": K, "P": P, "Q": Q, "rho": rho, "r": r, "gamma": cand.gamma, "poles": poles,
-              "delta": (_DELTA, _DELTA), "sigma": (_SIGMA, _SIGMA), "bounds": bounds,
-              "check": check}
-    scenario = Scenario(name=name, system=loop, initial_state=x0, T=float(T),
-                        error_components=(0,), blocks=blocks, design=design,
-                        description=f"autodesign, Theorem {theorem}, poles "
-                                    f"{np.round(poles, 4).tolist()}, Q = {cand.q:.4g} "
-                                    f"({cand.shape}), gamma = {cand.gamma:g}")
-    return scenario
+    return design_from(plant, bounds, reference,
+                       poles=[-lam * (1.0 + 0.5 * k) for k in range(n)],
+                       Q=_weights(lam, n, cand.q, cand.shape), gamma=cand.gamma,
+                       disturbance=disturbance, x0=X0, T=T, theorem=theorem, name=name)
 
 
 def _simulate(scenario: Scenario, integrator: str | None):
@@ -485,8 +553,8 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     dt : float or None, optional
         The sample period of the implementation (s): only designs that
         :func:`adaptive_hinf.export.sample_period_limit` accepts at ``dt`` are
-        considered.  Default :data:`DEFAULT_SAMPLE_PERIOD` (1 ms); None: any,
-        also designs that only a continuous-time controller could run (the
+        considered.  Default :data:`~adaptive_hinf.assistant.DEFAULT_SAMPLE_PERIOD`
+        (1 ms); None: any, also designs that only a continuous-time controller could run (the
         report states the limit of the one chosen).
     name : str, optional
         The scenario's name.
@@ -595,7 +663,7 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     target, u_max : float, optional
         The late error and the peak ``|u|`` asked for.
     bandwidth : float, optional
-        The reference's bandwidth; default :func:`reference_bandwidth`.
+        The reference's bandwidth; default :func:`~adaptive_hinf.assistant.reference_bandwidth`.
 
     Returns
     -------
@@ -695,16 +763,36 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
                         "", "", 1, limit, why, notes)
 
 
-def _conclude(scenario, metrics, tried, omega, u_max, target, theorem, response):
+def as_design(scenario: Scenario, report: DesignReport | None = None) -> AutoDesign:
+    """The design object of a scenario made by
+    :func:`~adaptive_hinf.assistant.design_from` (and its report).
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> task = ah.gallery.scenario("mass_spring_damper")
+    >>> b = task.blocks
+    >>> s = ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
+    ...                              poles=[-2, -3], Q=[10, 10], T=10.0)
+    >>> ah.assistant.as_design(s).K
+    array([6., 5.])
+    """
     d = scenario.design
+    if "theorem" not in d:
+        raise ValueError(f"scenario {scenario.name!r} was not made by design_from")
+    report = design_report(scenario) if report is None else report
+    b = scenario.blocks
+    return AutoDesign(d["K"], list(d["poles"]), d["Q"], d["P"], d["rho"], d["r"], d["gamma"],
+                      d["delta"], d["sigma"], d["theorem"], b["controller"], b["adaptation"],
+                      scenario.system, scenario, report)
+
+
+def _conclude(scenario, metrics, tried, omega, u_max, target, theorem, response):
     report = design_report(scenario, response, target=target, u_max=u_max, bandwidth=omega)
     report.binding, report.advice = _binding(tried, target, u_max, report.target_met,
                                              report.effort_met, omega)
     report.candidates = len(tried)
-    b = scenario.blocks
-    return AutoDesign(d["K"], list(d["poles"]), d["Q"], d["P"], d["rho"], d["r"], d["gamma"],
-                      d["delta"], d["sigma"], theorem, b["controller"], b["adaptation"],
-                      scenario.system, scenario, report)
+    return as_design(scenario, report)
 
 
 def _binding(tried, target, u_max, target_met, effort_met, omega) -> tuple[str, str]:
