@@ -40,27 +40,31 @@ def test_the_sliders_drive_the_plotted_run():
                                    rho=0.5, gamma=4.0, delta=(0.5, 0.5), sigma=(0.2, 0.2),
                                    disturbance=b["disturbance"], x0=[0.05, 0.0], T=20.0)
     r = _run_of(own)
-    # K placed from the poles in another order differs in its last bit, the adaptive
-    # integrator then takes other steps: the runs agree to its tolerance (rtol 1e-8)
-    # times the loop's growth, 1e-6 of each signal's scale (measured: 1e-9)
+    # the tuner reads the poles back from K (eigenvalues: -3 to the last bit or two), so
+    # its K differs in the last bits, the adaptive integrator takes other steps, and the
+    # runs agree to its tolerance (rtol 1e-8) times the growth over 20 s: 1e-5 of each
+    # signal's scale (measured 1.4e-6 on alpha_hat at t = 20 s)
     for key in ("u", "alpha_hat"):
         want = np.asarray(r.outputs[list(r.output_labels).index(key)])
         np.testing.assert_allclose(t.lines[key].get_ydata(), want, rtol=0,
-                                   atol=1e-6 * np.max(np.abs(want)))
+                                   atol=1e-5 * np.max(np.abs(want)))
     assert "verification: late error" in t._text.value
     d = t.design()
     assert d.gamma == pytest.approx(4.0) and t.chosen is d
     np.testing.assert_allclose(d.K, own.design["K"])
 
 
-def test_a_change_that_cannot_be_built_keeps_the_last_run_and_says_why():
+def test_a_change_that_cannot_be_built_keeps_the_last_run_and_says_why(monkeypatch):
     t = ah.interactive.tuner(ah.gallery.scenario("mass_spring_damper"))
-    before = t.lines["u"].get_ydata().copy()
-    t.sliders["rho"].value = 0.01           # r = rho^2: still solvable; then a tiny Q
-    t.sliders["q0"].value = t.sliders["q0"].min
-    assert t.message == "" or "Error" in t.message
-    t2 = ah.interactive.tuner(ah.gallery.scenario("mass_spring_damper"))
-    assert np.array_equal(t2.lines["u"].get_ydata(), before)
+    before, scenario = t.lines["u"].get_ydata().copy(), t.scenario
+
+    def refuse(*args, **kwargs):
+        raise ValueError("P fails (6) here")
+
+    monkeypatch.setattr(ah.interactive, "design_from", refuse)
+    t.sliders["gamma"].value = 3.0
+    assert t.message == "ValueError: P fails (6) here" and "P fails (6) here" in t._text.value
+    assert t.scenario is scenario and np.array_equal(t.lines["u"].get_ydata(), before)
 
 
 def test_an_autodesign_result_and_theorem_2():
