@@ -60,7 +60,8 @@ from .export import sample_period_limit
 from .paper import Scenario
 from .signals import zero_disturbance
 
-__all__ = ["autodesign", "design_report", "design_from", "as_design", "AutoDesign", "DesignReport",
+__all__ = ["autodesign", "design_report", "design_values", "design_from", "as_design",
+           "AutoDesign", "DesignReport",
            "reference_bandwidth", "DEFAULT_SAMPLE_PERIOD", "SLOW_ROOT_RATIO", "SMALL_S_RATIO",
            "LARGE_ERROR_FRACTION", "MARGIN", "SEARCH_POLE_SCALES", "SEARCH_Q_SCALES",
            "SEARCH_Q_SHAPES", "SEARCH_GAMMAS"]
@@ -647,6 +648,63 @@ def _margin(ctrl: TrackingController, Q: np.ndarray | None, rho: float | None,
     return check_lyapunov_inequality(ctrl.P, A).margin
 
 
+def design_values(scenario: Scenario) -> dict:
+    """The design values of a loop of Theorem 1 or 2, read from its controller
+    (and its ``design`` record, for what the controller does not keep).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A loop whose ``controller`` block comes from
+        :func:`~adaptive_hinf.hinf_controller` or
+        :func:`~adaptive_hinf.adaptive_controller`.
+
+    Returns
+    -------
+    dict
+        ``theorem``, ``n``, ``K``, ``P``, ``poles`` (of ``A = Lambda - B K^T``),
+        ``Q`` (None when neither keeps it), ``rho`` and ``r`` (None for Theorem
+        2), ``gamma``, ``delta`` and ``sigma`` (pairs), the scenario's parameter
+        overrides applied.
+
+    Raises
+    ------
+    ValueError
+        For a scenario whose controller is not one of Theorems 1 and 2.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> v = ah.assistant.design_values(ah.paper.scenario("cart_pendulum_case1_rho1"))
+    >>> v["theorem"], v["rho"], v["r"], v["delta"]
+    (1, 1.0, 1.0, (0.5, 0.5))
+    """
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario must be a paper.Scenario, got {type(scenario).__name__}")
+    ctrl = scenario.blocks.get("controller")
+    if not isinstance(ctrl, TrackingController):
+        raise ValueError("scenario's controller must come from hinf_controller or "
+                         "adaptive_controller")
+    d = scenario.design
+    p = {**ctrl.params, **{k: v for k, v in scenario.params.items() if k in ctrl.params}}
+    keys = ctrl._keys
+    Q = ctrl.Q if ctrl.Q is not None else d.get("Q")
+    rho = ctrl.rho if ctrl.rho is not None else d.get("rho")
+    adapt = scenario.blocks.get("adaptation")
+    gkey = f"{adapt.name}.gamma" if adapt is not None else ""
+    gamma = (scenario.params.get(gkey, adapt.params[gkey]) if adapt is not None
+             and gkey in adapt.params else d.get("gamma"))
+    return {"theorem": ctrl.theorem, "n": ctrl.order, "K": np.asarray(ctrl.K, float),
+            "P": np.asarray(ctrl.P, float),
+            "poles": np.sort_complex(np.linalg.eigvals(closed_loop_matrix(ctrl.K))),
+            "Q": None if Q is None else np.asarray(Q, float),
+            "rho": None if ctrl.theorem == 2 or rho is None else float(rho),
+            "r": float(p[keys["r"]]) if "r" in keys else None,
+            "gamma": None if gamma is None else float(gamma),
+            "delta": (float(p[keys["delta1"]]), float(p[keys["delta2"]])),
+            "sigma": (float(p[keys["sigma1"]]), float(p[keys["sigma2"]]))}
+
+
 def design_report(scenario: Scenario, response: ct.TimeResponseData | None = None, *,
                   target: float | None = None, u_max: float | None = None,
                   bandwidth: float | None = None) -> DesignReport:
@@ -685,12 +743,8 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     >>> rep.notes[1].split(":")[0]
     '|s(0)| = 0.0192 is below a tenth of delta1 = 0.5'
     """
-    if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario must be a paper.Scenario, got {type(scenario).__name__}")
-    ctrl = scenario.blocks.get("controller")
-    if not isinstance(ctrl, TrackingController):
-        raise ValueError("scenario's controller must come from hinf_controller or "
-                         "adaptive_controller")
+    v = design_values(scenario)
+    ctrl = scenario.blocks["controller"]
     target = None if target is None else check_positive(target, "target")
     u_max = None if u_max is None else check_positive(u_max, "u_max")
     if response is None:
@@ -707,12 +761,9 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
                     for lab in ref.state_labels]) if ref.nstates else np.zeros(0)
     omega = (reference_bandwidth(ref, max(T, 1e-3), x0=xr0) if bandwidth is None
              else bandwidth)
-    p = {**ctrl.params, **{k: v for k, v in scenario.params.items() if k in ctrl.params}}
-    keys = ctrl._keys
-    delta = (float(p[keys["delta1"]]), float(p[keys["delta2"]]))
-    sigma = (float(p[keys["sigma1"]]), float(p[keys["sigma2"]]))
-    r = float(p[keys["r"]]) if "r" in keys else None
-    P, n = np.asarray(ctrl.P, float), ctrl.order
+    p = {**ctrl.params, **{k: val for k, val in scenario.params.items() if k in ctrl.params}}
+    delta, sigma, r, Q, rho = v["delta"], v["sigma"], v["r"], v["Q"], v["rho"]
+    P, n = v["P"], v["n"]
     roots = sliding_surface_roots(P) if n > 1 else np.zeros(0)
     slowest = float(np.min(np.abs(np.real(roots)))) if roots.size else math.inf
     slow = slowest < SLOW_ROOT_RATIO * omega
@@ -723,10 +774,6 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         u0 = float(ctrl.output(0.0, [], np.concatenate([X0, yr0, [0.0]]), params=p)[0])
-    # the weight and the attenuation: the controller's, else the design's record
-    Q = ctrl.Q if ctrl.Q is not None else scenario.design.get("Q")
-    rho = ctrl.rho if ctrl.rho is not None else scenario.design.get("rho")
-    Q = None if Q is None else np.asarray(Q, float)
     if ctrl.theorem == 1 and Q is not None and rho is not None:
         dist = scenario.blocks.get("disturbance") or zero_disturbance()
         t = np.linspace(0.0, T, 2001)

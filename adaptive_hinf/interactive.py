@@ -19,8 +19,7 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .assistant import AutoDesign, as_design, design_from, design_report
-from .controllers import TrackingController
+from .assistant import AutoDesign, as_design, design_from, design_report, design_values
 from .paper import Scenario
 from .simulate import tracking_error
 
@@ -37,34 +36,19 @@ def _ipywidgets() -> Any:
 
 
 def _values(source: AutoDesign | Scenario) -> dict:
-    """The design values a tuner starts from, and the loop's other pieces."""
+    """The design values a tuner starts from, and the scenario they come from."""
     scenario = source.scenario if isinstance(source, AutoDesign) else source
     if not isinstance(scenario, Scenario):
         raise ValueError(f"the tuner takes an AutoDesign or a Scenario, got "
                          f"{type(source).__name__}")
-    ctrl = scenario.blocks.get("controller")
-    if not isinstance(ctrl, TrackingController):
-        raise ValueError("the scenario's controller must come from hinf_controller or "
-                         "adaptive_controller")
-    n = ctrl.order
-    d = scenario.design
-    p = {**ctrl.params, **{k: v for k, v in scenario.params.items() if k in ctrl.params}}
-    keys = ctrl._keys
-    A = np.eye(n, k=1)
-    A[-1, :] = -np.asarray(ctrl.K, float)
-    poles = np.sort_complex(np.linalg.eigvals(A))
-    Q = d.get("Q") if d.get("Q") is not None else ctrl.Q
-    Q = np.eye(n) if Q is None else np.asarray(Q, float)
-    gamma = d.get("gamma")
-    if gamma is None:
-        gamma = float(scenario.blocks["adaptation"].params[
-            f"{scenario.blocks['adaptation'].name}.gamma"])
-    rho = d.get("rho") if d.get("rho") is not None else ctrl.rho
-    return {"scenario": scenario, "n": n, "theorem": ctrl.theorem,
-            "poles": poles, "Q": np.diag(Q).copy(), "rho": rho,
-            "gamma": float(gamma),
-            "delta1": float(p[keys["delta1"]]), "delta2": float(p[keys["delta2"]]),
-            "sigma1": float(p[keys["sigma1"]]), "sigma2": float(p[keys["sigma2"]])}
+    v = design_values(scenario)
+    n = v["n"]
+    return {**v, "scenario": scenario,
+            "Q": np.diag(np.eye(n) if v["Q"] is None else v["Q"]).copy(),
+            "rho": v["rho"] if v["rho"] is not None else 0.5,
+            "gamma": v["gamma"] if v["gamma"] is not None else 1.0,
+            "delta1": v["delta"][0], "delta2": v["delta"][1],
+            "sigma1": v["sigma"][0], "sigma2": v["sigma"][1]}
 
 
 class Tuner:
