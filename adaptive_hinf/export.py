@@ -145,7 +145,6 @@ class _Parts:
     locals_: list
     command: str
     next_states: list
-    names: dict
 
 
 def _what_function(value) -> str:
@@ -270,7 +269,6 @@ def _parts(scenario, dt: float, target: CTarget) -> _Parts:
     full = list(scenario.system.state_labels)
     x0 = np.array([float(scenario.initial_state[full.index(lab)]) if lab in full else 0.0
                    for lab in labels])
-    names: dict[str, str] = {}
 
     def name(ident: str) -> str:
         if ident.startswith("P__"):
@@ -296,27 +294,18 @@ def _parts(scenario, dt: float, target: CTarget) -> _Parts:
     keep = {command, *nxt} if command.isidentifier() else set(nxt)
     try:
         body, locals_ = c_statements(text, target, name, stop_c, keep)
-        command_c = CTranslate.expression(command, target, name)
-        next_c = [CTranslate.expression(e, target, name) for e in nxt]
+        command_c = _expression(command, target, name)
+        next_c = [_expression(e, target, name) for e in nxt]
     except Untranslatable as exc:
         raise ExportError(f"scenario {scenario.name!r}: the controller's code cannot be "
                           f"written in C: {exc}") from None
-    names.update({"command": command})
-    return _Parts(n, m, len(labels), labels, x0, fields, body, locals_, command_c, next_c,
-                  names)
+    return _Parts(n, m, len(labels), labels, x0, fields, body, locals_, command_c, next_c)
 
 
-class CTranslate:
-    """One expression in C (the command, the next states)."""
-
-    @staticmethod
-    def expression(text: str, target: CTarget, name) -> str:
-        out, _ = c_statements(f"_e = {text}", target, name, lambda c: "", {"_e"})
-        return out[-1].split(" = ", 1)[1].rstrip(";")
-
-
-def _number(value: float, target: CTarget) -> str:
-    return target.literal(value)
+def _expression(text: str, target: CTarget, name) -> str:
+    """One expression in C (the command, a next state)."""
+    out, _ = c_statements(f"_e = {text}", target, name, lambda c: "", {"_e"})
+    return out[-1].split(" = ", 1)[1].rstrip(";")
 
 
 def _nested(arr: np.ndarray) -> str:
@@ -397,7 +386,7 @@ def _header_text(scenario, dt, target, parts: _Parts, name: str) -> str:
 
 def _source_text(scenario, dt, target, parts: _Parts, name: str) -> str:
     def values(vals):
-        return ", ".join(_number(v, target) for v in vals)
+        return ", ".join(target.literal(v) for v in vals)
 
     init = []
     for cname, size, vals, _origin in parts.fields:
