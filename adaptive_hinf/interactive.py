@@ -214,7 +214,7 @@ class Tuner:
 
     def design(self) -> AutoDesign:
         """The design at the sliders' values, as :func:`~adaptive_hinf.design.autodesign`
-        returns one (the button keeps it in :attr:`chosen`)."""
+        returns one (the button keeps it in ``chosen``)."""
         return self._keep()
 
     def _ipython_display_(self) -> None:
