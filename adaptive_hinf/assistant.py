@@ -59,6 +59,7 @@ from .design import (
 from .export import sample_period_limit
 from .paper import Scenario
 from .signals import zero_disturbance
+from .sweep import Uniform, monte_carlo
 
 __all__ = ["autodesign", "design_report", "design_values", "design_from", "as_design",
            "AutoDesign", "DesignReport",
@@ -218,6 +219,11 @@ class DesignReport:
         passes (:func:`adaptive_hinf.export.sample_period_limit`), s.
     sample_period_reason : str
         Which rate sets it.
+    robustness : dict
+        With ``monte_carlo=N`` of :func:`~adaptive_hinf.assistant.autodesign`:
+        ``runs``, ``failed`` and ``worst_late_error`` (``max |e|`` over the
+        last 5 s, the worst of the runs) of N runs with the initial state and
+        the disturbance's amplitude drawn afresh (empty without).
     notes : list of str
         The flags raised.
     """
@@ -243,6 +249,7 @@ class DesignReport:
     candidates: int
     sample_period: float = math.inf
     sample_period_reason: str = ""
+    robustness: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
 
     def __str__(self) -> str:
@@ -271,6 +278,12 @@ class DesignReport:
         if self.u_max is not None:
             lines.append(f"effort peak |u| <= {self.u_max:g}: "
                          + ("met" if self.effort_met else "NOT met"))
+        if self.robustness:
+            rb = self.robustness
+            lines.append(f"Monte-Carlo: {rb['runs']} runs, {rb['failed']} failed, worst late "
+                         f"error {rb['worst_late_error']:.4g} (the initial state within "
+                         f"{rb['state_spread']:.3g} of x0, the disturbance's amplitude in "
+                         f"[0, {rb['amplitude_max']:.3g}])")
         if self.advice:
             lines.append(self.advice)
         lines += [f"note: {n}" for n in self.notes]
@@ -526,7 +539,7 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
                disturbance: ct.NonlinearIOSystem | None = None, u_max: float | None = None,
                target: float | None = None, T: float | None = None, theorem: int = 1,
                x0: ArrayLike | None = None, dt: float | None = DEFAULT_SAMPLE_PERIOD,
-               name: str = "autodesign",
+               monte_carlo_runs: int = 0, seed: int = 0, name: str = "autodesign",
                pole_scales: Sequence[float] = SEARCH_POLE_SCALES,
                q_scales: Sequence[float] = SEARCH_Q_SCALES) -> AutoDesign:
     """Choose and verify a design of Theorem 1 (or 2) for a plant of one's own.
@@ -557,6 +570,14 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
         considered.  Default :data:`~adaptive_hinf.assistant.DEFAULT_SAMPLE_PERIOD`
         (1 ms); None: any, also designs that only a continuous-time controller could run (the
         report states the limit of the one chosen).
+    monte_carlo_runs : int, optional
+        Runs of a Monte-Carlo of the chosen design (:func:`adaptive_hinf.sweep.monte_carlo`,
+        seeded by ``seed``): the plant's initial state drawn within half the
+        reference's amplitude of ``x0`` in each state and, when the
+        disturbance has an ``amplitude`` parameter, that amplitude in [0, 2
+        times its value]; reported in ``report.robustness``.  Default 0 (none).
+    seed : int, optional
+        The Monte-Carlo's seed.
     name : str, optional
         The scenario's name.
     pole_scales, q_scales : sequence of float, optional
@@ -634,8 +655,15 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
                "value); check the bounds and x0")
         raise ValueError(f"no design could be verified among the {len(tried)} candidates: "
                          f"{why}")
-    return _conclude(scenario, metrics, tried, omega, u_max, target, theorem,
-                     responses[best])
+    design = _conclude(scenario, metrics, tried, omega, u_max, target, theorem,
+                       responses[best])
+    if isinstance(monte_carlo_runs, bool) or not isinstance(monte_carlo_runs, (int, np.integer)) \
+            or monte_carlo_runs < 0:
+        raise ValueError(f"monte_carlo_runs must be an integer >= 0, got {monte_carlo_runs!r}")
+    if monte_carlo_runs:
+        design.report.robustness = _robustness(design.scenario, int(monte_carlo_runs), seed,
+                                               integrator)
+    return design
 
 
 def _margin(ctrl: TrackingController, Q: np.ndarray | None, rho: float | None,
@@ -807,7 +835,7 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     return DesignReport(omega, roots, slow, _margin(ctrl, Q, rho, r), bound, rms_bound, s0, delta,
                         u0, late, peak, metrics["rms_error"], target, u_max,
                         target is None or late <= target, u_max is None or peak <= u_max,
-                        "", "", 1, limit, why, notes)
+                        "", "", 1, limit, why, notes=notes)
 
 
 def as_design(scenario: Scenario, report: DesignReport | None = None) -> AutoDesign:
@@ -840,6 +868,31 @@ def _conclude(scenario, metrics, tried, omega, u_max, target, theorem, response)
                                              report.effort_met, omega)
     report.candidates = len(tried)
     return as_design(scenario, report)
+
+
+def _robustness(scenario: Scenario, runs: int, seed: int, integrator: str | None) -> dict:
+    """A small Monte-Carlo of a design: the initial state and the disturbance's amplitude."""
+    ref = scenario.blocks["reference"]
+    n = scenario.blocks["controller"].order
+    yr = np.asarray(ct.input_output_response(ref, np.linspace(0, scenario.T, 401), 0,
+                                             np.zeros(ref.nstates)).outputs)[0]
+    spread = 0.5 * float(np.max(np.abs(yr - yr.mean())))
+    x0 = np.asarray(scenario.initial_state[:n], float)
+    perturb: dict = {"initial_state": Uniform((x0 - spread).tolist(), (x0 + spread).tolist())}
+    dist = scenario.blocks["disturbance"]
+    key = f"{dist.name}.amplitude"
+    amplitude = float(dist.params[key]) if key in dist.params else 0.0
+    if amplitude > 0:
+        perturb[key] = Uniform(0.0, 2.0 * amplitude)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = monte_carlo(scenario, runs, seed, perturb=perturb, progress=False,
+                          integrator=integrator)
+    late = res.column("max_abs_error_last_5s")
+    counts = res.counts()
+    return {"runs": counts["runs"], "failed": counts["runs"] - counts["succeeded"],
+            "worst_late_error": float(np.nanmax(late)) if np.any(np.isfinite(late))
+            else math.nan, "state_spread": spread, "amplitude_max": 2.0 * amplitude}
 
 
 def _binding(tried, target, u_max, target_met, effort_met, omega) -> tuple[str, str]:

@@ -213,3 +213,23 @@ def test_the_report_refuses_a_loop_without_a_theorem_controller():
     s = ah.baselines.comparison_scenario("cart_pendulum", "sliding_mode")
     with pytest.raises(ValueError, match="hinf_controller or adaptive_controller"):
         ah.design.design_report(s)
+
+
+@needs_numba
+def test_a_small_monte_carlo_of_the_chosen_design_is_reported():
+    """Seeded: two calls give the same records; the report says what was drawn."""
+    _, args, kw = _task("mass_spring_damper")
+    small = dict(T=10.0, pole_scales=(2.0,), q_scales=(10.0,), monte_carlo_runs=6, seed=5)
+    a = ah.design.autodesign(**args, **kw, **small)
+    b = ah.design.autodesign(**args, **kw, **small)
+    rb = a.report.robustness
+    assert rb == b.report.robustness
+    assert rb["runs"] == 6 and rb["failed"] == 0
+    assert 0 < rb["worst_late_error"] < 1.0            # a finite error of every run
+    # half the largest deviation of yr = 0.2 sin t from its mean on [0, 10]; d = 0.5 sin 3t
+    yr = 0.2 * np.sin(np.linspace(0.0, 10.0, 401))
+    assert rb["state_spread"] == pytest.approx(0.5 * np.max(np.abs(yr - yr.mean())), rel=1e-9)
+    assert rb["amplitude_max"] == pytest.approx(1.0)
+    assert "Monte-Carlo: 6 runs, 0 failed" in str(a.report)
+    with pytest.raises(ValueError, match="monte_carlo_runs"):
+        ah.design.autodesign(**args, **kw, T=10.0, monte_carlo_runs=-1)
