@@ -48,8 +48,7 @@ from numpy.typing import ArrayLike
 
 from ._ctrans import CTarget, Untranslatable, c_statements
 from ._fused import fuse
-from .closed_loop import actuator_chain
-from .sampled import controller_side, fastest_rate
+from .sampled import controller_side, fastest_rate, split_actuator
 
 if TYPE_CHECKING:
     from .paper import Scenario
@@ -197,12 +196,7 @@ def _side(scenario, dt: float):
             controller, "theorem"):
         raise ExportError(f"scenario {scenario.name!r}: its controller block "
                           f"{controller.name!r} is not a controller of the toolbox")
-    chain = actuator_chain(blocks.get("actuator"))
-    before = []
-    for block in chain:
-        if getattr(block, "_code", None) is None or block.nstates:
-            break
-        before.append(block)
+    before, _ = split_actuator(blocks.get("actuator"))
     try:
         return controller_side(controller, blocks["adaptation"], dt,
                                observer=blocks.get("observer"), actuator=before)
@@ -254,10 +248,7 @@ def _parts(scenario, dt: float, target: CTarget) -> _Parts:
     def stop(block: int, tok: str, args: str) -> str:
         return f"_stop_b_not_positive({block})"
 
-    try:
-        code = parts.code(const, stop)
-    except ExportError:
-        raise
+    code = parts.code(const, stop)
     text = "\n".join(line for chunk in (code.x_lines, code.out_lines, code.upd_lines)
                      for line in chunk if line.strip())
     text = textwrap.dedent(text)

@@ -570,9 +570,10 @@ def controller_side(controller: ct.NonlinearIOSystem, adaptation: ct.NonlinearIO
                           [f"{C}.yr[{k}]" for k in range(n + 1)], command, signals)
 
 
-def _split_actuator(actuator) -> tuple[list, list]:
-    """The leading static blocks of the toolbox (before the hold) and the rest
-    (continuous, integrated with the held command)."""
+def split_actuator(actuator) -> tuple[list, list]:
+    """The leading static blocks of the toolbox (they act before the hold) and
+    the rest (continuous, integrated with the held command): the split
+    :func:`~adaptive_hinf.sampled_closed_loop` and the C export share."""
     chain = actuator_chain(actuator)
     k = 0
     while k < len(chain) and _is_static_template(chain[k]):
@@ -649,7 +650,7 @@ def sampled_closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSy
     # the same checks of the blocks as the continuous loop's
     closed_loop(plant, reference, controller, adaptation, disturbance, actuator=actuator,
                 sensor=sensor, observer=observer)
-    before, after = _split_actuator(actuator)
+    before, after = split_actuator(actuator)
     sp = sampled_plant(plant, reference, disturbance, dt, substeps=substeps,
                        actuator=after, sensor=sensor)
     side = controller_side(controller, adaptation, dt, observer=observer, actuator=before,
