@@ -43,7 +43,7 @@ from scipy.integrate import trapezoid
 
 from ._naming import as_real_array, check_positive
 from .adaptation import adaptation_law
-from .bounds import UncertaintyBounds
+from .bounds import DerivedBounds, UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
 from .controllers import TrackingController, adaptive_controller, hinf_controller
 from .design import (
@@ -548,8 +548,9 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     ----------
     plant : ControlAffinePlant
         The plant (inputs ``u``, ``d``; its state as outputs).
-    bounds : UncertaintyBounds
-        ``L``, ``phi``, ``b`` of Assumptions 1-2 for it.
+    bounds : UncertaintyBounds or DerivedBounds
+        ``L``, ``phi``, ``b`` of Assumptions 1-2 for it (those of
+        :func:`~adaptive_hinf.bounds.derive` taken as they are).
     reference : control.NonlinearIOSystem
         The reference with its n derivatives (``yr[0..n]``).
     disturbance : control.NonlinearIOSystem, optional
@@ -607,6 +608,8 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     >>> d.report.effort_met, d.K.shape
     (True, (2,))
     """
+    if isinstance(bounds, DerivedBounds):
+        bounds = bounds.bounds
     u_max, target, T, X0 = _check_inputs(plant, bounds, reference, disturbance, u_max,
                                          target, T, theorem, x0)
     dt = None if dt is None else check_positive(dt, "dt (sample period)")

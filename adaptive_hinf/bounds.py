@@ -916,3 +916,10 @@ def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float =
 __all__ += ["template_bounds", "mass_spring_damper_bounds", "van_der_pol_bounds",
             "duffing_holmes_bounds", "magnetic_levitation_bounds", "flexible_joint_bounds",
             "chaotic_gyro_bounds"]
+
+
+# --- bounds derived from a model (built on the audit above) --------------------
+
+from ._derive import RIGOR, DerivationStep, DerivedBounds, derive  # noqa: E402
+
+__all__ += ["derive", "DerivedBounds", "DerivationStep", "RIGOR"]
