@@ -1,49 +1,11 @@
 """The uncertainty description of Assumptions 1 and 2 derived from a plant's
-model: :func:`adaptive_hinf.bounds.derive`.
+model: :func:`adaptive_hinf.bounds.derive` (whose Notes give the method).
 
-How the bounds are obtained
----------------------------
 The family's template (``f`` and ``g`` as straight-line code) is read into
 sympy expressions of the states, the known parameters (numbers) and the
 uncertain ones (symbols: those given a range, those that change in time, and
-``t`` itself where the body reads it).
-
-* **Ranges.** A range given is taken as true (after a check that the
-  parameter's value stays in it on [0, T]); a law's range is enclosed by
-  interval arithmetic over ``t`` in [0, T], and called *exact* where the
-  enclosure equals the range sampled on a fine grid; otherwise the family's
-  declared range, or the sampled range widened by a margin.
-* **f affine in the uncertain quantities** (the ``'regressor'`` form):
-  ``f = h0(X) + sum_j c_j(p) h_j(X)`` (sympy collects the terms by their
-  factors of the states; coefficients that are proportional are merged into
-  one regressor).  Each coefficient ranges over ``[lo_j, hi_j]``; with the
-  midpoints ``m_j`` and half-widths ``r_j``::
-
-      L(X)     = |h0(X) + sum_j m_j h_j(X)|
-      phi_j(X) = h_j(X),   theta_j(t) = c_j(p(t)) - m_j,   alpha = ||r||
-
-  so that ``|f| <= L + |phi^T theta| <= L + ||phi|| ||theta||`` (the triangle
-  and Cauchy-Schwarz inequalities), ``||theta(t)|| <= alpha``.
-* **f not affine** (the ``'envelope'`` form): where f is monotone in each
-  uncertain quantity at every state (shown from the sign of the factors of
-  its derivative, by interval arithmetic over the box), its extremes over the
-  parameter box are at the box's vertices: with ``f_hi`` and ``f_lo`` the
-  largest and smallest of f over them::
-
-      L(X) = |f_hi + f_lo| / 2,   phi(X) = (f_hi - f_lo) / 2,   theta = 1
-
-  so ``L + phi = max(|f_hi|, |f_lo|) = sup_p |f|``: the tightest bound of the
-  form.  A quantity in which f is not shown monotone is sampled on a grid and
-  the envelope widened by the margin.
-* **b(X).** Where ``g = c(p) h(X)``, ``b = min(c_lo h, c_hi h)`` (one term
-  where the sign of h on the box is known); otherwise the smallest of g over
-  the vertices (monotone) or a grid (lowered by the margin).  ``b > 0`` is
-  shown on the box by interval arithmetic, or checked on sampled states.
-
-Every step is recorded with its rigour: ``'exact'`` (up to round-off),
-``'rigorous'`` (an enclosure, possibly wider than the true range), ``'given'``
-(a stated range, taken as true) or ``'sampled'`` (widened by the margin, not
-proven); :meth:`DerivedBounds.audit` checks the result against the plant.
+``t`` itself where the body reads it); the ranges, the monotonicity and the
+sign of ``b`` come from the interval arithmetic of :mod:`._interval`.
 """
 
 from __future__ import annotations
@@ -369,7 +331,7 @@ def _parameter_range(sp, p, value, given, T: float, margin: float, t
             k = int(np.argmax((v < lo - tol) | (v > hi + tol)))
             raise ValueError(f"derive: {p.name} = {v[k]:.6g} {p.unit} at t = {ts[k]:.4g} s "
                              f"leaves its range [{lo:g}, {hi:g}]".replace("  ", " "))
-        return lo, hi, "given", "given"
+        return lo, hi, "stated in ranges= (the value stays in it on [0, T])", "given"
     if isinstance(value, TimeLaw):
         expr = _law_expression(sp, value, t)
         try:

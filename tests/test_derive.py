@@ -83,7 +83,7 @@ def test_cart_no_looser_than_27(cart):
         assert mine <= (L27 + eta_max * phi27) * (1 + RTOL) + 1e-12
         assert float(cart.bounds.b([x1, x2])) >= b27 * (1 - RTOL)
         worst = max(worst, mine / (L27 + eta_max * phi27 + 1e-300))
-    assert worst < 1.0      # measured 0.989: tighter everywhere sampled
+    assert worst < 1.0      # measured 0.994 (median 0.67): tighter everywhere sampled
 
 
 def test_cart_steps_say_how(cart):
