@@ -22,7 +22,7 @@ from . import (
     plotting,
     sweep,
 )
-from ._naming import SimulationError
+from ._naming import DesignHintWarning, SimulationError
 from ._symbolic import state_symbols
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
 from .adaptation import adaptation_law
@@ -102,7 +102,7 @@ __version__ = _find_version()
 __all__ = [
     "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",
     "assistant", "interactive",
-    "SimulationError", "gallery",
+    "SimulationError", "DesignHintWarning", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
     "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",
     "UncertaintyBounds", "cart_pendulum_bounds", "genesio_tesi_bounds",

@@ -10,7 +10,7 @@ import numpy as np
 
 __all__ = ["state_names", "reference_names", "param_key", "param_keys",
            "check_positive", "check_finite", "check_name", "as_real_array",
-           "SimulationError"]
+           "SimulationError", "DesignHintWarning"]
 
 
 def state_names(n: int, prefix: str = "x") -> list[str]:
@@ -152,6 +152,14 @@ def check_params(params, known) -> dict:
 class SimulationError(RuntimeError):
     """A simulation could not go on; the message names the time, the
     offending quantity and the state."""
+
+
+class DesignHintWarning(UserWarning):
+    """A loop of Theorem 1 or 2 built with a design that will track poorly,
+    found from its numbers when it is built (a sliding-surface root that does
+    not decay; ``|s(0)|`` far below the smoothing ``delta1``).
+    :func:`adaptive_hinf.design.design_report` says more and what to change;
+    ``warnings.simplefilter("ignore", ah.DesignHintWarning)`` silences it."""
 
 
 # --- functions of a user probed when a block is built ---------------------------------

@@ -41,7 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import trapezoid
 
-from ._naming import as_real_array, check_positive
+from ._naming import DesignHintWarning, as_real_array, check_positive
 from .adaptation import adaptation_law
 from .bounds import DerivedBounds, UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
@@ -57,7 +57,7 @@ from .design import (
     solve_riccati_inequality,
 )
 from .export import sample_period_limit
-from .paper import Scenario
+from .paper import SMALL_S_RATIO, Scenario, initial_reference, initial_sliding_variable
 from .signals import zero_disturbance
 from .sweep import Uniform, monte_carlo
 
@@ -73,11 +73,6 @@ __all__ = ["autodesign", "design_report", "design_values", "design_from", "as_de
 #: at 0.36 1/s against omega_r = 1 (late error 7.5 % of the amplitude), with
 #: the tuned Q = diag(27, 9, 3, 1) at 1.1 1/s (0.31 %).
 SLOW_ROOT_RATIO = 0.5
-#: ``|s(0)|`` below ``SMALL_S_RATIO * delta1`` is flagged: the robust terms act
-#: on ``s`` in their smoothed, linear regime (the mass-spring-damper with Q = I:
-#: ``|s(0)| = 0.02`` against ``delta1 = 0.5``, late error 88 % of the
-#: amplitude; with Q = 10 I, 0.24 and 1.3 %).
-SMALL_S_RATIO = 0.1
 #: The notes diagnose a late error above this fraction of the reference's
 #: amplitude (``max |yr - mean yr|`` over the run); below it the loop tracks
 #: and the facts (the roots, ``s(0)``) are reported without a diagnosis.
@@ -467,10 +462,12 @@ def _build(cand: _Candidate, omega: float, plant, bounds, reference, disturbance
     """The design of a candidate, its loop and scenario (or an exception)."""
     n = plant.noutputs
     lam = cand.scale * omega
-    return design_from(plant, bounds, reference,
-                       poles=[-lam * (1.0 + 0.5 * k) for k in range(n)],
-                       Q=_weights(lam, n, cand.q, cand.shape), gamma=cand.gamma,
-                       disturbance=disturbance, x0=X0, T=T, theorem=theorem, name=name)
+    with warnings.catch_warnings():     # a candidate's hints: the report judges the chosen
+        warnings.simplefilter("ignore", DesignHintWarning)
+        return design_from(plant, bounds, reference,
+                           poles=[-lam * (1.0 + 0.5 * k) for k in range(n)],
+                           Q=_weights(lam, n, cand.q, cand.shape), gamma=cand.gamma,
+                           disturbance=disturbance, x0=X0, T=T, theorem=theorem, name=name)
 
 
 def _simulate(scenario: Scenario, integrator: str | None):
@@ -787,9 +784,7 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     metrics = scenario.metrics(response)
     T = float(metrics["T"])
     ref = scenario.blocks["reference"]
-    labels = list(scenario.system.state_labels)
-    xr0 = np.array([scenario.initial_state[labels.index(f"{ref.name}_{lab}")]
-                    for lab in ref.state_labels]) if ref.nstates else np.zeros(0)
+    xr0, yr0 = initial_reference(scenario)
     omega = (reference_bandwidth(ref, max(T, 1e-3), x0=xr0) if bandwidth is None
              else bandwidth)
     p = {**ctrl.params, **{k: val for k, val in scenario.params.items() if k in ctrl.params}}
@@ -798,10 +793,8 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     roots = sliding_surface_roots(P) if n > 1 else np.zeros(0)
     slowest = float(np.min(np.abs(np.real(roots)))) if roots.size else math.inf
     slow = slowest < SLOW_ROOT_RATIO * omega
-    yr0 = np.asarray(ref.output(0.0, xr0, []), float)
     X0 = np.asarray(scenario.initial_state[:n], float)
-    E0 = X0 - yr0[:n]
-    s0 = float(P[-1] @ E0)
+    s0, E0, _ = initial_sliding_variable(scenario) or (0.0, X0 - yr0[:n], 0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         u0 = float(ctrl.output(0.0, [], np.concatenate([X0, yr0, [0.0]]), params=p)[0])

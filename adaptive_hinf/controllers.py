@@ -35,6 +35,7 @@ from ._codegen import BlockCode, block_functions
 from ._naming import DOMAIN_ERRORS as _DOMAIN_ERRORS
 from ._naming import SHAPE_WORDS as _SHAPE_WORDS
 from ._naming import (
+    DesignHintWarning,
     SimulationError,
     check_name,
     check_positive,
@@ -52,6 +53,7 @@ from .design import (
     check_symmetric_positive_definite,
     closed_loop_matrix,
     companion,
+    sliding_surface_roots,
 )
 
 __all__ = ["TrackingController", "hinf_controller", "adaptive_controller"]
@@ -121,6 +123,7 @@ class TrackingController(ct.NonlinearIOSystem):
         self.K = K
         self.P = P
         self.order = n
+        _warn_nondecaying_root(P, name)
         keys = param_keys(name, ["delta1", "sigma1", "delta2", "sigma2", "smoothing_floor"]
                           + (["r"] if theorem == 1 else []))
         kd1, ks1, kd2, ks2 = (keys[k] for k in ("delta1", "sigma1", "delta2", "sigma2"))
@@ -304,6 +307,30 @@ def _probe_bounds(bounds: UncertaintyBounds, n: int) -> None:
                     f"{want} at X = {X.tolist()}: the controller uses evaluate, the "
                     "certificates and the audit L, phi and b; make them the same bounds")
             return
+
+
+def _warn_nondecaying_root(P: np.ndarray, name: str) -> None:
+    """A :class:`~adaptive_hinf.DesignHintWarning` when a root of the sliding
+    surface ``B^T P E = 0`` (P's last row as a polynomial) does not decay: on
+    ``s = 0`` the error then does not converge, whatever the robust terms do.
+
+    Only a root with a real part >= 0 is warned of.  A stable but slow root is
+    not: measured (``design.design_report`` on the paper's and the gallery's
+    loops), the chaotic gyro tracks to 1e-5 of its amplitude with its slowest
+    root at 0.27 times the reference's bandwidth, the cart-pendulum's loops to
+    1.3-6.3 % at 0.32, the flexible joint with Q = I to 7.3 % at 0.36: no ratio
+    separates the loops that work from those that do not, so the report names
+    a slow root only where the late error is large."""
+    if P.shape[0] < 2 or P[-1, -1] == 0.0 or not np.all(np.isfinite(P[-1])):
+        return
+    roots = sliding_surface_roots(P)
+    worst = roots[int(np.argmax(roots.real))]
+    if worst.real >= -1e-9 * (1.0 + abs(worst)):
+        root = f"{worst.real:.4g}{worst.imag:+.4g}j" if worst.imag else f"{worst.real:.4g}"
+        warnings.warn(f"{name}: the sliding surface B^T P E = 0 has the root {root} 1/s, "
+                      "which does not decay: on s = 0 the tracking error does not "
+                      "converge; choose P with design.solve_riccati_inequality (and see "
+                      "design.design_report)", DesignHintWarning, stacklevel=4)
 
 
 def _prepare(bounds, K, P, smoothing, validate, name):

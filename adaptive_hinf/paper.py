@@ -25,12 +25,17 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._naming import as_real_array, check_finite, check_positive
+from ._naming import DesignHintWarning, as_real_array, check_finite, check_positive
 from .adaptation import adaptation_law
 from .bounds import cart_pendulum_bounds, genesio_tesi_bounds
 from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
-from .controllers import DEFAULT_SMOOTHING_FLOOR, adaptive_controller, hinf_controller
+from .controllers import (
+    DEFAULT_SMOOTHING_FLOOR,
+    TrackingController,
+    adaptive_controller,
+    hinf_controller,
+)
 from .design import (
     check_lyapunov_inequality,
     check_riccati_inequality,
@@ -54,7 +59,18 @@ from .simulate import DEFAULT_NPOINTS, simulate, tracking_metrics
 
 __all__ = ["Scenario", "cart_pendulum_scenario", "genesio_tesi_scenario",
            "SCENARIOS", "scenario", "theorem_theta", "cart_masses", "CART_P",
-           "GENESIO_TESI_PRINTED_P"]
+           "GENESIO_TESI_PRINTED_P", "SMALL_S_RATIO", "initial_sliding_variable",
+           "initial_reference"]
+
+#: ``|s(0)|`` below ``SMALL_S_RATIO * delta1`` (with a nonzero initial error) is
+#: a design hint: the robust terms act on ``s`` in their smoothed, linear
+#: regime.  Measured on the paper's and the gallery's loops: the
+#: mass-spring-damper with Q = I has ``|s(0)|/delta1 = 0.038`` and a late error
+#: of 86 % of the amplitude (with the tuned Q = 10 I, 0.38 and 1.3 %); every
+#: other loop is above 0.13 (the chaotic gyro, 0.13, tracks to 1e-5).  A
+#: :class:`~adaptive_hinf.DesignHintWarning` when a scenario is built, a note
+#: of ``design.design_report`` when its late error is large.
+SMALL_S_RATIO = 0.1
 
 #: P printed in Sect. 4.1 for both attenuation levels.
 CART_P = np.array([[20.0, 2.0], [2.0, 6.0]])
@@ -118,6 +134,18 @@ class Scenario:
     description: str = ""
     recipe: tuple = ("", {})
     params: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        found = initial_sliding_variable(self)
+        if found is None:
+            return
+        s0, E0, delta1 = found
+        if E0.any() and abs(s0) < SMALL_S_RATIO * delta1:
+            warnings.warn(f"scenario {self.name!r}: |s(0)| = {abs(s0):.3g} is below "
+                          f"{SMALL_S_RATIO:g} x delta1 = {delta1:g}: the robust terms act "
+                          "on this error only through their smoothing; a larger Q (a larger "
+                          "P) or a smaller delta1 strengthens them (design.design_report "
+                          "says more)", DesignHintWarning, stacklevel=3)
 
     def parameter_names(self) -> list[str]:
         """What :meth:`varied` (and a study of a scenario without a recipe) can
@@ -209,6 +237,42 @@ class Scenario:
     def metrics(self, response: ct.TimeResponseData) -> dict:
         """Metrics of a response (see :func:`adaptive_hinf.tracking_metrics`)."""
         return tracking_metrics(response, self.error_components)
+
+
+
+def initial_reference(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """The reference block's initial state in ``scenario.initial_state`` and
+    its outputs there (``yr[0..n]`` at t = 0)."""
+    ref = scenario.blocks["reference"]
+    labels = list(scenario.system.state_labels)
+    xr0 = np.array([scenario.initial_state[labels.index(f"{ref.name}_{lab}")]
+                    for lab in ref.state_labels]) if ref.nstates else np.zeros(0)
+    return xr0, np.asarray(ref.output(0.0, xr0, []), dtype=float)
+
+
+def initial_sliding_variable(scenario: Scenario) -> tuple[float, np.ndarray, float] | None:
+    """``(s(0), E(0), delta1)`` of a loop of Theorem 1 or 2: the sliding
+    variable ``B^T P E`` and the tracking error at t = 0 (the plant's state
+    against the reference's outputs at its initial state), and the smoothing
+    ``delta1`` (the scenario's parameters applied); None for another loop.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s0, E0, delta1 = ah.paper.initial_sliding_variable(
+    ...     ah.paper.scenario("cart_pendulum_case1_rho1"))
+    >>> round(s0, 4), E0.round(4).tolist(), delta1       # 2 e1 + 6 e2, P of Sect. 4.1
+    (0.654, [0.1, 0.0767], 0.5)
+    """
+    ctrl, ref = scenario.blocks.get("controller"), scenario.blocks.get("reference")
+    if not isinstance(ctrl, TrackingController) or ref is None:
+        return None
+    n = ctrl.order
+    _, yr0 = initial_reference(scenario)
+    E0 = np.asarray(scenario.initial_state[:n], dtype=float) - yr0[:n]
+    key = ctrl._keys["delta1"]
+    delta1 = float(scenario.params.get(key, ctrl.params[key]))
+    return float(ctrl.P[-1] @ E0), E0, delta1
 
 
 def _check_rho(rho, what: str = "rho") -> float:

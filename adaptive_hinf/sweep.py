@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
+from ._naming import DesignHintWarning
 from .simulate import (
     COMPILED_ATOL,
     COMPILED_RTOL,
@@ -400,8 +401,10 @@ def _begin(task: _Task) -> tuple[dict, Any]:
     rec.update({m: math.nan for m in METRICS})
     rec["error"] = None
     try:
-        scenario = (task.scenario.varied(**task.kwargs) if task.scenario is not None
-                    else _factory(task.factory)(**task.kwargs))
+        with warnings.catch_warnings():    # the design's hints: said of the base scenario
+            warnings.simplefilter("ignore", DesignHintWarning)
+            scenario = (task.scenario.varied(**task.kwargs) if task.scenario is not None
+                        else _factory(task.factory)(**task.kwargs))
     except Exception as exc:   # noqa: BLE001 - an infeasible design, recorded
         rec.update(feasible=False, message=f"{type(exc).__name__}: {exc}")
         return rec, None

@@ -233,3 +233,57 @@ def test_a_small_monte_carlo_of_the_chosen_design_is_reported():
     assert "Monte-Carlo: 6 runs, 0 failed" in str(a.report)
     with pytest.raises(ValueError, match="monte_carlo_runs"):
         ah.design.autodesign(**args, **kw, T=10.0, monte_carlo_runs=-1)
+
+
+# --- the construction-time hints (DesignHintWarning) ----------------------------
+
+def test_no_hint_on_the_papers_and_the_gallerys_loops():
+    """The hints are calibrated not to fire on the loops that work (the paper's
+    printed Genesio-Tesi P, which does not, is built with its warnings off)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ah.DesignHintWarning)
+        for name in ah.paper.SCENARIOS:
+            ah.paper.scenario(name)
+        for name in ah.gallery.SCENARIOS:
+            ah.gallery.scenario(name)
+
+
+def test_the_q_i_mass_spring_damper_is_hinted_when_built():
+    """s(0) = B^T P E(0) computed here from P's last row and the initial
+    error (x0 against yr(0) = 0 of the sine reference), against the message."""
+    with pytest.warns(ah.DesignHintWarning, match=r"\|s\(0\)\| = (\S+) is below 0.1 x "
+                      r"delta1 = 0.5") as caught:
+        sc = ah.gallery.mass_spring_damper_task(Q=1.0)
+    P = sc.blocks["controller"].P
+    yr0 = np.asarray(sc.blocks["reference"].output(0.0, np.zeros(
+        sc.blocks["reference"].nstates), []), float)
+    s0 = float(P[-1] @ (sc.initial_state[:2] - yr0[:2]))
+    shown = float(str(caught[0].message).split("= ")[1].split(" ")[0])
+    assert shown == pytest.approx(abs(s0), rel=5e-3)      # printed to 3 digits
+    assert abs(s0) < 0.1 * 0.5
+
+
+def test_a_sliding_surface_root_that_does_not_decay_is_hinted():
+    """P's last row [-2, 6]: 6 e' - 2 e = 0 has the root +1/3 (by hand)."""
+    bounds = ah.cart_pendulum_bounds()
+    with pytest.warns(ah.DesignHintWarning, match=r"root 0.3333 1/s, which does not decay"):
+        ah.hinf_controller(bounds, K=[2, 2], P=[[20.0, -2.0], [-2.0, 6.0]], r=0.09,
+                           validate=False)
+    with pytest.warns(ah.DesignHintWarning, match=r"root -?0\+1.414j 1/s"):   # 5 z^2 + 10
+        ah.adaptive_controller(ah.genesio_tesi_bounds(), K=[1, 3, 3],
+                               P=ah.paper.GENESIO_TESI_PRINTED_P, validate=False)
+    with warnings.catch_warnings():     # the printed cart P: root -1/3, no hint
+        warnings.simplefilter("error", ah.DesignHintWarning)
+        ah.hinf_controller(bounds, K=[2, 2], P=ah.paper.CART_P, r=0.09)
+
+
+def test_sweeps_and_the_search_do_not_repeat_the_hint():
+    """Built once, the scenario is hinted; the runs of a sweep (and the
+    assistant's candidates) are not, and their records carry no hint."""
+    with pytest.warns(ah.DesignHintWarning):
+        sc = ah.gallery.mass_spring_damper_task(Q=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ah.DesignHintWarning)
+        res = ah.sweep.monte_carlo(sc, 2, seed=0, T=0.5, progress=False,
+                                   perturb={"x0": ah.sweep.Uniform([0.0, 0.0], [0.01, 0.0])})
+    assert all("delta1" not in rec["warnings"] for rec in res.records)
