@@ -1,11 +1,11 @@
 """What the construction-time design hints see on the paper's and the gallery's loops.
 
-For every loop of the reproduction and the gallery, and the two hand designs the
+For every loop of the reproduction and the gallery, the two hand designs the
 gallery's note calls poor (the mass-spring-damper and the flexible joint with
-Q = I) and the printed Genesio-Tesi P built directly, prints the slowest sliding-surface root against the reference's
-bandwidth, |s(0)| against delta1, the late error (max |e| over the last 5 s) as
-a fraction of the reference's amplitude, and whether building the loop raised
-an ``ah.DesignHintWarning``::
+Q = I) and the printed Genesio-Tesi P built directly, prints the slowest
+sliding-surface root against the reference's bandwidth, |s(0)| against delta1,
+the late error (max |e| over the last 5 s) as a fraction of the reference's
+amplitude, and whether building the loop raised an ``ah.DesignHintWarning``::
 
     python benchmarks/design_hints.py
 
