@@ -21,16 +21,14 @@ from numpy.typing import ArrayLike
 
 from ._interval import NoEnclosure, enclose, sign_over
 from ._naming import as_real_array, check_finite, check_positive
-from .bounds import AuditResult, UncertaintyBounds, audit
+from .bounds import RIGOR, AuditResult, UncertaintyBounds, audit
 from .models import PlantFamily, TimeLaw, _statements, value_at
 
 if TYPE_CHECKING:
     from .plants import ControlAffinePlant
 
-__all__ = ["DerivationStep", "DerivedBounds", "derive", "RIGOR"]
+__all__ = ["DerivationStep", "DerivedBounds", "derive"]
 
-#: The rigour of a step, from the strongest to the weakest.
-RIGOR = ("exact", "rigorous", "given", "sampled")
 #: Samples of a law on [0, T] (its range), and of t in a coefficient.
 LAW_SAMPLES = 20001
 #: An interval enclosure is used where it is at most this much wider than the

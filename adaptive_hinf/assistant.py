@@ -63,7 +63,7 @@ from .sweep import Uniform, monte_carlo
 
 __all__ = ["autodesign", "design_report", "design_values", "design_from", "as_design",
            "AutoDesign", "DesignReport",
-           "reference_bandwidth", "DEFAULT_SAMPLE_PERIOD", "SLOW_ROOT_RATIO", "SMALL_S_RATIO",
+           "reference_bandwidth", "DEFAULT_SAMPLE_PERIOD", "SLOW_ROOT_RATIO",
            "LARGE_ERROR_FRACTION", "MARGIN", "SEARCH_POLE_SCALES", "SEARCH_Q_SCALES",
            "SEARCH_Q_SHAPES", "SEARCH_GAMMAS"]
 

@@ -920,6 +920,12 @@ __all__ += ["template_bounds", "mass_spring_damper_bounds", "van_der_pol_bounds"
 
 # --- bounds derived from a model (built on the audit above) --------------------
 
-from ._derive import RIGOR, DerivationStep, DerivedBounds, derive  # noqa: E402
+#: The rigour of a step of :func:`derive`, from the strongest to the weakest:
+#: ``'exact'`` (up to round-off), ``'rigorous'`` (an interval enclosure, possibly
+#: wider than the true range), ``'given'`` (a range stated, taken as true),
+#: ``'sampled'`` (widened by a margin, not proven).
+RIGOR = ("exact", "rigorous", "given", "sampled")
+
+from ._derive import DerivationStep, DerivedBounds, derive  # noqa: E402
 
 __all__ += ["derive", "DerivedBounds", "DerivationStep", "RIGOR"]

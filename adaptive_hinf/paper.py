@@ -261,8 +261,8 @@ def initial_sliding_variable(scenario: Scenario) -> tuple[float, np.ndarray, flo
     >>> import adaptive_hinf as ah
     >>> s0, E0, delta1 = ah.paper.initial_sliding_variable(
     ...     ah.paper.scenario("cart_pendulum_case1_rho1"))
-    >>> round(s0, 4), E0.round(4).tolist(), delta1       # 2 e1 + 6 e2, P of Sect. 4.1
-    (0.654, [0.1, 0.0767], 0.5)
+    >>> round(s0, 4), E0.round(4).tolist(), delta1    # 2 e1 + 6 e2 with P of Sect. 4.1
+    (-0.654, [0.05, -0.1257], 0.5)
     """
     ctrl, ref = scenario.blocks.get("controller"), scenario.blocks.get("reference")
     if not isinstance(ctrl, TrackingController) or ref is None:

@@ -990,7 +990,8 @@ def test_every_public_callable_is_exercised():
         getattr(ah, n), type(ah))]
     public += [n for n in design.__all__ if callable(getattr(design, n))]
     public += ["cart_pendulum_scenario", "genesio_tesi_scenario", "scenario"]
-    exempt = {"citation", "SimulationError", "InequalityCheck", "genesio_tesi_bounds",
+    exempt = {"citation", "SimulationError", "DesignHintWarning", "InequalityCheck",
+              "genesio_tesi_bounds",
               "tracking_error"}   # no arguments / exception and result types
     missing = [n for n in public if n not in exempt
                and not re.search(rf"\b(ah|design|ah\.paper)\.{re.escape(n)}\b", source)]
