@@ -54,7 +54,20 @@ def saturation(limit: float, *, lower: float | None = None, name: str = "actuato
     -------
     control.NonlinearIOSystem
         Input ``u_cmd``, output ``u``; parameters ``'<name>.lower'`` and
-        ``'<name>.upper'``.
+        ``'<name>.upper'``; no state.
+
+    Raises
+    ------
+    ValueError
+        If ``limit`` is not a finite number > 0, ``lower`` (when given) not
+        finite or not < ``limit``, or ``name`` not a non-empty string free of
+        ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.rate_limiter : The other actuator model, limiting the slew rate.
+    adaptive_hinf.closed_loop : Places the block (``actuator=``).
+    adaptive_hinf.noisy_sensor : The block on the measurement side.
 
     Examples
     --------
@@ -92,6 +105,39 @@ def sinusoidal_noise(amplitude: ArrayLike, n: int, *, terms: int = 30,
     uniformly in ``band`` (rad/s) and random phases, scaled so that its RMS
     value is ``amplitude`` (a scalar or one value per channel).  Smooth, so
     that variable-step solvers integrate it without trouble.
+
+    Parameters
+    ----------
+    amplitude : float or sequence of float
+        RMS value of each channel, >= 0 (units of the signal it perturbs, e.g.
+        rad for an angle measured), one for all channels or one per channel.
+    n : int
+        Number of channels, >= 1.
+    terms : int, optional
+        Number of sinusoids per channel, >= 1; default 30.
+    band : (float, float), optional
+        ``(low, high)`` bounds of the frequencies [rad/s], ``0 < low < high``;
+        default ``(20.0, 200.0)``.
+    seed : int, optional
+        Seed (>= 0) of the :func:`numpy.random.default_rng` that draws the
+        frequencies and phases; default 0.  The same seed gives the same noise.
+
+    Returns
+    -------
+    callable
+        ``v(t) -> numpy.ndarray`` of shape ``(n,)``: the noise at time t [s].
+
+    Raises
+    ------
+    ValueError
+        If ``n`` or ``terms`` is not an integer >= 1, ``amplitude`` not one or
+        n finite values >= 0, ``band`` not ``(low, high)`` with
+        ``0 < low < high < inf``, or ``seed`` not an integer >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.noisy_sensor : The sensor block that adds this noise to the state.
+    adaptive_hinf.random_disturbance : A random disturbance d(t) of the plant.
 
     Examples
     --------
@@ -144,7 +190,21 @@ def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "s
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``x[0..n-1]``, outputs ``xm[0..n-1]``.
+        Inputs ``x[0..n-1]``, outputs ``xm[0..n-1]``; no state, no
+        parameter.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer >= 1, ``name`` not a non-empty string free
+        of ``'.'``, ``noise`` not callable, or ``noise(0.0)`` not n finite
+        real values.
+
+    See Also
+    --------
+    adaptive_hinf.sinusoidal_noise : A smooth, reproducible noise to feed it.
+    adaptive_hinf.closed_loop : Places the block (``sensor=``).
+    adaptive_hinf.observers.high_gain_observer : Estimates the state from a measured output.
 
     Examples
     --------
@@ -200,6 +260,17 @@ def rate_limiter(rate: float, *, time_constant: float = 0.01, name: str = "rate_
     control.NonlinearIOSystem
         Input ``u_cmd``; state and output ``u``; parameters ``'<name>.rate'``
         and ``'<name>.time_constant'``; no feed-through.
+
+    Raises
+    ------
+    ValueError
+        If ``rate`` or ``time_constant`` is not a finite number > 0, or
+        ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.saturation : The other actuator model, limiting the amplitude.
+    adaptive_hinf.closed_loop : Places the block (``actuator=``).
 
     Examples
     --------

@@ -57,6 +57,20 @@ def adaptation_law(gamma: float, *, leakage: float = 0.0, alpha_max: float | Non
         ``'<name>.gamma'``, ``'<name>.leakage'``, ``'<name>.alpha_max'``
         (``inf`` for no projection).
 
+    Raises
+    ------
+    ValueError
+        If ``gamma`` is not a finite number > 0, ``leakage`` not a finite
+        number >= 0, ``alpha_max`` (when given) not a finite number > 0, or
+        ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.adaptive_controller : Theorem 2's controller, whose ``phi_s_norm`` feeds (20).
+    adaptive_hinf.hinf_controller : Theorem 1's controller, whose ``phi_s_norm`` feeds (10).
+    adaptive_hinf.closed_loop : Connects plant, controller and this law.
+    adaptive_hinf.sampled_adaptation_law : The same law, discretised for a sampled loop.
+
     Examples
     --------
     >>> import adaptive_hinf as ah

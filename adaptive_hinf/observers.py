@@ -193,6 +193,20 @@ def high_gain_observer(n: int, epsilon: float = DEFAULT_EPSILON, *, limits: Arra
         outputs ``xhat[0..n-1]`` (outputs saturated); no feed-through.
         Parameters ``'<name>.epsilon'`` and ``'<name>.input_gain'``.
 
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer >= 1; ``epsilon`` not a finite number > 0;
+        ``limits`` missing, not one value or n values, or not all > 0; ``alpha``
+        not n finite values or its polynomial not Hurwitz; ``input_gain`` not
+        finite; or ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.observers.luenberger_observer : Same structure, poles placed freely.
+    adaptive_hinf.closed_loop : Feeds the estimate to the controller (``observer=``).
+    adaptive_hinf.sampled_observer : The observer discretised for a sampled loop.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -255,7 +269,23 @@ def luenberger_observer(n: int, poles: ArrayLike, *, limits: ArrayLike | None = 
     -------
     control.NonlinearIOSystem
         Inputs ``y[0]``, ``u``; states and outputs ``xhat[0..n-1]``.  The
-        gains are in the attribute ``gains``.
+        gains are in the attribute ``gains``.  Parameter
+        ``'<name>.input_gain'``; no feed-through.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer >= 1; ``poles`` not n values, not finite,
+        not all in the open left half-plane, not distinct, or not placeable by
+        :func:`control.place`; ``limits`` (when given) not one value or n
+        values > 0; ``input_gain`` not finite; or ``name`` not a non-empty
+        string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.observers.high_gain_observer : Poles at ``-(roots)/epsilon``, against peaking.
+    adaptive_hinf.closed_loop : Feeds the estimate to the controller (``observer=``).
+    control.place : The pole placement that computes the gains.
 
     Examples
     --------

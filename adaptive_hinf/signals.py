@@ -32,7 +32,7 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
     Parameters
     ----------
     amplitude : float
-        Amplitude (units of ``x_n'``).
+        Amplitude (units of ``x_n'``, e.g. m/s^2 or rad/s^2), finite.
     frequency : float
         Angular frequency (rad/s), > 0.
     decay : float, optional
@@ -44,7 +44,20 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
     -------
     control.NonlinearIOSystem
         No inputs or states; output ``d``; parameters ``'<name>.amplitude'``,
-        ``'<name>.frequency'``, ``'<name>.decay'``.
+        ``'<name>.frequency'``, ``'<name>.decay'``; no feed-through.
+
+    Raises
+    ------
+    ValueError
+        If ``amplitude`` is not finite, ``frequency`` not a finite number > 0,
+        ``decay`` not a finite number >= 0, or ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.chirp_disturbance : A sinusoid whose frequency sweeps.
+    adaptive_hinf.random_disturbance : A non-periodic, filtered random signal.
+    adaptive_hinf.function_disturbance : Any user function of time.
+    adaptive_hinf.closed_loop : Connects the disturbance to the plant's ``d`` input.
 
     Examples
     --------
@@ -67,6 +80,31 @@ def sinusoid_disturbance(amplitude: float, frequency: float, *,
 def function_disturbance(fun: Callable[[float], float], *,
                          name: str = "disturbance") -> ct.NonlinearIOSystem:
     """Disturbance given by a user function ``d = fun(t)``.
+
+    Parameters
+    ----------
+    fun : callable
+        ``fun(t) -> float``: the disturbance (units of ``x_n'``) at time t [s].
+        Called once at t = 0 to check it, then by the solver at every step.
+    name : str, optional
+        Block name, default ``'disturbance'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No inputs or states; output ``d``; no parameter, no feed-through.
+
+    Raises
+    ------
+    ValueError
+        If ``fun`` is not callable, ``fun(0.0)`` is not a finite real number,
+        or ``name`` not a non-empty string free of ``'.'``.  What ``fun(0.0)`` itself raises propagates.
+
+    See Also
+    --------
+    adaptive_hinf.sinusoid_disturbance : The paper's disturbances, with parameters.
+    adaptive_hinf.zero_disturbance : No disturbance.
+    adaptive_hinf.function_reference : The same for a reference signal.
 
     Examples
     --------
@@ -91,6 +129,26 @@ def function_disturbance(fun: Callable[[float], float], *,
 
 def zero_disturbance(*, name: str = "disturbance") -> ct.NonlinearIOSystem:
     """``d(t) = 0``.
+
+    Parameters
+    ----------
+    name : str, optional
+        Block name, default ``'disturbance'``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No inputs or states; output ``d`` (always 0); no parameter.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.sinusoid_disturbance : A sinusoidal disturbance.
+    adaptive_hinf.function_disturbance : Any user function of time.
 
     Examples
     --------
@@ -170,7 +228,22 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
     Returns
     -------
     control.NonlinearIOSystem
-        No inputs or states; output ``d``; parameter ``'<name>.rms'``.
+        No inputs or states; output ``d``; parameter ``'<name>.rms'``; no
+        feed-through.
+
+    Raises
+    ------
+    ValueError
+        If ``rms`` is not a finite number >= 0, ``corner_frequency`` not a
+        finite number > 0, ``seed`` not an integer >= 0, ``components`` not an
+        integer in 1..10000, ``max_frequency`` not finite, > 0 and greater than
+        ``corner_frequency``, or ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.sinusoid_disturbance : A periodic disturbance.
+    adaptive_hinf.chirp_disturbance : A swept-frequency disturbance.
+    adaptive_hinf.sinusoidal_noise : The analogous smooth noise for a sensor.
 
     Examples
     --------
@@ -236,7 +309,19 @@ def chirp_disturbance(amplitude: float, start_frequency: float, stop_frequency: 
     control.NonlinearIOSystem
         No inputs or states; output ``d``; parameters ``'<name>.amplitude'``,
         ``'<name>.start_frequency'``, ``'<name>.stop_frequency'``,
-        ``'<name>.duration'``.
+        ``'<name>.duration'``; no feed-through.
+
+    Raises
+    ------
+    ValueError
+        If ``amplitude`` is not finite, ``start_frequency`` or
+        ``stop_frequency`` not a finite number >= 0, ``duration`` not a finite
+        number > 0, or ``name`` not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.sinusoid_disturbance : A sinusoid of fixed frequency.
+    adaptive_hinf.random_disturbance : A broadband, non-periodic disturbance.
 
     Examples
     --------
