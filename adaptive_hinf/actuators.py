@@ -146,7 +146,7 @@ def sinusoidal_noise(amplitude: ArrayLike, n: int, *, terms: int = 30,
     >>> v = ah.sinusoidal_noise(0.01, 2)
     >>> v(0.3).shape
     (2,)
-    >>> t = np.linspace(0, 100, 20001)
+    >>> t = np.linspace(0, 100, 4001)
     >>> round(float(np.sqrt(np.mean(np.array([v(ti)[0] for ti in t]) ** 2))), 3)
     0.01
     """

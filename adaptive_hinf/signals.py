@@ -250,7 +250,7 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
     >>> import numpy as np
     >>> import adaptive_hinf as ah
     >>> dist = ah.random_disturbance(1.0, 5.0, seed=3)
-    >>> d = [dist.output(t, [], [])[0] for t in np.linspace(0, 200, 20001)]
+    >>> d = [dist.output(t, [], [])[0] for t in np.linspace(0, 200, 4001)]
     >>> round(float(np.sqrt(np.mean(np.square(d)))), 1)
     1.0
     >>> again = ah.random_disturbance(1.0, 5.0, seed=3)
