@@ -108,7 +108,24 @@ class TimeLaw:
     description : str, optional
         What the law describes, for the record.
     **coefficients : float
-        Named coefficients of the expression, finite numbers.
+        Named coefficients of the expression, finite numbers (in the units
+        the expression gives them; t is in s).
+
+    Raises
+    ------
+    ValueError
+        If ``expression`` is not a string or not arithmetic (a statement, an
+        attribute, a call of a function outside the templates' math
+        functions, an index), it reads a name other than ``t``, the
+        coefficients and the math names, ``description`` is not a string, a
+        coefficient is not a finite number, or a coefficient's name is
+        reserved (a math name, ``t``, a leading ``_``) or not an identifier.
+
+    See Also
+    --------
+    adaptive_hinf.sinusoid_law : The sinusoidal law, written in its simplest form.
+    adaptive_hinf.Parameter : A family's parameter, whose default may be a law.
+    adaptive_hinf.PlantFamily : The model whose template the law is written into.
 
     Examples
     --------
@@ -184,6 +201,36 @@ def sinusoid_law(mean: float, amplitude: float, frequency: float, phase: float =
     a zero phase, a unit amplitude), so that the paper's ``2 (1 + cos t)``
     rounds as printed.
 
+    Parameters
+    ----------
+    mean : float
+        Constant term, finite (in the parameter's unit).
+    amplitude : float
+        Amplitude of the sinusoid, finite (in the parameter's unit).
+    frequency : float
+        Angular frequency [rad/s], finite.
+    phase : float, optional
+        Phase [rad], finite; default 0.
+    description : str, optional
+        What the law describes, for the record; default ``''``.
+
+    Returns
+    -------
+    TimeLaw
+        The law, with the coefficients it keeps (among ``mean``,
+        ``amplitude``, ``frequency``, ``phase``) as named coefficients.
+
+    Raises
+    ------
+    ValueError
+        If ``mean``, ``amplitude``, ``frequency`` or ``phase`` is not a finite
+        number, or ``description`` not a string.
+
+    See Also
+    --------
+    adaptive_hinf.TimeLaw : The general law of an expression of t.
+    adaptive_hinf.Parameter : A family's parameter, whose default may be a law.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -245,6 +292,35 @@ class Parameter:
         The interval the family's default bounds assume the value stays in
         (over time, for a law or a function); :meth:`PlantFamily.check_design_set`
         reports where it leaves it.  Default: no assumption.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not an identifier, is ``t``, ``X`` or a math name, or
+        starts with ``'_'``; ``default`` is neither a finite number (> 0, or
+        >= 0 with ``allow_zero``, when ``positive``), a :class:`TimeLaw` nor a
+        callable; or ``range`` is not ``(low, high)`` with ``low <= high``.
+
+    See Also
+    --------
+    adaptive_hinf.PlantFamily : The family the parameter belongs to.
+    adaptive_hinf.TimeLaw : A law in time, a parameter's value or default.
+
+    Notes
+    -----
+    A callable value with an attribute ``law`` that is a :class:`TimeLaw` is
+    replaced by that law (as the plants' ``paper_*`` functions are).
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> mass = ah.Parameter("mass", 1.0, "kg", positive=True, range=(0.5, 2))
+    >>> mass.default, mass.range, mass.check(2)
+    (1.0, (0.5, 2.0), 2.0)
+    >>> mass.check(-1.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: mass must be finite and > 0, got -1.0 (give a number, a TimeLaw or a function of t)
     """
 
     name: str
@@ -408,11 +484,28 @@ class PlantFamily:
         values leave the set the default bounds were designed for on
         [0, T] ('' if they do not), beyond the parameters' ``range``; what
         sweeps check.
+    description : str, optional
+        One line: what the plant is.
     bounds : callable, optional
         The factory of the family's default bounds (``bounds(**kwargs) ->
         UncertaintyBounds``), the bounds that ``theta`` refers to.
-    description : str, optional
-        One line: what the plant is.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not an identifier; ``order`` not an integer >= 1;
+        ``parameters`` not all :class:`Parameter` objects or their names not
+        distinct; a line of ``body`` assigns no single name, or ``body`` does
+        not assign both ``f`` and ``g``; ``state_units`` does not name
+        ``order`` units; or a stop's condition is not arithmetic on ``X[i]``
+        and ``t``, or its message not callable.
+
+    See Also
+    --------
+    adaptive_hinf.Parameter : One parameter of the family.
+    adaptive_hinf.register_family : Adds a family to :data:`~adaptive_hinf.FAMILIES`.
+    adaptive_hinf.ControlAffinePlant : The block that :meth:`PlantFamily.plant` builds.
+    adaptive_hinf.bounds.template_bounds : Bounds of a family's template.
 
     Examples
     --------
@@ -613,6 +706,28 @@ FAMILIES: dict[str, PlantFamily] = {}
 
 def register_family(family: PlantFamily) -> PlantFamily:
     """Add a family to :data:`FAMILIES` (by its name) and return it.
+
+    A family already registered under the same name is replaced, silently.
+
+    Parameters
+    ----------
+    family : PlantFamily
+        The family to register.
+
+    Returns
+    -------
+    PlantFamily
+        ``family`` itself (so that the call can decorate a definition).
+
+    Raises
+    ------
+    ValueError
+        If ``family`` is not a :class:`PlantFamily`.
+
+    See Also
+    --------
+    adaptive_hinf.PlantFamily : The description of a family.
+    adaptive_hinf.FAMILIES : The registry it adds to.
 
     Examples
     --------
