@@ -53,6 +53,22 @@ class UncertaintyBounds:
         controllers need; give it when the three share work.  Default: from
         ``L``, ``phi`` and ``b``.
 
+    Raises
+    ------
+    ValueError
+        If ``L``, ``phi`` or ``b`` is neither callable nor (for all given as
+        expressions) a sympy expression, ``n_params`` is not an integer >= 1,
+        ``phi`` given as expressions does not have ``n_params`` of them,
+        ``description`` is not a string, or ``evaluate`` is given and not
+        callable.
+
+    See Also
+    --------
+    adaptive_hinf.bounds.template_bounds : The same bounds written as one template.
+    adaptive_hinf.bounds.audit : Checks Assumptions 1 and 2 against a plant.
+    adaptive_hinf.bounds.derive : Derives the bounds from a plant family's model.
+    adaptive_hinf.adaptive_controller : A controller that reads the bounds.
+
     Examples
     --------
     >>> import numpy as np
@@ -221,6 +237,18 @@ def template_bounds(name: str, n_params: int, body: str, *, description: str = "
     UncertaintyBounds
         Its ``evaluate`` is the template the controllers inline.
 
+    Raises
+    ------
+    ValueError
+        If ``n_params`` is not an integer >= 1, ``squared_norm`` is neither
+        ``'sum'`` nor ``'dot'``, or ``body`` is not a valid template.
+
+    See Also
+    --------
+    adaptive_hinf.UncertaintyBounds : The bounds from three functions or sympy expressions.
+    adaptive_hinf.bounds.audit : Checks the bounds against a plant.
+    adaptive_hinf.bounds.derive : Derives the bounds from a plant family's model.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -259,6 +287,32 @@ def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
     does not print it, and 1.1 kg is the largest value of
     ``m_c(t) = 1 + 0.1 sin 2t``.
 
+    Parameters
+    ----------
+    length : float, optional
+        Half the pole length l [m], > 0; default 0.3 (as the plant's).
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], > 0; default 9.8.
+    m_max : float, optional
+        Upper bound of the cart mass [kg], > 0; default 1.1.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 1`` (``theta = eta(t) = m_p/(m_c + m_p)``, the plant's
+        ``theta``); ``L`` in rad/s^2, ``b`` in rad/(s^2 N).
+
+    Raises
+    ------
+    ValueError
+        If ``length``, ``gravity`` or ``m_max`` is not a finite number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.cart_pendulum : The plant these bounds describe.
+    adaptive_hinf.plants.CART_PENDULUM : Its family, whose default bounds these are.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -289,6 +343,20 @@ def genesio_tesi_bounds() -> UncertaintyBounds:
     """Bounds of Sect. 4.2 for :func:`~adaptive_hinf.genesio_tesi`:
     ``L(X) = x1^2``, ``phi(X) = [-x1, -x2, -x3]``, ``b(X) = 1``.
 
+    With ``theta(t) = [a(t), b(t), c(t)]`` (the plant's ``theta``),
+    ``f = L + phi^T theta`` exactly.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 3``; the bounds are dimensionless (as the model).
+
+    See Also
+    --------
+    adaptive_hinf.genesio_tesi : The plant these bounds describe.
+    adaptive_hinf.genesio_tesi_drive : The drive system it is synchronised with.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -312,7 +380,10 @@ def genesio_tesi_bounds() -> UncertaintyBounds:
 class AuditCheck:
     """One condition of :func:`audit`, over all sampled states and times.
 
-    Attributes
+    Made by :func:`audit`, not by hand; each parameter is kept as the
+    attribute of the same name.  ``str()`` gives a one-line verdict.
+
+    Parameters
     ----------
     statement : str
         The condition.
@@ -326,7 +397,24 @@ class AuditCheck:
         The time of the worst margin (None for a condition on X alone).
     required : bool
         Whether the proofs need it (``AuditResult.holds`` is the conjunction
-        of the required conditions).
+        of the required conditions); default True.
+
+    See Also
+    --------
+    adaptive_hinf.bounds.audit : The audit that makes the checks.
+    adaptive_hinf.bounds.AuditResult : The checks of one audit together.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.genesio_tesi()
+    >>> result = ah.bounds.audit(plant, ah.genesio_tesi_bounds(), [(-1, 1)] * 3,
+    ...                          theta=plant.theta, alpha=8.5, n_states=20, n_times=11)
+    >>> check = result.checks["theta in Omega"]
+    >>> check.holds, round(check.worst_margin, 3), check.where_X, check.where_t
+    (True, 2.133, None, 14.0)
+    >>> print(check)
+    theta(t) in Omega: ||theta(t)|| <= alpha: holds; worst margin 2.133 at t = 14 s
     """
 
     statement: str
@@ -352,7 +440,10 @@ class AuditCheck:
 class AuditResult:
     """The result of :func:`audit`.
 
-    Attributes
+    Made by :func:`audit`, not by hand; each parameter is kept as the
+    attribute of the same name.  ``str()`` gives a report, one line per check.
+
+    Parameters
     ----------
     holds : bool
         All required conditions hold on the samples.
@@ -371,6 +462,29 @@ class AuditResult:
         samples (``inf`` if ``|f| > L`` where ``phi = 0``).
     n_samples : int
         Number of (state, time) pairs evaluated.
+
+    Attributes
+    ----------
+    worst_violation : AuditCheck or None
+        The failed required condition with the most negative margin, or None
+        when all required conditions hold.
+
+    See Also
+    --------
+    adaptive_hinf.bounds.audit : The audit that makes the result.
+    adaptive_hinf.bounds.AuditCheck : One of its checks.
+    adaptive_hinf.bounds.DerivedBounds : Derived bounds, audited by their own method.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.genesio_tesi()
+    >>> result = ah.bounds.audit(plant, ah.genesio_tesi_bounds(), [(-1, 1)] * 3,
+    ...                          theta=plant.theta, alpha=8.5, n_states=20, n_times=11)
+    >>> result.holds, result.n_samples, result.alpha, round(result.alpha_required, 4)
+    (True, 319, 8.5, 5.6451)
+    >>> result.worst_violation is None
+    True
     """
 
     holds: bool
@@ -615,6 +729,26 @@ def audit(plant: ControlAffinePlant, bounds: UncertaintyBounds, box: ArrayLike, 
         ``.holds``, ``.checks`` (each with its worst margin and where),
         ``.worst_violation``, ``.alpha_required``.
 
+    Raises
+    ------
+    ValueError
+        If ``bounds`` is not an :class:`~adaptive_hinf.UncertaintyBounds`;
+        ``plant`` has no callable ``f`` and ``g``; neither ``alpha`` nor
+        ``theta`` is given; ``box`` is not n finite ``(low, high)`` pairs with
+        ``low <= high``; ``T`` is not a finite number > 0; ``alpha`` is not a
+        finite number >= 0; ``theta`` is not callable or ``theta(t)`` has not
+        as many values as ``phi(X)``; ``states`` is not a finite array of shape
+        (m, n); ``seed`` is not an integer >= 0; or ``n_states`` or
+        ``n_times`` is not an integer >= 1.  What the plant's or the bounds'
+        functions raise at a sampled state propagates.
+
+    See Also
+    --------
+    adaptive_hinf.bounds.AuditResult : What the audit returns.
+    adaptive_hinf.bounds.derive : Derived bounds, with the audit as a method.
+    adaptive_hinf.UncertaintyBounds : The bounds audited.
+    adaptive_hinf.certificates.check : The theorems' inequalities along a simulated run.
+
     Examples
     --------
     >>> import numpy as np
@@ -670,6 +804,36 @@ def mass_spring_damper_bounds(*, m_min: float = 1.0, m_max: float = 1.5,
 
     and ``|f| = ||phi|| |theta|`` (Assumption 2 with equality).
 
+    Parameters
+    ----------
+    m_min, m_max : float, optional
+        Range of the mass ``m(t)`` [kg], ``0 < m_min <= m_max``; defaults 1.0
+        and 1.5 (the range of :func:`~adaptive_hinf.mass_spring_damper_load`).
+    damping : float, optional
+        Viscous friction c [N s/m], >= 0; default 2.0.
+    stiffness : float, optional
+        Linear spring constant k [N/m], >= 0; default 20.0.
+    hardening : float, optional
+        Cubic spring constant k3 [N/m^3], >= 0; default 5.0.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 1``; ``phi`` in N, ``b`` in 1/kg (so that ``alpha = 1/m_min``).
+
+    Raises
+    ------
+    ValueError
+        If ``m_min`` or ``m_max`` is not a finite number > 0, ``m_max < m_min``,
+        or ``damping``, ``stiffness`` or ``hardening`` is not a finite number
+        >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.mass_spring_damper : The plant these bounds describe.
+    adaptive_hinf.gallery.mass_spring_damper_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -703,6 +867,30 @@ def van_der_pol_bounds(*, omega: float = 1.0, gain_min: float = 1.0) -> Uncertai
 
     and ``|f| <= L + |theta| ||phi||`` by the triangle inequality.
 
+    Parameters
+    ----------
+    omega : float, optional
+        Natural frequency [rad/s], > 0, as the plant's; default 1.0.
+    gain_min : float, optional
+        Lower bound of the plant's input gain (``b(X)``), > 0; default 1.0.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 1`` (``theta = mu(t)``, the plant's ``theta``); ``L`` and ``phi``
+        in V/s^2.
+
+    Raises
+    ------
+    ValueError
+        If ``omega`` or ``gain_min`` is not a finite number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.van_der_pol : The plant these bounds describe.
+    adaptive_hinf.gallery.van_der_pol_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -730,6 +918,29 @@ def duffing_holmes_bounds(*, cubic: float = 1.0) -> UncertaintyBounds:
 
     The regressor's constant 1 carries the forcing: ``||phi(X)|| >= 1``
     everywhere, so the adaptive term never vanishes where ``B^T P E`` does not.
+
+    Parameters
+    ----------
+    cubic : float, optional
+        Coefficient of ``|x1|^3`` in ``L(X)`` (dimensionless), >= 0; default 1.0,
+        the model's cubic stiffness.  Assumption 2 holds only for ``cubic >= 1``
+        (smaller values are accepted, and the audit then fails).
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 3`` (``theta = [p1, p2, q cos(omega t)]``, the plant's ``theta``).
+
+    Raises
+    ------
+    ValueError
+        If ``cubic`` is not a finite number >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.duffing_holmes : The plant these bounds describe.
+    adaptive_hinf.gallery.duffing_holmes_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
 
     Examples
     --------
@@ -779,6 +990,42 @@ def magnetic_levitation_bounds(*, mass: float = 0.1, length: float = 0.05,
     the third derivative of y with a gain proportional to the current, which
     vanishes with it.)
 
+    Parameters
+    ----------
+    mass : float, optional
+        Ball mass m [kg], > 0; default 0.1.
+    length : float, optional
+        Length scale a of the inductance [m], > 0; default 0.05.
+    inductance_min : float, optional
+        Smallest value of the coefficient ``L0(t)`` [H], > 0; default 0.009
+        (the final value of
+        :func:`~adaptive_hinf.magnetic_levitation_coefficient`).
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], > 0; default 9.81.
+    compensation : float or None, optional
+        Lc [H], > 0, the nominal coefficient of the plant's gravity
+        compensation (give the plant's); default 0.01.  None: the raw input
+        ``u = i^2``.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 2`` with compensation, ``p = 1`` without; ``b`` in m/(s^2 A^2)
+        (0 for ``x1 >= a``, outside the model's domain).
+
+    Raises
+    ------
+    ValueError
+        If ``mass``, ``length``, ``inductance_min`` or ``gravity`` is not a
+        finite number > 0, or ``compensation`` is neither None nor a finite
+        number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.magnetic_levitation : The plant these bounds describe.
+    adaptive_hinf.gallery.magnetic_levitation_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -827,7 +1074,48 @@ def flexible_joint_bounds(*, link_inertia: float = 0.01, link_moment: float = 0.
 
     and the adaptation estimates ``alpha >= ||theta(t) - theta_0||``, small
     when the payload varies little (the whole ``||theta(t)||`` is over 4000 for
-    the defaults).
+    the defaults).  The arm's arguments are those of
+    :func:`~adaptive_hinf.flexible_joint` (give the plant's).
+
+    Parameters
+    ----------
+    link_inertia : float, optional
+        I_link [kg m^2] about the joint, > 0; default 0.01.
+    link_moment : float, optional
+        ``m_l l_c`` [kg m], >= 0; default 0.05.
+    arm_length : float, optional
+        l [m], the payload's distance from the joint, > 0; default 0.3.
+    payload_mass : float, optional
+        Nominal payload M0 [kg] (``theta_0``), >= 0; default 0.1.
+    payload_max : float, optional
+        Largest payload [kg] (``b(Z)``), >= ``payload_mass``; default 0.12.
+    stiffness : float, optional
+        Joint stiffness k [N m/rad], > 0; default 1.0.
+    motor_inertia : float, optional
+        J [kg m^2], > 0; default 0.01.
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], > 0; default 9.81.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 6``; ``L`` in rad/s^4, ``b`` in rad/(s^4 N m).
+
+    Raises
+    ------
+    ValueError
+        If ``payload_mass`` or ``payload_max`` is not a finite number >= 0,
+        ``payload_max < payload_mass``, or an argument of the arm is refused
+        by :func:`~adaptive_hinf.flexible_joint_theta` (``link_inertia``,
+        ``arm_length``, ``stiffness``, ``motor_inertia`` or ``gravity`` not a
+        finite number > 0, ``link_moment`` not >= 0).
+
+    See Also
+    --------
+    adaptive_hinf.flexible_joint : The plant these bounds describe.
+    adaptive_hinf.flexible_joint_theta : Its ``theta(t)``, which gives ``theta_0``.
+    adaptive_hinf.gallery.flexible_joint_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
 
     Examples
     --------
@@ -882,7 +1170,36 @@ def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float =
         L(X) = |f_0(X)| + forcing_max,   phi(X) = [h(x1), sin x1, x2, x2^3],
         b(X) = 1
 
-    Valid for ``|x1| < pi`` (h is singular at ``+-pi``).
+    Valid for ``|x1| < pi`` (h is singular at ``+-pi``; there ``L`` is ``inf``).
+
+    Parameters
+    ----------
+    alpha2, beta, c1, c2 : float, optional
+        Nominal coefficients of the model (finite; time scaled by the gyro's
+        inertia, so in 1/s^2, 1/s^2, 1/s and s/rad^2); defaults 100.0, 1.0,
+        0.5 and 0.05, the plant's.
+    forcing_max : float, optional
+        Bound on the forcing amplitude ``|F(t)|`` [rad/s^2], >= 0; default
+        35.5.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 4`` (``theta`` the deviations from the nominal coefficients,
+        the plant's ``theta``); ``L`` in rad/s^2.
+
+    Raises
+    ------
+    ValueError
+        If ``alpha2``, ``beta``, ``c1`` or ``c2`` is not finite, or
+        ``forcing_max`` not a finite number >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.chaotic_gyro : The plant these bounds describe.
+    adaptive_hinf.plants.gyro_h : The singular term ``h(x1)`` of the regressor.
+    adaptive_hinf.gallery.chaotic_gyro_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
 
     Examples
     --------
