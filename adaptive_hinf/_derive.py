@@ -47,7 +47,11 @@ MAX_ENVELOPE_POINTS = 64
 class DerivationStep:
     """One step of :func:`~adaptive_hinf.bounds.derive`.
 
-    Attributes
+    Made by :func:`~adaptive_hinf.bounds.derive`, not by hand (its
+    ``DerivedBounds.steps``); each parameter is kept as the attribute of the
+    same name.
+
+    Parameters
     ----------
     quantity : str
         What was derived (``'range of cart_mass'``, ``'L(X)'``, ``'b(X)'``, ...).
@@ -56,8 +60,22 @@ class DerivationStep:
     method : str
         How it was obtained.
     rigor : str
-        One of ``RIGOR``: ``'exact'``, ``'rigorous'``, ``'given'``,
-        ``'sampled'``.
+        One of :data:`~adaptive_hinf.bounds.RIGOR`: ``'exact'``,
+        ``'rigorous'``, ``'given'``, ``'sampled'``.
+
+    See Also
+    --------
+    adaptive_hinf.bounds.derive : The derivation that records the steps.
+    adaptive_hinf.bounds.DerivedBounds : The result that holds them (``steps``).
+    adaptive_hinf.bounds.RIGOR : The rigours, from the strongest to the weakest.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> d = ah.bounds.derive(ah.FAMILIES["mass_spring_damper"], box=[(-1, 1), (-1, 1)])
+    >>> step = d.steps[0]
+    >>> step.quantity, step.result, step.rigor
+    ('range of mass', '[1, 1.5] kg', 'exact')
     """
 
     quantity: str
@@ -70,7 +88,11 @@ class DerivationStep:
 class DerivedBounds:
     """The result of :func:`~adaptive_hinf.bounds.derive`.
 
-    Attributes
+    Made by :func:`~adaptive_hinf.bounds.derive`, not by hand; each parameter
+    is kept as the attribute of the same name.  ``str()`` gives a summary line
+    and the table of the steps (:meth:`table`).
+
+    Parameters
     ----------
     bounds : UncertaintyBounds
         ``L``, ``phi``, ``b`` (written from sympy expressions into one template,
@@ -95,6 +117,30 @@ class DerivedBounds:
         The sympy expressions ``'L'``, ``'phi'`` (a list), ``'b'``.
     plant : ControlAffinePlant
         The plant the model describes (what :meth:`audit` checks by default).
+
+    Attributes
+    ----------
+    rigor : str
+        The weakest rigour of the steps (one of
+        :data:`~adaptive_hinf.bounds.RIGOR`).
+
+    See Also
+    --------
+    adaptive_hinf.bounds.derive : The derivation that makes the result.
+    adaptive_hinf.bounds.DerivationStep : One step of the derivation.
+    adaptive_hinf.bounds.audit : The audit that :meth:`audit` runs.
+    adaptive_hinf.design.autodesign : A design from derived bounds.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> d = ah.bounds.derive(ah.FAMILIES["mass_spring_damper"], box=[(-1, 1), (-1, 1)])
+    >>> d.form, d.rigor, d.bounds.n_params, round(d.alpha, 6)    # 1/1 - 1/1.5, halved
+    ('regressor', 'rigorous', 1, 0.333333)
+    >>> [round(v, 6) for v in d.ranges["mass"]], d.T
+    ([1.0, 1.5], 20.0)
+    >>> d.audit(n_states=50, n_times=21).holds
+    True
     """
 
     bounds: UncertaintyBounds
@@ -134,6 +180,7 @@ class DerivedBounds:
         Returns
         -------
         AuditResult
+            The audit's result, with ``alpha`` and ``theta`` of the derivation.
         """
         return audit(self.plant if plant is None else plant, self.bounds,
                      self.box if box is None else box, T=self.T if T is None else T,
