@@ -71,6 +71,23 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
     Besides everything a :class:`control.NonlinearIOSystem` offers, it keeps
     its model for audits and tests.
 
+    Parameters
+    ----------
+    f, g : callable
+        ``f(X, t) -> float`` and ``g(X, t) -> float``, X the state (an array
+        of n floats, in the states' units) and t the time [s].  Not probed
+        here (:func:`control_affine_plant` probes them).
+    n : int
+        Order of the plant, an integer in 1..1000.
+    name : str
+        Block name.
+    states : list of str
+        The n state (and output) names, distinct, non-empty, without ``'.'``.
+    fg : callable, optional
+        ``fg(X, t) -> (f, g)``, both at once (sharing their common terms),
+        used by the block's right-hand side in place of ``f`` and ``g``;
+        default None.
+
     Attributes
     ----------
     f, g : callable
@@ -88,6 +105,30 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
     theta : callable or None
         ``theta(t)``, the true parameter that the family's default bounds
         refer to (None when unknown).
+
+    Raises
+    ------
+    ValueError
+        If ``f`` or ``g`` is not callable, ``fg`` is neither None nor
+        callable, ``n`` is not an integer in 1..1000, ``name`` is not a non-empty string free of ``'.'``, or ``states`` is not
+        a list of n distinct non-empty names without ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.control_affine_plant : The factory that checks f and g first.
+    adaptive_hinf.PlantFamily.plant : A plant from a family's template.
+    adaptive_hinf.TransformedPlant : A plant reached by a change of coordinates.
+    adaptive_hinf.bounds.audit : Checks bounds against the plant's f and g.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.ControlAffinePlant(lambda X, t: -X[0], lambda X, t: 2.0, 2,
+    ...                               name="spring", states=["x[0]", "x[1]"])
+    >>> plant.order, plant.input_labels
+    (2, ['u', 'd'])
+    >>> plant.dynamics(0.0, [1.0, 0.5], [3.0, 0.1])     # [x2, -x1 + 2 u + d]
+    array([0.5, 5.1])
     """
 
     family: Any = None
@@ -208,7 +249,29 @@ def control_affine_plant(f: ScalarFn | Any, g: ScalarFn | Any, n: int, *,
     Returns
     -------
     ControlAffinePlant
-        Inputs ``u`` and ``d``; outputs and states ``x[0]``...``x[n-1]``.
+        Inputs ``u`` and ``d``; outputs and states ``x[0]``...``x[n-1]``
+        (or ``states``); no parameter.  ``family`` is None for callables
+        (a family without parameters for expressions); ``theta`` as given.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer in 1..1000; ``states`` is not a list of n
+        distinct non-empty names without ``'.'``; ``f`` or ``g`` is neither
+        callable nor a sympy expression; calling ``f`` or ``g`` at test states
+        and t = 0 raises an error that is not a domain error (a wrong
+        signature, e.g. ``f(t, X)``) or returns something other than a real
+        scalar; ``name`` is not a non-empty string free of ``'.'``; or ``theta`` is neither callable nor a sequence of
+        expressions of t.
+    ImportError
+        For sympy expressions without sympy (the ``symbolic`` extra).
+
+    See Also
+    --------
+    adaptive_hinf.ControlAffinePlant : The block it returns.
+    adaptive_hinf.PlantFamily : A model with named parameters, written once.
+    adaptive_hinf.UncertaintyBounds : The bounds the controllers need for the plant.
+    adaptive_hinf.state_symbols : The sympy symbols of X and t.
 
     Examples
     --------
@@ -369,6 +432,37 @@ def paper_cart_mass(t: Any) -> float | np.ndarray:
 
     The function of :data:`~adaptive_hinf.plants.PAPER_CART_MASS` (its attribute ``law``), so that
     a plant given it writes the law into its template.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s], finite.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``m_c(t)`` [kg]: a float for a number, an array of the shape of ``t``
+        for an array.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite real number or array of them.
+
+    See Also
+    --------
+    adaptive_hinf.paper_pole_mass : The pole mass of Sect. 4.1.
+    adaptive_hinf.cart_pendulum : The plant whose default cart mass it is.
+    adaptive_hinf.cart_pendulum_bounds : Its ``m_max`` bounds this mass (1.1 kg).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> ah.paper_cart_mass(0.0), ah.paper_cart_mass([0.0, np.pi / 4])   # the largest at pi/4
+    (1.0, array([1. , 1.1]))
+    >>> ah.paper_cart_mass.law is ah.plants.PAPER_CART_MASS
+    True
     """
     return PAPER_CART_MASS(_check_time(t))
 
@@ -381,7 +475,35 @@ def paper_pole_mass(t: Any) -> float | np.ndarray:
     """Pole mass of Sect. 4.1,
     ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg), for t >= 0
     (the denominator vanishes near t = -0.361); the function of
-    :data:`~adaptive_hinf.plants.PAPER_POLE_MASS`."""
+    :data:`~adaptive_hinf.plants.PAPER_POLE_MASS` (its attribute ``law``).
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s], finite, >= 0.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``m_p(t)`` [kg]: a float for a number, an array of the shape of ``t``
+        for an array.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite real number or array of them, or is < 0.
+
+    See Also
+    --------
+    adaptive_hinf.paper_cart_mass : The cart mass of Sect. 4.1.
+    adaptive_hinf.cart_pendulum : The plant whose default pole mass it is.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.paper_pole_mass(0.0), round(ah.paper_pole_mass(1.0), 6)   # 0.15 + 0.1, 0.15 + 3.1/6.5
+    (0.25, 0.626923)
+    """
     t = _check_time(t)
     if not (np.min(t) >= 0 if not isinstance(t, float) else t >= 0.0):
         raise ValueError(f"t must be >= 0 for the pole-mass profile, got {t!r}")
@@ -483,6 +605,20 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     ControlAffinePlant
         Order 2; inputs ``u``, ``d``; outputs ``x[0]`` (angle), ``x[1]`` (rate).
 
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a non-empty string free of ``'.'``; ``length`` or ``gravity`` is not a finite number > 0; or
+        ``cart_mass`` (> 0) or ``pole_mass`` (>= 0) is neither such a finite
+        number, a :class:`~adaptive_hinf.TimeLaw` nor a callable.
+
+    See Also
+    --------
+    adaptive_hinf.cart_pendulum_bounds : Its bounds (27) and ``b(X)``.
+    adaptive_hinf.plants.CART_PENDULUM : Its family.
+    adaptive_hinf.paper_cart_mass : The cart mass of Sect. 4.1.
+    adaptive_hinf.paper_pole_mass : The pole mass of Sect. 4.1.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -506,7 +642,42 @@ PAPER_GENESIO_TESI_LAWS = (sinusoid_law(0.0, 6.0, 1.0, 0.0),
 
 
 def paper_genesio_tesi_theta(t: ArrayLike) -> np.ndarray:
-    """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Sect. 4.2."""
+    """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Sect. 4.2.
+
+    The same values as the laws
+    :data:`~adaptive_hinf.plants.PAPER_GENESIO_TESI_LAWS`, the default
+    coefficients of :func:`~adaptive_hinf.genesio_tesi`.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s], finite.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[a(t), b(t), c(t)]`` (dimensionless): shape (3,) for a number,
+        ``(3,) + t.shape`` for an array.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite real number or array of them.
+
+    See Also
+    --------
+    adaptive_hinf.genesio_tesi : The plant whose coefficients these are.
+    adaptive_hinf.genesio_tesi_bounds : The bounds theta(t) refers to.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> ah.paper_genesio_tesi_theta(0.0)
+    array([0. , 4. , 1.2])
+    >>> ah.paper_genesio_tesi_theta(np.pi / 2).round(6)
+    array([6. , 2. , 0.2])
+    """
     t = _check_time(t)
     st = np.sin(t)
     return np.array([6.0 * st, 2.0 * (1.0 + np.cos(t)), 1.2 - st])
@@ -555,6 +726,19 @@ def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
     ControlAffinePlant
         Order 3; inputs ``u``, ``d``; outputs ``x[0]``, ``x[1]``, ``x[2]``
         (the paper's y1, y2, y3).
+
+    Raises
+    ------
+    ValueError
+        If only some of ``a``, ``b``, ``c`` are given, one is neither a finite
+        number, a :class:`~adaptive_hinf.TimeLaw` nor a callable, or ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.genesio_tesi_bounds : Its bounds of Sect. 4.2.
+    adaptive_hinf.genesio_tesi_drive : The drive (28), the reference to synchronise with.
+    adaptive_hinf.paper_genesio_tesi_theta : theta(t) of Sect. 4.2.
+    adaptive_hinf.plants.GENESIO_TESI : Its family.
 
     Examples
     --------
