@@ -767,12 +767,52 @@ class TransformedPlant(ControlAffinePlant):
     named by ``physical_states``, and :meth:`physical_input` maps the
     input ``u`` of (1) to the physical input.
 
+    Parameters
+    ----------
+    f, g : callable
+        ``f(X, t) -> float`` and ``g(X, t) -> float`` in the coordinates X of
+        (1), as for :class:`~adaptive_hinf.ControlAffinePlant`.
+    n : int
+        Order of the plant, an integer in 1..1000.
+    name : str
+        Block name.
+    states : list of str
+        The n state (and output) names.
+    fg : callable or None
+        ``fg(X, t) -> (f, g)`` both at once, or None.
+    to_physical : callable
+        ``to_physical(X, t) -> q``: the physical coordinates of the states X
+        (shape (n,) or (n, N)) at the times t [s] (a number or N values).
+    from_physical : callable
+        ``from_physical(q, t) -> X``, the inverse of ``to_physical``.
+    physical_states : sequence of str
+        Names (with units) of the physical coordinates, e.g. ``'q1 (rad)'``.
+    physical_input : callable, optional
+        ``physical_input(u, X) -> array``: the physical input for the input u
+        of (1) at the states X (None when not needed); default None, the
+        physical input is u itself.
+    physical_input_name : str, optional
+        Name (with unit) of the physical input; default ``'u'``.
+
     Attributes
     ----------
     physical_states : list of str
         Names (with units) of the physical coordinates.
     physical_input_name : str
         Name (with unit) of the physical input.
+
+    Raises
+    ------
+    ValueError
+        As :class:`~adaptive_hinf.ControlAffinePlant`.  Its methods raise
+        ``ValueError`` for states, coordinates or inputs that are not finite,
+        or not of shape (n,) or (n, N), and for times that do not match.
+
+    See Also
+    --------
+    adaptive_hinf.flexible_joint : A fourth-order arm, in the link angle's derivatives.
+    adaptive_hinf.magnetic_levitation : A levitated ball, with the squared current as input.
+    adaptive_hinf.ControlAffinePlant : The plant in the form (1) it extends.
 
     Examples
     --------
@@ -854,6 +894,30 @@ def mass_spring_damper_load(t: float) -> float:
     """Mass (kg) of the default mass-spring-damper: a 1 kg cart that picks up
     a 0.5 kg load around t = 10 s, ``m(t) = 1 + 0.25 (1 + tanh(t - 10))``.
 
+    The function of :data:`~adaptive_hinf.plants.MASS_SPRING_DAMPER_LOAD`
+    (its attribute ``law``).
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s], finite.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``m(t)`` [kg], in (1, 1.5): a float for a number, an array of the
+        shape of ``t`` for an array.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite real number or array of them.
+
+    See Also
+    --------
+    adaptive_hinf.mass_spring_damper : The plant whose default mass it is.
+    adaptive_hinf.mass_spring_damper_bounds : Bounds for a mass in ``[m_min, m_max]``.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -923,6 +987,21 @@ def mass_spring_damper(*, mass: TimeLaw | Callable[[float], float] | float =
     ControlAffinePlant
         Order 2; inputs ``u`` (N), ``d``; outputs ``x[0]`` (m), ``x[1]`` (m/s).
 
+    Raises
+    ------
+    ValueError
+        If ``mass`` is neither a finite number > 0, a
+        :class:`~adaptive_hinf.TimeLaw` nor a callable; ``damping``,
+        ``stiffness`` or ``hardening`` is not a finite number >= 0; or
+        ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.mass_spring_damper_bounds : Its bounds, the mass known by its range.
+    adaptive_hinf.mass_spring_damper_load : Its default mass.
+    adaptive_hinf.plants.MASS_SPRING_DAMPER : Its family.
+    adaptive_hinf.gallery.mass_spring_damper_task : A tracking task on it.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -943,6 +1022,30 @@ VAN_DER_POL_MU = TimeLaw("1.0 + 0.3 * sin(0.2 * t)", "damping drifting as the el
 def van_der_pol_mu(t: float) -> float:
     """Damping parameter of the default van der Pol oscillator, drifting as
     the active element warms: ``mu(t) = 1 + 0.3 sin(0.2 t)``.
+
+    The function of :data:`~adaptive_hinf.plants.VAN_DER_POL_MU` (its
+    attribute ``law``).
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s], finite.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``mu(t)`` (dimensionless), in [0.7, 1.3]: a float for a number, an
+        array of the shape of ``t`` for an array.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite real number or array of them.
+
+    See Also
+    --------
+    adaptive_hinf.van_der_pol : The plant whose default damping it is.
+    adaptive_hinf.van_der_pol_bounds : Its bounds, with ``theta = mu(t)``.
 
     Examples
     --------
@@ -1007,6 +1110,20 @@ def van_der_pol(*, mu: TimeLaw | Callable[[float], float] | float = VAN_DER_POL_
     ControlAffinePlant
         Order 2; inputs ``u``, ``d``; outputs ``x[0]`` (V), ``x[1]`` (V/s).
 
+    Raises
+    ------
+    ValueError
+        If ``mu`` is neither a finite number >= 0, a
+        :class:`~adaptive_hinf.TimeLaw` nor a callable; ``omega`` or ``gain``
+        is not a finite number > 0; or ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.van_der_pol_bounds : Its bounds, omega known, mu(t) unknown.
+    adaptive_hinf.van_der_pol_mu : Its default damping.
+    adaptive_hinf.plants.VAN_DER_POL : Its family.
+    adaptive_hinf.gallery.van_der_pol_task : A tracking task on it.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -1053,10 +1170,11 @@ def duffing_holmes(*, p1: float = -1.0, p2: float = 0.25, q: float = 0.3,
     Parameters
     ----------
     p1, p2 : float, optional
-        Linear stiffness (negative: the two-well potential) and damping;
-        defaults -1 and 0.25.
+        Linear stiffness (negative: the two-well potential) and damping,
+        finite (dimensionless); defaults -1 and 0.25.
     q, omega : float, optional
-        Forcing amplitude and frequency; defaults 0.3 and 1.
+        Forcing amplitude (finite, dimensionless) and frequency (> 0, rad per
+        unit of the scaled time); defaults 0.3 and 1.
     name : str, optional
         Block name, default ``'plant'``.
 
@@ -1064,6 +1182,18 @@ def duffing_holmes(*, p1: float = -1.0, p2: float = 0.25, q: float = 0.3,
     -------
     ControlAffinePlant
         Order 2; inputs ``u``, ``d``; outputs ``x[0]``, ``x[1]``.
+
+    Raises
+    ------
+    ValueError
+        If ``p1``, ``p2`` or ``q`` is not finite, ``omega`` not a finite
+        number > 0, or ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.duffing_holmes_bounds : Its bounds, the cubic known.
+    adaptive_hinf.plants.DUFFING_HOLMES : Its family.
+    adaptive_hinf.gallery.duffing_holmes_task : A tracking task on it.
 
     Examples
     --------
@@ -1086,6 +1216,31 @@ MAGNETIC_LEVITATION_COEFFICIENT = TimeLaw("0.01 * (1.0 - 0.1 * (1.0 - exp(-t / 5
 def magnetic_levitation_coefficient(t: float) -> float:
     """Inductance coefficient ``L0(t)`` (H) of the default levitated ball: 0.01 H
     falling by 10% as the coil warms, ``L0(t) = 0.01 (1 - 0.1 (1 - e^{-t/5}))``.
+
+    The function of
+    :data:`~adaptive_hinf.plants.MAGNETIC_LEVITATION_COEFFICIENT` (its
+    attribute ``law``).
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s], finite.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``L0(t)`` [H], in (0.009, 0.01] for t >= 0: a float for a number, an
+        array of the shape of ``t`` for an array.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite real number or array of them.
+
+    See Also
+    --------
+    adaptive_hinf.magnetic_levitation : The plant whose default coefficient it is.
+    adaptive_hinf.magnetic_levitation_bounds : Its ``inductance_min`` (0.009 H) bounds it.
 
     Examples
     --------
@@ -1229,6 +1384,22 @@ def magnetic_levitation(*, mass: float = 0.1, friction: float = 0.001,
         gives ``[y, y']``, :meth:`~TransformedPlant.physical_input` the
         current.
 
+    Raises
+    ------
+    ValueError
+        If ``mass``, ``length`` or ``gravity`` is not a finite number > 0;
+        ``compensation`` is neither None nor a finite number > 0;
+        ``friction`` is not a finite number >= 0; ``inductance`` is neither a
+        finite number > 0, a :class:`~adaptive_hinf.TimeLaw` nor a callable;
+        or ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.magnetic_levitation_bounds : Its bounds (give the same ``compensation``).
+    adaptive_hinf.magnetic_levitation_coefficient : Its default ``L0(t)``.
+    adaptive_hinf.TransformedPlant : The class of the block, with the physical maps.
+    adaptive_hinf.gallery.magnetic_levitation_task : A tracking task on it.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -1330,6 +1501,22 @@ def flexible_joint(*, link_inertia: float = 0.01, link_moment: float = 0.05,
         Order 4; inputs ``u`` (the torque, N m), ``d`` (rad/s^4); outputs
         ``x[0]`` .. ``x[3]`` (q1 and its derivatives up to the third, rad,
         rad/s, rad/s^2, rad/s^3).
+
+    Raises
+    ------
+    ValueError
+        If ``link_inertia``, ``arm_length``, ``stiffness``,
+        ``motor_inertia`` or ``gravity`` is not a finite number > 0;
+        ``link_moment``, ``payload_mass``, ``payload_swing`` or
+        ``payload_frequency`` is not a finite number >= 0;
+        ``payload_swing > payload_mass``; or ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.flexible_joint_bounds : Its bounds, the payload known by its range.
+    adaptive_hinf.flexible_joint_theta : Its ``theta(t)``.
+    adaptive_hinf.TransformedPlant : The class of the block, with the physical maps.
+    adaptive_hinf.gallery.flexible_joint_task : A tracking task on it.
 
     Examples
     --------
@@ -1486,6 +1673,47 @@ def flexible_joint_theta(*, link_inertia: float = 0.01, link_moment: float = 0.0
     The returned callable also has ``.coefficients(t) -> (a, a', a'', c, c',
     c'')``.
 
+    Parameters
+    ----------
+    link_inertia : float, optional
+        I_link [kg m^2] about the joint, > 0; default 0.01.
+    link_moment : float, optional
+        ``m_l l_c`` [kg m], >= 0; default 0.05.
+    arm_length : float, optional
+        l [m], the payload's distance from the joint, > 0; default 0.3.
+    payload_mass, payload_swing, payload_frequency : float, optional
+        M0 [kg] (>= 0), dM [kg] (``0 <= dM <= M0``) and w [rad/s] (>= 0) of
+        ``M(t) = M0 + dM sin(w t)``; defaults 0.1, 0.02, 0.5.
+    stiffness : float, optional
+        Joint stiffness k [N m/rad], > 0; default 1.0.
+    motor_inertia : float, optional
+        J [kg m^2], > 0; default 0.01.
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], > 0; default 9.81.
+
+    Returns
+    -------
+    callable
+        ``theta(t) -> numpy.ndarray``: the 6 values at a time t [s] (shape
+        (6,)), or at an array of times (shape ``t.shape + (6,)``); units
+        1/s^4 for the first, then 1/s^3, 1/s^2, 1/s^2, 1/s^2, 1/s.  Its
+        method ``coefficients(t)`` gives ``(a, a', a'', c, c', c'')``.
+
+    Raises
+    ------
+    ValueError
+        If ``link_inertia``, ``arm_length``, ``stiffness``,
+        ``motor_inertia`` or ``gravity`` is not a finite number > 0;
+        ``link_moment``, ``payload_mass``, ``payload_swing`` or
+        ``payload_frequency`` is not a finite number >= 0; or
+        ``payload_swing > payload_mass``.  The callable raises ValueError for
+        a t that is not finite.
+
+    See Also
+    --------
+    adaptive_hinf.flexible_joint : The plant it is the parameter of.
+    adaptive_hinf.flexible_joint_bounds : Bounds that split it about the nominal payload.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -1534,9 +1762,10 @@ def chaotic_gyro(*, alpha2: TimeLaw | Callable[[float], float] | float = 100.0,
 
     Parameters
     ----------
-    alpha2, beta, c1, c2, forcing : callable or float, optional
-        The coefficients (constants or functions of t); defaults 100, 1, 0.5,
-        0.05 and F = 35.5 (chaotic).
+    alpha2, beta, c1, c2, forcing : TimeLaw, callable or float, optional
+        The coefficients (constants, laws or functions of t; time and
+        torques scaled by the inertia, so in 1/s^2, 1/s^2, 1/s, s/rad^2 and
+        rad/s^2); defaults 100, 1, 0.5, 0.05 and F = 35.5 (chaotic).
     frequency : float, optional
         w (rad/s), default 2.
     name : str, optional
@@ -1546,6 +1775,22 @@ def chaotic_gyro(*, alpha2: TimeLaw | Callable[[float], float] | float = 100.0,
     -------
     ControlAffinePlant
         Order 2; inputs ``u``, ``d``; outputs ``x[0]`` (rad), ``x[1]`` (rad/s).
+        A state with ``|x1| >= pi`` stops a simulation with
+        :class:`~adaptive_hinf.SimulationError`.
+
+    Raises
+    ------
+    ValueError
+        If ``frequency`` is not a finite number > 0; ``alpha2``, ``beta``,
+        ``c1``, ``c2`` or ``forcing`` is neither a finite number, a
+        :class:`~adaptive_hinf.TimeLaw` nor a callable; or ``name`` is not a non-empty string free of ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.chaotic_gyro_bounds : Its bounds, the nominal coefficients known.
+    adaptive_hinf.plants.gyro_h : The singular term of its model.
+    adaptive_hinf.plants.GYRO : Its family.
+    adaptive_hinf.gallery.chaotic_gyro_task : A tracking task on it.
 
     Examples
     --------
@@ -1598,6 +1843,26 @@ GYRO = register_family(PlantFamily(
 def gyro_h(x: float) -> float:
     """``(1 - cos x)^2 / sin^3 x = tan(x/2) / (2 cos^2(x/2))`` of
     :func:`~adaptive_hinf.chaotic_gyro`, for ``|x| < pi``.
+
+    Parameters
+    ----------
+    x : float
+        Angle [rad], finite, in ``(-pi, pi)``.
+
+    Returns
+    -------
+    float
+        ``h(x)`` (dimensionless); odd in x, 0 at 0, unbounded as ``|x| -> pi``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is not a finite real number or not in ``(-pi, pi)``.
+
+    See Also
+    --------
+    adaptive_hinf.chaotic_gyro : The plant whose model reads it.
+    adaptive_hinf.chaotic_gyro_bounds : Its regressor's first component.
 
     Examples
     --------
