@@ -109,9 +109,10 @@ class ControlAffinePlant(ct.NonlinearIOSystem):
     Raises
     ------
     ValueError
-        If ``f`` or ``g`` is not callable, ``fg`` is neither None nor
-        callable, ``n`` is not an integer in 1..1000, ``name`` is not a non-empty string free of ``'.'``, or ``states`` is not
-        a list of n distinct non-empty names without ``'.'``.
+        If ``f`` or ``g`` is not callable, ``fg`` is neither None nor callable,
+        ``n`` is not an integer in 1..1000, ``name`` is not a non-empty string free
+        of ``'.'``, or ``states`` is not a list of n distinct non-empty names
+        without ``'.'``.
 
     See Also
     --------
@@ -257,12 +258,12 @@ def control_affine_plant(f: ScalarFn | Any, g: ScalarFn | Any, n: int, *,
     ------
     ValueError
         If ``n`` is not an integer in 1..1000; ``states`` is not a list of n
-        distinct non-empty names without ``'.'``; ``f`` or ``g`` is neither
-        callable nor a sympy expression; calling ``f`` or ``g`` at test states
-        and t = 0 raises an error that is not a domain error (a wrong
-        signature, e.g. ``f(t, X)``) or returns something other than a real
-        scalar; ``name`` is not a non-empty string free of ``'.'``; or ``theta`` is neither callable nor a sequence of
-        expressions of t.
+        distinct non-empty names without ``'.'``; ``f`` or ``g`` is neither callable
+        nor a sympy expression; calling ``f`` or ``g`` at test states and t = 0
+        raises an error that is not a domain error (a wrong signature, e.g.
+        ``f(t, X)``) or returns something other than a real scalar; ``name`` is not a
+        non-empty string free of ``'.'``; or ``theta`` is neither callable nor a
+        sequence of expressions of t.
     ImportError
         For sympy expressions without sympy (the ``symbolic`` extra).
 
@@ -608,9 +609,10 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     Raises
     ------
     ValueError
-        If ``name`` is not a non-empty string free of ``'.'``; ``length`` or ``gravity`` is not a finite number > 0; or
-        ``cart_mass`` (> 0) or ``pole_mass`` (>= 0) is neither such a finite
-        number, a :class:`~adaptive_hinf.TimeLaw` nor a callable.
+        If ``name`` is not a non-empty string free of ``'.'``; ``length`` or
+        ``gravity`` is not a finite number > 0; or ``cart_mass`` (> 0) or
+        ``pole_mass`` (>= 0) is neither such a finite number, a
+        :class:`~adaptive_hinf.TimeLaw` nor a callable.
 
     See Also
     --------
@@ -731,7 +733,8 @@ def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
     ------
     ValueError
         If only some of ``a``, ``b``, ``c`` are given, one is neither a finite
-        number, a :class:`~adaptive_hinf.TimeLaw` nor a callable, or ``name`` is not a non-empty string free of ``'.'``.
+        number, a :class:`~adaptive_hinf.TimeLaw` nor a callable, or ``name`` is not
+        a non-empty string free of ``'.'``.
 
     See Also
     --------
@@ -1781,9 +1784,10 @@ def chaotic_gyro(*, alpha2: TimeLaw | Callable[[float], float] | float = 100.0,
     Raises
     ------
     ValueError
-        If ``frequency`` is not a finite number > 0; ``alpha2``, ``beta``,
-        ``c1``, ``c2`` or ``forcing`` is neither a finite number, a
-        :class:`~adaptive_hinf.TimeLaw` nor a callable; or ``name`` is not a non-empty string free of ``'.'``.
+        If ``frequency`` is not a finite number > 0; ``alpha2``, ``beta``, ``c1``,
+        ``c2`` or ``forcing`` is neither a finite number, a
+        :class:`~adaptive_hinf.TimeLaw` nor a callable; or ``name`` is not a
+        non-empty string free of ``'.'``.
 
     See Also
     --------

@@ -155,9 +155,9 @@ def function_reference(fun: Callable[[float], ArrayLike], n: int, *,
     Raises
     ------
     ValueError
-        If ``n`` is not an integer in 1..1000, ``fun`` not callable,
-        ``fun(0.0)`` not n + 1 finite real values, or ``name`` not a non-empty string free of ``'.'``.  What
-        ``fun(0.0)`` itself raises propagates.
+        If ``n`` is not an integer in 1..1000, ``fun`` not callable, ``fun(0.0)``
+        not n + 1 finite real values, or ``name`` not a non-empty string free of
+        ``'.'``.  What ``fun(0.0)`` itself raises propagates.
 
     See Also
     --------

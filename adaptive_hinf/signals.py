@@ -97,8 +97,9 @@ def function_disturbance(fun: Callable[[float], float], *,
     Raises
     ------
     ValueError
-        If ``fun`` is not callable, ``fun(0.0)`` is not a finite real number,
-        or ``name`` not a non-empty string free of ``'.'``.  What ``fun(0.0)`` itself raises propagates.
+        If ``fun`` is not callable, ``fun(0.0)`` is not a finite real number, or
+        ``name`` not a non-empty string free of ``'.'``.  What ``fun(0.0)`` itself
+        raises propagates.
 
     See Also
     --------
