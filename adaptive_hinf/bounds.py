@@ -47,7 +47,7 @@ class UncertaintyBounds:
     n_params : int
         p, the length of ``phi(X)`` and of theta(t).
     description : str, optional
-        Where the bound comes from, for the record.
+        Where the bound comes from, for the record; default ``''``.
     evaluate : callable, optional
         ``evaluate(X) -> (L(X), ||phi(X)||^2, b(X))`` in one call, what the
         controllers need; give it when the three share work.  Default: from
@@ -225,12 +225,12 @@ def template_bounds(name: str, n_params: int, body: str, *, description: str = "
         ``L``, ``phi0``, ..., ``phi{p-1}`` and ``b``, with the functions of
         ``math`` the templates know.
     description : str, optional
-        Where the bound comes from.
+        Where the bound comes from; default ``''``.
     squared_norm : {'sum', 'dot'}, optional
         How ``||phi||^2`` is summed: ``'sum'`` term by term, left to right;
         ``'dot'`` with :func:`numpy.dot` (which may fuse multiplications and
         additions, so it rounds differently; kept where a result computed that
-        way is to be reproduced).
+        way is to be reproduced).  Default ``'sum'``.
 
     Returns
     -------
@@ -708,7 +708,7 @@ def audit(plant: ControlAffinePlant, bounds: UncertaintyBounds, box: ArrayLike, 
     bounds : UncertaintyBounds
         ``L``, ``phi``, ``b``.
     box : sequence of (low, high)
-        One interval per state.
+        One interval per state, in the states' units (e.g. rad, rad/s).
     T : float, optional
         Horizon (s) of the sampled times, default 20.
     alpha : float, optional
@@ -721,7 +721,7 @@ def audit(plant: ControlAffinePlant, bounds: UncertaintyBounds, box: ArrayLike, 
     states : array_like, optional
         More states to audit, shape (m, n) (e.g. a simulated trajectory).
     seed : int, optional
-        Seed of the random states.
+        Seed (>= 0) of the random states; default 0.
 
     Returns
     -------

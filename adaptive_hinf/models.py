@@ -106,7 +106,7 @@ class TimeLaw:
         functions of ``math`` the templates know (``sin``, ``cos``,
         ``exp``, ``tanh``, ``sqrt``, ...), e.g. ``'1 + 0.1 * sin(2 * t)'``.
     description : str, optional
-        What the law describes, for the record.
+        What the law describes, for the record; default ``''``.
     **coefficients : float
         Named coefficients of the expression, finite numbers (in the units
         the expression gives them; t is in s).
@@ -281,13 +281,14 @@ class Parameter:
         The value a plant gets unless given: a number, a :class:`TimeLaw`,
         or a function of t.
     unit : str, optional
-        Its unit, for the record and for labels.
+        Its unit (e.g. ``'kg'``), for the record and for labels; default ``''``.
     positive : bool, optional
-        Whether a number must be > 0 (``allow_zero``: >= 0).
+        Whether a number must be > 0 (``allow_zero``: >= 0); default False
+        (any finite number).
     allow_zero : bool, optional
-        With ``positive``, whether 0 is allowed.
+        With ``positive``, whether 0 is allowed; default False.
     description : str, optional
-        What it is.
+        What it is; default ``''``.
     range : (float, float), optional
         The interval the family's default bounds assume the value stays in
         (over time, for a law or a function); :meth:`PlantFamily.check_design_set`
@@ -466,29 +467,31 @@ class PlantFamily:
         ``theta(values, t) -> array``: the true parameter ``theta(t)`` that
         the family's default bounds refer to, from the plant's parameter
         values (laws and functions are called at t).  A module-level
-        function, so that it pickles.
+        function, so that it pickles.  Default None: no true parameter.
     stops : sequence of (str, callable), optional
         Where the model leaves its domain: a condition on ``X[i]`` and ``t``
         (e.g. ``'not X[0] < 0.0'``) and a module-level function
         ``message(t, X) -> str``; a simulation reaching the condition stops
         with :class:`~adaptive_hinf.SimulationError` and that message.
+        Default none.
     state_units : sequence of str, optional
-        Units of the states (default dimensionless).
+        Units of the n states (default dimensionless, ``'1'`` each).
     input_unit : str, optional
-        Unit of u.
+        Unit of u; default ``'1'``.
     reference_amplitude : float, optional
         The amplitude of the references of the family's tasks (the scale of
-        their tracking claims).
+        their tracking claims), in the unit of the first state; default None.
     design_set : callable, optional
         ``design_set(values, T, **bound_values) -> str``: why the parameter
         values leave the set the default bounds were designed for on
         [0, T] ('' if they do not), beyond the parameters' ``range``; what
-        sweeps check.
+        sweeps check.  Default None: the ranges alone.
     description : str, optional
-        One line: what the plant is.
+        One line: what the plant is; default ``''``.
     bounds : callable, optional
         The factory of the family's default bounds (``bounds(**kwargs) ->
-        UncertaintyBounds``), the bounds that ``theta`` refers to.
+        UncertaintyBounds``), the bounds that ``theta`` refers to; default
+        None (:meth:`default_bounds` then refuses).
 
     Raises
     ------
