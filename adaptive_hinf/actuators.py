@@ -181,9 +181,10 @@ def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "s
     Parameters
     ----------
     n : int
-        Number of states.
+        Number of states, >= 1.
     noise : callable
-        ``noise(t) -> array of n values`` (e.g. :func:`sinusoidal_noise`).
+        ``noise(t) -> array of n values`` (in the states' units) at time t [s]
+        (e.g. :func:`sinusoidal_noise`); checked once at t = 0.
     name : str, optional
         Block name, default ``'sensor'``.
 

@@ -176,13 +176,14 @@ def high_gain_observer(n: int, epsilon: float = DEFAULT_EPSILON, *, limits: Arra
         Time scale of the observer, > 0 [s]; default :data:`DEFAULT_EPSILON`.
         Also a parameter ``'<name>.epsilon'`` that ``simulate(params=)`` changes.
     limits : float or sequence of float
-        Saturation levels ``M_i > 0`` of the estimates (``inf``: none), one per
-        state or one for all.
+        Saturation levels ``M_i > 0`` of the estimates, in the states' units
+        (``inf``: none), one per state or one for all.  Required, keyword.
     alpha : sequence of float, optional
         ``alpha_1..alpha_n`` (``s^n + alpha_1 s^(n-1) + ... + alpha_n`` Hurwitz);
         default the binomial coefficients.
     input_gain : float, optional
-        Nominal input gain ``b0`` of the model ``x_n' = b0 u``; default 0.
+        Nominal input gain ``b0`` of the model ``x_n' = b0 u`` (units of g),
+        finite; default 0.
     name : str, optional
         Block name, default ``'observer'``.
 
@@ -255,7 +256,7 @@ def luenberger_observer(n: int, poles: ArrayLike, *, limits: ArrayLike | None = 
     n : int
         Order of the chain, >= 1.
     poles : sequence of complex
-        n distinct poles in the open left half-plane (complex ones in
+        n distinct poles [rad/s] in the open left half-plane (complex ones in
         conjugate pairs).
     limits : float or sequence of float, optional
         Saturation levels of the estimates (see :func:`high_gain_observer`);

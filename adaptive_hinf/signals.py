@@ -217,9 +217,9 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
     corner_frequency : float
         Corner frequency ``wc`` of the filter (rad/s), > 0.
     seed : int
-        Seed, >= 0: the same seed gives the same signal.
+        Seed, >= 0 (required, keyword): the same seed gives the same signal.
     components : int, optional
-        N, default 32.
+        N, the number of sinusoids, an integer in 1..10000; default 32.
     max_frequency : float, optional
         Largest frequency (rad/s), > ``corner_frequency``; default
         ``10 * corner_frequency``.
