@@ -588,11 +588,11 @@ def cart_pendulum(*, length: float = 0.3, gravity: float = 9.8,
     Parameters
     ----------
     length : float, optional
-        Half the pole length l (m), default 0.3.
+        Half the pole length l (m), > 0; default 0.3.
     gravity : float, optional
-        Gravitational acceleration (m/s^2), default 9.8.
+        Gravitational acceleration (m/s^2), > 0; default 9.8.
     cart_mass, pole_mass : TimeLaw, callable or float, optional
-        ``m_c(t)`` and ``m_p(t)`` (kg); default the profiles of Sect. 4.1,
+        ``m_c(t)`` (> 0) and ``m_p(t)`` (>= 0) (kg); default the profiles of Sect. 4.1,
         :data:`~adaptive_hinf.plants.PAPER_CART_MASS` and
         :data:`~adaptive_hinf.plants.PAPER_POLE_MASS`.  A
         :class:`~adaptive_hinf.TimeLaw` is written into the plant's template
@@ -719,7 +719,8 @@ def genesio_tesi(*, a: TimeLaw | Callable[[float], float] | float | None = None,
     Parameters
     ----------
     a, b, c : TimeLaw, callable or float, optional
-        Coefficients, constants, laws or functions of t.  Give all three or none.
+        Coefficients (dimensionless), constants, laws or functions of t.  Give
+        all three or none; default None: the laws of Sect. 4.2.
     name : str, optional
         Block name, default ``'plant'``.
 
@@ -973,7 +974,7 @@ def mass_spring_damper(*, mass: TimeLaw | Callable[[float], float] | float =
 
     Parameters
     ----------
-    mass : callable or float, optional
+    mass : TimeLaw, callable or float, optional
         ``m(t)`` (kg), > 0; default :func:`mass_spring_damper_load` (1 kg,
         1.5 kg after a load is picked up near t = 10 s).
     damping : float, optional
@@ -1099,12 +1100,12 @@ def van_der_pol(*, mu: TimeLaw | Callable[[float], float] | float = VAN_DER_POL_
 
     Parameters
     ----------
-    mu : callable or float, optional
+    mu : TimeLaw, callable or float, optional
         ``mu(t)`` (dimensionless), >= 0; default :func:`van_der_pol_mu`.
     omega : float, optional
         Natural frequency (rad/s), > 0; default 1.
     gain : float, optional
-        Input gain, > 0; default 1.
+        Input gain g (dimensionless: ``u`` in V/s^2), > 0; default 1.
     name : str, optional
         Block name, default ``'plant'``.
 
@@ -1364,15 +1365,15 @@ def magnetic_levitation(*, mass: float = 0.1, friction: float = 0.001,
     Parameters
     ----------
     mass : float, optional
-        m (kg), default 0.1.
+        m (kg), > 0; default 0.1.
     friction : float, optional
         Viscous coefficient k (N s/m), >= 0; default 0.001.
     length : float, optional
-        a (m), the length scale of the inductance, default 0.05.
-    inductance : callable or float, optional
+        a (m), the length scale of the inductance, > 0; default 0.05.
+    inductance : TimeLaw, callable or float, optional
         ``L0(t)`` (H), > 0; default :func:`magnetic_levitation_coefficient`.
     gravity : float, optional
-        (m/s^2), default 9.81.
+        Gravitational acceleration (m/s^2), > 0; default 9.81.
     compensation : float or None, optional
         Lc (H), the nominal coefficient of the gravity compensation, > 0;
         default 0.01.  None: the raw input ``u = i^2``.
@@ -1480,21 +1481,21 @@ def flexible_joint(*, link_inertia: float = 0.01, link_moment: float = 0.05,
     Parameters
     ----------
     link_inertia : float, optional
-        I_link (kg m^2) about the joint, default 0.01.
+        I_link (kg m^2) about the joint, > 0; default 0.01.
     link_moment : float, optional
         ``m_l l_c`` (kg m), the link's mass times its centre of mass
         distance, >= 0; default 0.05.
     arm_length : float, optional
-        l (m), the payload's distance from the joint, default 0.3.
+        l (m), the payload's distance from the joint, > 0; default 0.3.
     payload_mass, payload_swing, payload_frequency : float, optional
         M0 (kg, >= 0), dM (kg, ``0 <= dM <= M0``) and w (rad/s, >= 0) of
         ``M(t)``; defaults 0.1, 0.02, 0.5.
     stiffness : float, optional
-        Joint stiffness k (N m/rad), default 1.
+        Joint stiffness k (N m/rad), > 0; default 1.
     motor_inertia : float, optional
-        J (kg m^2), default 0.01.
+        J (kg m^2), > 0; default 0.01.
     gravity : float, optional
-        (m/s^2), default 9.81.
+        Gravitational acceleration (m/s^2), > 0; default 9.81.
     name : str, optional
         Block name, default ``'plant'``.
 
