@@ -1,14 +1,15 @@
-"""The README's tables of results: read, held against a fresh run, rewritten by one command.
+"""The tables of results in the docs: read, held against a fresh run, rewritten by one command.
 
-Both tables are what ``python -m adaptive_hinf reproduce`` prints: the paper's six
-scenarios (the Quick start's table) and, with ``--gallery``, the plant library's tasks.
-From the repository's root::
+Both tables are what ``python -m adaptive_hinf reproduce`` prints, and were the README's
+until it became a front page: the paper's six scenarios (the table of the first Quick
+start command, in ``docs/reproduction.md``) and, with ``--gallery``, the plant library's
+tasks (``docs/gallery_plants.md``).  From the repository's root::
 
-    python tests/readme_tables.py           # each README number, a fresh run's, the tolerance
-    python tests/readme_tables.py --write   # run the command, write its tables into README.md
+    python tests/readme_tables.py           # each printed number, a fresh run's, the tolerance
+    python tests/readme_tables.py --write   # run the command, write its tables into the pages
 
 so that a release or a processor that moves a number needs a command, not a hand edit.
-``tests/test_readme.py`` holds the README to a fresh run of the command with
+``tests/test_readme.py`` holds the pages to a fresh run of the command with
 :func:`compare`.
 
 What another machine may change, and so what is compared:
@@ -44,7 +45,7 @@ from decimal import Decimal
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-README = ROOT / "README.md"
+DOCS = ROOT / "docs"
 
 #: The runs that estimate how far another machine's run of the command may land: the
 #: same scenario at its default tolerances times each factor (other step sequences, as
@@ -53,7 +54,7 @@ README = ROOT / "README.md"
 #: its max|u| took 104.00, 103.82 and 104.27 at factors 1, 0.9 and 1.25 on one machine
 #: and 103.82 at factor 1 on another), a few runs can all land on one side.
 FACTORS = (0.5, 0.7, 0.8, 0.9, 1.1, 1.25, 2.0, 0.01)
-#: The README's run is one more step sequence: the tolerance allows it this many times
+#: The printed run is one more step sequence: the tolerance allows it this many times
 #: the spread of the fresh run and those of :data:`FACTORS` about each other.
 SAFETY = 2.0
 #: A floor, relative, for a spread that is zero by luck (the same sample decides every
@@ -67,9 +68,11 @@ FLOOR_DEFAULT = 1e-6
 
 @dataclass(frozen=True)
 class Table:
-    """One README table: where it is, what each of its columns holds."""
+    """One table of the docs: its page, where it is on the page, what each column holds."""
 
     name: str
+    #: the page that holds it
+    path: Path
     #: the fenced block, its group 1 the table (header, rule, rows)
     pattern: str
     #: the field each whitespace-separated column of a row holds: a metric's key, "T",
@@ -82,14 +85,15 @@ class Table:
 
     def block(self, text: str) -> re.Match:
         m = re.search(self.pattern, text, re.S)
-        assert m, f"README.md has no {self.name} table ({self.pattern!r})"
+        assert m, f"{self.path.name} has no {self.name} table ({self.pattern!r})"
         return m
 
 
-PAPER = Table("reproduction", r"```\n(scenario .*?)```", (
+PAPER = Table("reproduction", DOCS / "reproduction.md", r"```\n(scenario .*?)```", (
     "T", "max_abs_error_last_5s", "rms_error", "alpha_hat_final", "max_abs_u", None, None),
     "paper", r"^(scenario .*?)\n\n")
-GALLERY = Table("gallery", r"```\n\$ python -m adaptive_hinf reproduce --out results "
+GALLERY = Table("gallery", DOCS / "gallery_plants.md",
+                r"```\n\$ python -m adaptive_hinf reproduce --out results "
                 r"--gallery --no-plots\n(.*?)```", (
                     "T", "max_abs_error_last_5s", "error_over_amplitude", "max_abs_u",
                     "alpha_hat_final", "verdict", None, None),
@@ -99,8 +103,8 @@ COMMAND = ("reproduce", "--no-plots", "--gallery")
 
 
 def readme_rows(table: Table, text: str | None = None) -> dict[str, dict[str, str]]:
-    """The table's rows as printed: ``{name: {field: printed value}}``."""
-    text = README.read_text() if text is None else text
+    """The table's rows as printed on its page (or in ``text``): ``{name: {field: value}}``."""
+    text = table.path.read_text() if text is None else text
     rows = {}
     for line in table.block(text).group(1).splitlines()[2:]:
         name, *values = line.split()
@@ -153,7 +157,7 @@ def half_unit(printed: str) -> float:
 
 
 def tolerance(field: str, printed: str, fresh: float, others) -> float:
-    """How far a README number may lie from a fresh run's value: the README's rounding,
+    """How far a printed number may lie from a fresh run's value: the printed rounding,
     plus :data:`SAFETY` times the spread of the fresh value and ``others`` (the same
     quantity from the runs of :data:`FACTORS`), plus the field's :data:`FLOOR`."""
     values = [fresh, *others]
@@ -163,7 +167,7 @@ def tolerance(field: str, printed: str, fresh: float, others) -> float:
 
 @dataclass(frozen=True)
 class Cell:
-    """One README number against a fresh run."""
+    """One printed number against a fresh run."""
 
     row: str
     field: str
@@ -186,8 +190,8 @@ class Cell:
 
 
 def compare(table: Table, metrics: dict, text: str | None = None) -> list[Cell]:
-    """Every compared number of ``table`` in the README against the command's
-    ``metrics`` (its metrics.json), with the tolerance each is held to."""
+    """Every compared number of ``table`` on its page (or in ``text``) against the
+    command's ``metrics`` (its metrics.json), with the tolerance each is held to."""
     rows = readme_rows(table, text)
     fresh = fresh_metrics(table, metrics)
     assert list(rows) == list(fresh), (table.name, list(rows), list(fresh))
@@ -206,29 +210,40 @@ def compare(table: Table, metrics: dict, text: str | None = None) -> list[Cell]:
     return cells
 
 
-def write(stdout: str, text: str) -> str:
-    """The README's text with every table replaced by the one in the command's ``stdout``."""
+def write_table(table: Table, stdout: str, text: str) -> str:
+    """``text`` (the table's page) with the table replaced by the one in ``stdout``."""
+    printed = re.search(table.printed, stdout, re.S | re.M)
+    assert printed, f"the command printed no {table.name} table"
+    m = table.block(text)
+    return text[:m.start(1)] + printed.group(1) + "\n" + text[m.end(1):]
+
+
+def write(stdout: str, texts: dict[Path, str] | None = None) -> dict[Path, str]:
+    """Each table's page (its text from ``texts``, or read) with every table it holds
+    replaced by the one in the command's ``stdout``: ``{path: new text}``."""
+    out = {} if texts is None else dict(texts)
     for table in TABLES:
-        printed = re.search(table.printed, stdout, re.S | re.M)
-        assert printed, f"the command printed no {table.name} table"
-        m = table.block(text)
-        text = text[:m.start(1)] + printed.group(1) + "\n" + text[m.end(1):]
-    return text
+        text = out[table.path] if table.path in out else table.path.read_text()
+        out[table.path] = write_table(table, stdout, text)
+    return out
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--write", action="store_true",
-                        help="run the command and write its tables into README.md")
+                        help="run the command and write its tables into their pages")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         metrics, stdout = run_command(Path(tmp))
     if args.write:
-        README.write_text(write(stdout, README.read_text()))
-        print(f"wrote the tables of `python -m adaptive_hinf {' '.join(COMMAND)}` into {README}")
+        for path, text in write(stdout).items():
+            path.write_text(text)
+            print(f"wrote the tables of `python -m adaptive_hinf {' '.join(COMMAND)}` "
+                  f"into {path.relative_to(ROOT)}")
     bad = 0
     for table in TABLES:
-        print(f"\n{table.name}: {'row':22s} {'field':22s} {'README':>10s} {'fresh':>14s} "
+        print(f"\n{table.name} ({table.path.relative_to(ROOT)}): {'row':22s} {'field':22s} "
+              f"{'printed':>10s} {'fresh':>14s} "
               f"{'|diff|':>9s} {'tolerance':>9s}")
         for cell in compare(table, metrics):
             print(cell)
