@@ -53,6 +53,28 @@ _MAX_ORDER = 1000
 def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The shift matrix ``Lambda`` and ``B = e_n`` of the error dynamics (3).
 
+    Parameters
+    ----------
+    n : int
+        Plant order, an integer in ``[1, 1000]``.
+
+    Returns
+    -------
+    Lam : numpy.ndarray
+        The n x n shift matrix ``Lambda`` (ones on the superdiagonal).
+    B : numpy.ndarray
+        The n x 1 input matrix ``e_n`` (a one in the last row).
+
+    Raises
+    ------
+    ValueError
+        If n is not an integer (a bool is refused), is below 1 or above 1000.
+
+    See Also
+    --------
+    adaptive_hinf.design.closed_loop_matrix : ``A = Lambda - B K^T`` for a gain K.
+    adaptive_hinf.design.hurwitz_gain : K placing the eigenvalues of that A.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -90,6 +112,28 @@ def _as_gain(K, n: int | None = None) -> np.ndarray:
 def closed_loop_matrix(K: ArrayLike) -> np.ndarray:
     """``A = Lambda - B K^T`` for the gain vector K (length n).
 
+    Parameters
+    ----------
+    K : array_like
+        Gain vector of n finite entries, n >= 1 (a 1 x n or n x 1 array is
+        taken as a vector).
+
+    Returns
+    -------
+    numpy.ndarray
+        A, n x n, in companion form: last row ``-K``.
+
+    Raises
+    ------
+    ValueError
+        If K is not a non-empty vector of finite real numbers.
+
+    See Also
+    --------
+    adaptive_hinf.design.companion : ``Lambda`` and ``B`` themselves.
+    adaptive_hinf.design.hurwitz_gain : a K making this A Hurwitz.
+    adaptive_hinf.design.solve_riccati_inequality : P for this A, from (6).
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -118,6 +162,18 @@ def hurwitz_gain(n: int, poles: ArrayLike) -> np.ndarray:
     -------
     numpy.ndarray
         K of shape (n,).
+
+    Raises
+    ------
+    ValueError
+        If n is not an integer in ``[1, 1000]``, or ``poles`` is not n finite
+        numbers with negative real parts.
+
+    See Also
+    --------
+    adaptive_hinf.design.closed_loop_matrix : the A this K makes.
+    adaptive_hinf.design.companion : ``Lambda`` and ``B`` of the placement.
+    control.place : the pole placement used for distinct poles.
 
     Examples
     --------
@@ -188,7 +244,46 @@ def _input_matrix(B, n: int) -> np.ndarray:
 
 def check_symmetric_positive_definite(M: ArrayLike, what: str) -> np.ndarray:
     """Return M if it is symmetric positive definite, else raise ``ValueError``
-    naming ``what``."""
+    naming ``what``.
+
+    Symmetry is judged to an absolute tolerance of ``1e-12 max(1, max |M|)``;
+    positive definiteness by the smallest eigenvalue of M, which must be > 0.
+
+    Parameters
+    ----------
+    M : array_like
+        A finite, non-empty square matrix.
+    what : str
+        The matrix's name, used in the error messages (``'Q'``, ``'W'``).
+
+    Returns
+    -------
+    numpy.ndarray
+        M as a float array, unchanged.
+
+    Raises
+    ------
+    ValueError
+        If ``what`` is not a string, or M is not a finite non-empty square
+        matrix, not symmetric, or not positive definite (the message gives
+        the asymmetry or the smallest eigenvalue).
+
+    See Also
+    --------
+    adaptive_hinf.design.check_riccati_inequality : judges P together with (6).
+    adaptive_hinf.design.solve_lyapunov : checks its W with this function.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.design.check_symmetric_positive_definite([[2.0, 1.0], [1.0, 2.0]], "Q")
+    array([[2., 1.],
+           [1., 2.]])
+    >>> ah.design.check_symmetric_positive_definite([[1.0, 2.0], [2.0, 1.0]], "Q")
+    Traceback (most recent call last):
+    ...
+    ValueError: Q must be positive definite: its smallest eigenvalue is -1
+    """
     if not isinstance(what, str):
         raise ValueError(f"what must be a string naming the matrix, got {what!r}")
     M = _square(M, None, what)
@@ -247,7 +342,14 @@ def solve_lyapunov(A: ArrayLike, W: ArrayLike) -> np.ndarray:
     Raises
     ------
     ValueError
-        If A is not Hurwitz or W is not symmetric positive definite.
+        If A or W is not a finite square matrix of the same order, A is not
+        Hurwitz, or W is not symmetric positive definite.
+
+    See Also
+    --------
+    adaptive_hinf.design.check_lyapunov_inequality : judge the P it returns.
+    adaptive_hinf.adaptive_controller : the Theorem 2 controller built on P.
+    control.lyap : the solver used.
 
     Examples
     --------
@@ -368,7 +470,14 @@ def hinf_norm(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *,
     Raises
     ------
     ValueError
-        If A is not Hurwitz (the norm is then infinite or undefined).
+        If A is not Hurwitz (the norm is then infinite or undefined), a
+        matrix is not finite or of the wrong shape, or Q is not symmetric
+        positive semidefinite.
+
+    See Also
+    --------
+    adaptive_hinf.design.smallest_attenuation : rho_min from this norm.
+    adaptive_hinf.design.solve_riccati_inequality : where the norm decides (6).
 
     Examples
     --------
@@ -502,7 +611,16 @@ def solve_riccati_inequality(A: ArrayLike, B: ArrayLike, Q: ArrayLike, rho: floa
         If the inputs are invalid, A is not Hurwitz, or (for ``r > rho^2``)
         the H-infinity norm is too large: the message gives the norm, the
         bound ``1/sqrt(1/rho^2 - 1/r)``, the smallest feasible rho for this r
-        and the largest feasible r for this rho.
+        and the largest feasible r for this rho.  Also when (rho, r) lies on
+        the boundary of feasibility to rounding, or the computed P fails the
+        final check (numerical trouble).
+
+    See Also
+    --------
+    adaptive_hinf.design.check_riccati_inequality : judge a given P against (6).
+    adaptive_hinf.design.lmi_synthesis : the same problem as an LMI (cvxpy).
+    adaptive_hinf.design.smallest_attenuation : the smallest feasible rho for r.
+    adaptive_hinf.hinf_controller : the Theorem 1 controller built on P.
 
     Examples
     --------
@@ -579,7 +697,11 @@ def solve_riccati_inequality(A: ArrayLike, B: ArrayLike, Q: ArrayLike, rho: floa
 class InequalityCheck:
     """Outcome of checking a matrix inequality ``LHS(P) <= 0`` with ``P = P^T > 0``.
 
-    Attributes
+    Made by :func:`~adaptive_hinf.design.check_riccati_inequality` and
+    :func:`~adaptive_hinf.design.check_lyapunov_inequality`; the fields are
+    kept as attributes of the same names.
+
+    Parameters
     ----------
     holds : bool
         True when P is symmetric, positive definite and the largest eigenvalue
@@ -595,11 +717,30 @@ class InequalityCheck:
         Which inequality was checked.
     reason : str
         Empty when it holds; otherwise which conditions failed.
+
+    Attributes
+    ----------
     margin : float
         (property) The worst eigenvalue of the whole system ``LHS(P) <= 0,
         -P < 0``, i.e. ``max(max_eigenvalue, -min_eigenvalue_P)``, as LMI
         Lab's ``feasp`` reports ``tmin``: negative means strictly feasible,
         zero feasible without margin, positive infeasible for this P.
+
+    See Also
+    --------
+    adaptive_hinf.design.check_riccati_inequality : the check of (6), Theorem 1.
+    adaptive_hinf.design.check_lyapunov_inequality : the check of Theorem 2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import adaptive_hinf as ah
+    >>> A = ah.design.closed_loop_matrix([2, 2])
+    >>> check = ah.design.check_lyapunov_inequality(np.array([[3.0, 0.5], [0.5, 0.5]]), A)
+    >>> check.holds, check.symmetric, check.inequality
+    (True, True, 'A^T P + P A < 0')
+    >>> round(check.margin, 4), check.reason
+    (-0.382, '')
     """
 
     holds: bool
@@ -678,6 +819,19 @@ def check_riccati_inequality(P: ArrayLike, A: ArrayLike, B: ArrayLike, Q: ArrayL
         ``.holds``, ``.max_eigenvalue`` (of the left side), ``.margin`` (the
         sign of the worst eigenvalue, as ``feasp``'s ``tmin``),
         ``.min_eigenvalue_P``, ``.symmetric``, ``.reason``.
+
+    Raises
+    ------
+    ValueError
+        If a matrix is not finite, not square or of the wrong shape, rho, r
+        or tol is not a finite number (> 0, > 0, >= 0), 1/rho^2 or 1/r
+        overflows, or the left side of (6) overflows.
+
+    See Also
+    --------
+    adaptive_hinf.design.solve_riccati_inequality : the smallest P satisfying (6).
+    adaptive_hinf.design.check_lyapunov_inequality : the same check for Theorem 2.
+    adaptive_hinf.design.InequalityCheck : the result returned.
 
     Examples
     --------
@@ -770,6 +924,31 @@ def check_lyapunov_inequality(P: ArrayLike, A: ArrayLike) -> InequalityCheck:
     inequality is strict: the largest eigenvalue of the left side must be
     negative.
 
+    Parameters
+    ----------
+    P : array_like
+        n x n matrix to check (not symmetrised: a non-symmetric P fails).
+    A : array_like
+        n x n matrix, ``A = Lambda - B K^T`` for the paper's error dynamics.
+
+    Returns
+    -------
+    InequalityCheck
+        ``.holds`` (P symmetric positive definite and ``A^T P + P A``
+        negative definite), ``.max_eigenvalue``, ``.margin``,
+        ``.min_eigenvalue_P``, ``.symmetric``, ``.reason``.
+
+    Raises
+    ------
+    ValueError
+        If A or P is not a finite square matrix, or they differ in order.
+
+    See Also
+    --------
+    adaptive_hinf.design.solve_lyapunov : a P for which it holds.
+    adaptive_hinf.design.check_riccati_inequality : the check of (6), Theorem 1.
+    adaptive_hinf.design.InequalityCheck : the result returned.
+
     Examples
     --------
     The matrix printed in Sect. 4.2 is not symmetric:
@@ -829,8 +1008,16 @@ def lmi_synthesis(A: ArrayLike, B: ArrayLike, Q: ArrayLike, rho: float, r: float
 
     Parameters
     ----------
-    A, B, Q, rho, r
-        As for :func:`solve_riccati_inequality` (A Hurwitz, Q > 0).
+    A : array_like
+        Hurwitz n x n matrix.
+    B : array_like
+        n x m input matrix (a vector of n values is a column).
+    Q : array_like
+        Symmetric positive-definite n x n weight.
+    rho : float
+        Attenuation level, > 0.
+    r : float
+        H-infinity gain, > 0.
     objective : {'min_trace', 'max_margin'}
         ``'min_trace'`` (default): the P of smallest trace, with the left side
         of (6) kept below ``-margin I`` so that rounding in the solver cannot
@@ -859,8 +1046,15 @@ def lmi_synthesis(A: ArrayLike, B: ArrayLike, Q: ArrayLike, rho: float, r: float
     ImportError
         Without cvxpy (``pip install "adaptive-hinf[lmi]"``).
     ValueError
-        For invalid inputs, non-Hurwitz A, an infeasible LMI (the message
-        names the solver status), or a solver answer that fails the check.
+        For invalid inputs, non-Hurwitz A, an unknown ``objective``, an
+        infeasible LMI (the message names the solver status), or a solver
+        answer that fails the check.
+
+    See Also
+    --------
+    adaptive_hinf.design.solve_riccati_inequality : the same P without cvxpy.
+    adaptive_hinf.design.check_riccati_inequality : the check applied to P.
+    adaptive_hinf.design.smallest_attenuation : rho_min, also by an LMI.
 
     Examples
     --------
@@ -932,8 +1126,12 @@ def smallest_attenuation(A: ArrayLike, B: ArrayLike, Q: ArrayLike, r: float, *,
 
     Parameters
     ----------
-    A, B, Q
-        As for :func:`solve_riccati_inequality` (A Hurwitz, Q > 0).
+    A : array_like
+        Hurwitz n x n matrix.
+    B : array_like
+        n x m input matrix (a vector of n values is a column).
+    Q : array_like
+        Symmetric positive-definite n x n weight.
     r : float
         H-infinity gain, > 0.
     method : {'lmi', 'hamiltonian'}
@@ -941,12 +1139,26 @@ def smallest_attenuation(A: ArrayLike, B: ArrayLike, Q: ArrayLike, r: float, *,
         ``[[A^T P + P A + Q, P B], [B^T P, -tau I]] <= 0`` (bounded-real lemma).
         ``'hamiltonian'``: N from :func:`hinf_norm`, no cvxpy needed.
     solver : str, optional
-        cvxpy solver for ``'lmi'``.
+        cvxpy solver for ``'lmi'``; default CLARABEL, else SCS.
 
     Returns
     -------
     float
         rho_min (0 when ``B = 0``).
+
+    Raises
+    ------
+    ImportError
+        For ``method='lmi'`` without cvxpy.
+    ValueError
+        For invalid inputs, non-Hurwitz A, an unknown ``method``, or a
+        bounded-real LMI the solver cannot solve.
+
+    See Also
+    --------
+    adaptive_hinf.design.hinf_norm : the norm N it is computed from.
+    adaptive_hinf.design.solve_riccati_inequality : P once rho >= rho_min.
+    adaptive_hinf.design.lmi_synthesis : P by semidefinite programming.
 
     Examples
     --------
@@ -1000,6 +1212,11 @@ def sliding_surface_roots(P: ArrayLike) -> np.ndarray:
     ValueError
         For P not square, of order 1 (no surface dynamics), or with
         ``p_{n-1} = 0``.
+
+    See Also
+    --------
+    adaptive_hinf.design.design_report : judges these roots against the reference.
+    adaptive_hinf.design.solve_riccati_inequality : the P whose surface it is.
 
     Examples
     --------
