@@ -138,6 +138,26 @@ def closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         every block and connection).  Every block keeps its own parameters:
         their keys are prefixed with the block name.
 
+    Raises
+    ------
+    ValueError
+        For a block that is not a python-control block of the right kind or
+        size, naming it: a controller that is not of Theorem 1 or 2 or a
+        baseline; a plant whose inputs are not ``['u', 'd']`` or whose order
+        differs from the controller's; a reference with inputs or other than
+        n + 1 outputs; a disturbance or adaptation law of the wrong size; an
+        actuator that is not one-input one-output continuous-time; a sensor
+        without n inputs (or, without an observer, n outputs); an observer
+        without n outputs and m + 1 inputs; a discrete-time sensor or
+        observer; blocks with the same name.
+
+    See Also
+    --------
+    adaptive_hinf.initial_state : its state vector from per-block values.
+    adaptive_hinf.simulate : simulate the loop.
+    adaptive_hinf.sampled_closed_loop : the same loop at a sample period.
+    adaptive_hinf.hinf_controller : the controller of Theorem 1.
+
     Examples
     --------
     >>> import numpy as np
@@ -297,6 +317,24 @@ def initial_state(system: ct.InterconnectedSystem, values: dict) -> np.ndarray:
     values : dict
         Block name -> initial state of that block (a scalar or sequence).
         Blocks not named start at zero.
+
+    Returns
+    -------
+    numpy.ndarray
+        The states of ``system``, block by block in the order of
+        ``system.syslist`` (the order of ``system.state_labels``).
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not a ``control.InterconnectedSystem``, ``values``
+        is not a dict, names a block the system does not have or one without
+        states, or gives a block a value of the wrong length or not finite.
+
+    See Also
+    --------
+    adaptive_hinf.closed_loop : the loop whose state it builds.
+    adaptive_hinf.simulate : simulate from this state.
 
     Examples
     --------

@@ -84,7 +84,34 @@ def _tracking_constants(evaluate, BtP: np.ndarray, K: np.ndarray, keys: tuple, a
 class TrackingController(ct.NonlinearIOSystem):
     """A controller block of Theorem 1 or 2.
 
-    Made by :func:`hinf_controller` or :func:`adaptive_controller`.
+    Made by :func:`hinf_controller` or :func:`adaptive_controller`, which
+    check their arguments; the constructor itself checks only ``theorem``,
+    ``name``, the shapes of K and P and that Theorem 1 has an r.  It warns
+    (:class:`~adaptive_hinf.DesignHintWarning`) when a root of the sliding
+    surface ``B^T P E = 0`` does not decay.
+
+    Parameters
+    ----------
+    theorem : {1, 2}
+        Theorem 1 (H-infinity law, with ``u_r = s/(2r)``) or 2 (adaptive law
+        with the augmented regressor ``[phi; 1]``, no ``u_r``).
+    bounds : UncertaintyBounds
+        ``L``, ``phi`` and ``b`` of Assumptions 1-2 (their ``evaluate`` is
+        called at each evaluation of the law).
+    K : array_like
+        Gain vector, shape (n,).
+    P : array_like
+        n x n matrix; ``B^T P`` is its last row.
+    r : float or None
+        H-infinity gain of (8), > 0, for Theorem 1; None for Theorem 2.
+    smoothing : sequence of four floats
+        ``(delta1, sigma1, delta2, sigma2)``; sigma_i in 1/s.
+    floor : float
+        The smoothing floor in [0, 1]: the terms are
+        ``delta_i max(e^{-sigma_i t}, floor)``.
+    name : str
+        Block name (keyword only); the parameters are keyed ``'<name>.delta1'``
+        etc.
 
     Attributes
     ----------
@@ -104,6 +131,32 @@ class TrackingController(ct.NonlinearIOSystem):
     Q : numpy.ndarray or None
         The weighting matrix given to :func:`hinf_controller` (None when not
         given, and for Theorem 2).
+
+    Raises
+    ------
+    ValueError
+        For a ``theorem`` other than 1 or 2, a bad ``name``, a K that is not
+        a finite vector, a P that is not a finite n x n matrix, or Theorem 1
+        without r.
+
+    See Also
+    --------
+    adaptive_hinf.hinf_controller : the controller of Theorem 1, checked.
+    adaptive_hinf.adaptive_controller : the controller of Theorem 2, checked.
+    adaptive_hinf.closed_loop : wires it into a tracking loop.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ctrl = ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2],
+    ...                           P=[[20, 2], [2, 6]], r=0.09)
+    >>> isinstance(ctrl, ah.TrackingController), ctrl.theorem, ctrl.order
+    (True, 1, 2)
+    >>> sorted(ctrl.params)  # doctest: +NORMALIZE_WHITESPACE
+    ['controller.delta1', 'controller.delta2', 'controller.r', 'controller.sigma1',
+     'controller.sigma2', 'controller.smoothing_floor']
+    >>> [round(v, 4) for v in ctrl.smoothing(10.0)]     # 0.5 e^(-0.1 t) at t = 10 s
+    [0.1839, 0.1839]
     """
 
     rho: float | None = None
@@ -428,7 +481,7 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         (the bound grows with ``delta_i * smoothing_floor``) instead of
         convergence to zero.
     strict : bool, optional
-        The paper's law exactly (``smoothing_floor = 0``).
+        The paper's law exactly (``smoothing_floor = 0``); default False.
     validate : bool, optional
         Check that A is Hurwitz and P symmetric positive definite, and (with
         ``check``) that P can satisfy (6) (default).  ``False`` builds the
@@ -454,7 +507,8 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         Inputs ``x[0..n-1]``, ``yr[0..n]``, ``alpha_hat``; outputs ``u``,
         ``s``, ``phi_s_norm``; parameters ``'<name>.delta1'``,
         ``'<name>.sigma1'``, ``'<name>.delta2'``, ``'<name>.sigma2'``,
-        ``'<name>.r'``.
+        ``'<name>.r'``, ``'<name>.smoothing_floor'``; no states (a static
+        block); attributes ``theorem = 1``, ``K``, ``P``, ``rho``, ``Q``.
 
     Raises
     ------
@@ -467,7 +521,15 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         ``TypeError``, ``IndexError``: written for another order or
         signature), that return other than real scalars for L and b, a phi of
         other than ``n_params`` entries, or an ``evaluate`` that disagrees
-        with them.
+        with them; a ``check`` that is not a bool; a ``smoothing_floor``
+        outside [0, 1].
+
+    See Also
+    --------
+    adaptive_hinf.adaptive_controller : the controller of Theorem 2.
+    adaptive_hinf.design.solve_riccati_inequality : a P satisfying (6).
+    adaptive_hinf.adaptation_law : the adaptation law (10) it is wired with.
+    adaptive_hinf.closed_loop : wires it into a tracking loop.
 
     Examples
     --------
@@ -527,8 +589,15 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     P : array_like
         n x n, the solution of ``A^T P + P A = -W`` with ``W > 0``
         (:func:`adaptive_hinf.design.solve_lyapunov`).
-    delta1, sigma1, delta2, sigma2, smoothing_floor, strict : optional
-        Smoothing terms, as for :func:`hinf_controller`.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^{-sigma_i t}`` (sigma_i in 1/s), as for
+        :func:`hinf_controller`; ``delta_i > 0``, ``sigma_i >= 0``.  Defaults
+        0.5 and 0.1.
+    smoothing_floor : float, optional
+        Lower bound on ``e^{-sigma_i t}``, in [0, 1], as for
+        :func:`hinf_controller`; default 1e-3.
+    strict : bool, optional
+        The paper's law exactly (``smoothing_floor = 0``); default False.
     validate : bool, optional
         Check that A is Hurwitz and P symmetric positive definite (default);
         ``False`` builds the block with any P (``B^T P`` is P's last row).
@@ -544,6 +613,12 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     ------
     ValueError
         As :func:`hinf_controller`, without (6).
+
+    See Also
+    --------
+    adaptive_hinf.hinf_controller : the controller of Theorem 1.
+    adaptive_hinf.design.solve_lyapunov : the P of ``A^T P + P A = -W``.
+    adaptive_hinf.closed_loop : wires it into a tracking loop.
 
     Examples
     --------
