@@ -130,8 +130,15 @@ def reference_bandwidth(reference: ct.NonlinearIOSystem, T: float = 20.0,
     Raises
     ------
     ValueError
-        For a reference without derivatives (one output), or one that does
-        not vary.
+        For a reference that is not a python-control block without inputs,
+        one without derivatives (one output), one that does not vary (or is
+        not finite) on [0, T], or a T that is not a finite number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.assistant.autodesign : scales its search by this bandwidth.
+    adaptive_hinf.design.design_report : compares the surface roots with it.
+    adaptive_hinf.sinusoid_reference : a reference of known bandwidth.
 
     Examples
     --------
@@ -171,7 +178,12 @@ def reference_bandwidth(reference: ct.NonlinearIOSystem, T: float = 20.0,
 class DesignReport:
     """What :func:`~adaptive_hinf.assistant.autodesign` found, and what limits it.
 
-    Attributes
+    Made by :func:`~adaptive_hinf.assistant.design_report` (and by
+    :func:`~adaptive_hinf.assistant.autodesign`, which fills in ``binding``,
+    ``advice``, ``candidates`` and ``robustness``); the fields are kept as
+    attributes of the same names, and ``str(report)`` prints them as a table.
+
+    Parameters
     ----------
     bandwidth : float
         The reference's bandwidth ``omega_r`` (rad/s).
@@ -191,16 +203,17 @@ class DesignReport:
         ``sqrt(bound_11 / (T lambda_min(Q)))``: what (11) guarantees for the
         rms of ``||E||`` over [0, T].
     s0 : float
-        ``s(0) = B^T P E(0)``.
+        ``s(0) = B^T P E(0)`` (units of the error, weighted by P's last row).
     delta : tuple of float
         ``(delta1, delta2)``.
     u0 : float
-        The control the law asks for at t = 0.
+        The control the law asks for at t = 0 (units of u).
     late_error, peak_u, rms_error : float
-        The verification run: ``max |e|`` over the last 5 s, ``max |u|``,
-        the rms error.
+        The verification run: ``max |e|`` over the last 5 s (units of y),
+        ``max |u|`` (units of u), the rms error (units of y).
     target, u_max : float or None
-        What was asked.
+        What was asked: the late error (units of y) and the peak ``|u|``
+        (units of u); None when not asked.
     target_met, effort_met : bool
         Whether the verification run meets them (True when not asked).
     binding : str
@@ -209,18 +222,41 @@ class DesignReport:
         What it would take when they cannot both be met.
     candidates : int
         Designs simulated.
-    sample_period : float
+    sample_period : float, optional
         The longest sample period a sampled implementation of the design
-        passes (:func:`adaptive_hinf.export.sample_period_limit`), s.
-    sample_period_reason : str
-        Which rate sets it.
-    robustness : dict
+        passes (:func:`adaptive_hinf.export.sample_period_limit`), s; default
+        inf.
+    sample_period_reason : str, optional
+        Which rate sets it; default ``''``.
+    robustness : dict, optional
         With ``monte_carlo=N`` of :func:`~adaptive_hinf.assistant.autodesign`:
         ``runs``, ``failed`` and ``worst_late_error`` (``max |e|`` over the
         last 5 s, the worst of the runs) of N runs with the initial state and
-        the disturbance's amplitude drawn afresh (empty without).
-    notes : list of str
-        The flags raised.
+        the disturbance's amplitude drawn afresh (empty without); also
+        ``state_spread`` and ``amplitude_max``, the ranges drawn from.
+    notes : list of str, optional
+        The flags raised (default none).
+
+    See Also
+    --------
+    adaptive_hinf.assistant.design_report : makes a report for any loop.
+    adaptive_hinf.assistant.autodesign : returns one with its design.
+    adaptive_hinf.assistant.AutoDesign : the design a report belongs to.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> task = ah.gallery.scenario("mass_spring_damper")
+    >>> b = task.blocks
+    >>> s = ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
+    ...                              poles=[-2, -3], Q=[10, 10], T=6.0)
+    >>> rep = ah.design.design_report(s, s.simulate())
+    >>> round(rep.bandwidth, 4), rep.roots.round(4), round(rep.margin, 4)
+    (1.0, array([-0.7143]), -1.0)
+    >>> round(rep.sample_period, 4), rep.sample_period_reason
+    (0.3333, '|eig(A - B K)| = 3 1/s')
+    >>> print(str(rep).splitlines()[0])
+    reference bandwidth omega_r = 1 rad/s
     """
 
     bandwidth: float
@@ -289,7 +325,12 @@ class DesignReport:
 class AutoDesign:
     """A design chosen and verified by :func:`~adaptive_hinf.assistant.autodesign`.
 
-    Attributes
+    Also made by :func:`~adaptive_hinf.assistant.as_design` (from a scenario of
+    :func:`~adaptive_hinf.assistant.design_from`) and by the tuner of
+    :mod:`adaptive_hinf.interactive`; the fields are kept as attributes of the
+    same names.
+
+    Parameters
     ----------
     K : numpy.ndarray
         Gain vector; ``A = Lambda - B K^T`` has the eigenvalues ``poles``.
@@ -308,13 +349,37 @@ class AutoDesign:
     theorem : int
         1 or 2.
     controller : TrackingController
+        The controller block (:func:`~adaptive_hinf.hinf_controller` or
+        :func:`~adaptive_hinf.adaptive_controller`), named ``'controller'``.
     adaptation : control.NonlinearIOSystem
+        The adaptation law (:func:`~adaptive_hinf.adaptation_law`), input
+        ``phi_s_norm``, output and state ``alpha_hat``.
     loop : control.InterconnectedSystem
-        The closed loop.
+        The closed loop (:func:`~adaptive_hinf.closed_loop`).
     scenario : Scenario
         The loop as a scenario (``.simulate()``, ``.metrics()``, sweeps,
         certificates take it).
     report : DesignReport
+        What the design's numbers are and what limits them.
+
+    See Also
+    --------
+    adaptive_hinf.assistant.autodesign : chooses and verifies one.
+    adaptive_hinf.assistant.as_design : one from a scenario of ``design_from``.
+    adaptive_hinf.assistant.DesignReport : its ``report``.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> task = ah.gallery.scenario("mass_spring_damper")
+    >>> b = task.blocks
+    >>> s = ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
+    ...                              poles=[-2, -3], Q=[10, 10], T=6.0)
+    >>> d = ah.assistant.as_design(s, ah.design.design_report(s, s.simulate()))
+    >>> d.K, d.poles, d.theorem, d.rho, d.r
+    (array([6., 5.]), [-2.0, -3.0], 1, 0.5, 0.25)
+    >>> d.loop is d.scenario.system, d.controller.name
+    (True, 'controller')
     """
 
     K: np.ndarray
@@ -370,20 +435,36 @@ def design_from(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIO
 
     Parameters
     ----------
-    plant, bounds, reference
-        As for :func:`~adaptive_hinf.assistant.autodesign`.
+    plant : ControlAffinePlant
+        The plant (inputs ``u``, ``d``; its n states as outputs), as for
+        :func:`~adaptive_hinf.assistant.autodesign`.
+    bounds : UncertaintyBounds
+        ``L``, ``phi``, ``b`` of Assumptions 1-2 for it.
+    reference : control.NonlinearIOSystem
+        The reference with its n derivatives (``yr[0..n]``), no inputs.
     poles : sequence of complex
         The eigenvalues of ``A = Lambda - B K^T`` (conjugate pairs together).
     Q : array_like
         The weight: n x n, or n diagonal weights.
     rho, r : float, optional
-        Attenuation level and H-infinity gain (Theorem 1); ``r = rho^2`` unless given.
+        Attenuation level and H-infinity gain (Theorem 1, both > 0); default
+        ``rho = 0.5`` (also when None), ``r = rho^2`` unless given.  Ignored
+        for Theorem 2.
     gamma : float, optional
-        Adaptation gain.
+        Adaptation gain, > 0; default 1.
     delta, sigma : sequence of two floats, optional
-        The smoothing terms.
-    disturbance, x0, T, theorem, name
-        As for :func:`~adaptive_hinf.assistant.autodesign` (T the scenario's horizon).
+        The smoothing terms ``(delta1, delta2)``, > 0, default (0.5, 0.5), and
+        ``(sigma1, sigma2)`` (1/s), >= 0, default (0.2, 0.2).
+    disturbance : control.NonlinearIOSystem, optional
+        No inputs, one output ``d``; default ``d = 0``.
+    x0 : array_like, optional
+        The plant's initial state (n values); default zeros.
+    T : float, optional
+        The scenario's horizon (s); default 20.
+    theorem : {1, 2}, optional
+        Theorem 1 (default: P from (6)) or 2 (P from the Lyapunov equation).
+    name : str, optional
+        The scenario's name; default ``'design'``.
 
     Returns
     -------
@@ -394,8 +475,18 @@ def design_from(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIO
     Raises
     ------
     ValueError
-        For poles that are not stable, a Q that is not positive definite, a P
-        that fails its inequality.
+        For poles that are not n stable values, a Q that is not n weights or
+        n x n, or not positive definite, a delta, sigma, gamma, rho or r out
+        of range, (6) without a solution for rho and r, a P that fails its
+        inequality, or blocks the controller or the loop refuses
+        (:func:`~adaptive_hinf.hinf_controller`, :func:`~adaptive_hinf.closed_loop`).
+
+    See Also
+    --------
+    adaptive_hinf.assistant.autodesign : searches such designs and verifies them.
+    adaptive_hinf.assistant.as_design : the design object of the scenario.
+    adaptive_hinf.design.hurwitz_gain : the pole placement used for K.
+    adaptive_hinf.design.solve_riccati_inequality : the P of Theorem 1.
 
     Examples
     --------
@@ -584,15 +675,30 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     Returns
     -------
     AutoDesign
+        The design simulated with the best score: K, P, Q, rho, r, gamma, the
+        smoothing terms, the controller, adaptation law, loop and scenario,
+        and its :class:`~adaptive_hinf.assistant.DesignReport` (``binding``
+        and ``advice`` when ``target`` and ``u_max`` cannot both be met).
 
     Raises
     ------
     ValueError
-        For a bad input (named); when no candidate could be simulated.
+        For a bad input (named): a plant that is not a ``ControlAffinePlant``,
+        bounds that are not an ``UncertaintyBounds``, a reference with inputs
+        or other than n + 1 outputs, a disturbance that is not a
+        one-output block without inputs, a ``theorem`` other than 1 or 2, a
+        ``u_max``, ``target``, ``dt`` or grid value that is not > 0, T not
+        longer than 5 s, an x0 that is not n finite values, a
+        ``monte_carlo_runs`` that is not an integer >= 0; and when no
+        candidate could be verified (none sampled at ``dt``, or none
+        simulated).
 
     See Also
     --------
-    adaptive_hinf.design.solve_riccati_inequality, adaptive_hinf.design.hurwitz_gain
+    adaptive_hinf.assistant.design_from : one design from given values.
+    adaptive_hinf.design.solve_riccati_inequality : the P of each candidate.
+    adaptive_hinf.design.hurwitz_gain : the K of each candidate.
+    adaptive_hinf.interactive.tuner : tune the design by hand.
 
     Examples
     --------
@@ -698,7 +804,13 @@ def design_values(scenario: Scenario) -> dict:
     Raises
     ------
     ValueError
-        For a scenario whose controller is not one of Theorems 1 and 2.
+        For an argument that is not a ``Scenario``, or a scenario whose
+        controller is not one of Theorems 1 and 2.
+
+    See Also
+    --------
+    adaptive_hinf.assistant.design_report : what these values achieve.
+    adaptive_hinf.assistant.design_from : a loop from such values.
 
     Examples
     --------
@@ -747,19 +859,30 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     response : control.TimeResponseData, optional
         Its run; default ``scenario.simulate()``.
     target, u_max : float, optional
-        The late error and the peak ``|u|`` asked for.
+        The late error (``max |e|`` over the last 5 s, units of y) and the
+        peak ``|u|`` (units of u) asked for, > 0; default none.
     bandwidth : float, optional
-        The reference's bandwidth; default :func:`~adaptive_hinf.assistant.reference_bandwidth`.
+        The reference's bandwidth (rad/s); default
+        :func:`~adaptive_hinf.assistant.reference_bandwidth` over the run.
 
     Returns
     -------
     DesignReport
-        With ``candidates = 1``.
+        With ``candidates = 1``, ``binding`` and ``advice`` empty.
 
     Raises
     ------
     ValueError
-        For a loop whose controller is not one of Theorems 1 and 2.
+        For an argument that is not a ``Scenario``, a loop whose controller
+        is not one of Theorems 1 and 2, or a ``target`` or ``u_max`` that is
+        not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.assistant.DesignReport : the fields of the report.
+    adaptive_hinf.assistant.design_values : the values it reads.
+    adaptive_hinf.design.sliding_surface_roots : the roots it reports.
+    adaptive_hinf.export.sample_period_limit : the sample period it reports.
 
     Examples
     --------
@@ -838,15 +961,44 @@ def as_design(scenario: Scenario, report: DesignReport | None = None) -> AutoDes
     """The design object of a scenario made by
     :func:`~adaptive_hinf.assistant.design_from` (and its report).
 
+    Parameters
+    ----------
+    scenario : Scenario
+        A scenario of :func:`~adaptive_hinf.assistant.design_from` (its
+        ``design`` holds K, P, Q, rho, r, gamma, the poles and the smoothing
+        terms).
+    report : DesignReport, optional
+        Its report; default :func:`~adaptive_hinf.assistant.design_report` of
+        the scenario (which simulates it).
+
+    Returns
+    -------
+    AutoDesign
+        The design values, the blocks ``controller`` and ``adaptation``, the
+        loop (``scenario.system``), the scenario and the report.
+
+    Raises
+    ------
+    ValueError
+        For a scenario not made by ``design_from`` (no ``theorem`` in its
+        ``design``).
+
+    See Also
+    --------
+    adaptive_hinf.assistant.design_from : makes the scenario.
+    adaptive_hinf.assistant.AutoDesign : the object returned.
+    adaptive_hinf.assistant.design_report : the default report.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
     >>> task = ah.gallery.scenario("mass_spring_damper")
     >>> b = task.blocks
     >>> s = ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
-    ...                              poles=[-2, -3], Q=[10, 10], T=10.0)
-    >>> ah.assistant.as_design(s).K
-    array([6., 5.])
+    ...                              poles=[-2, -3], Q=[10, 10], T=6.0)
+    >>> d = ah.assistant.as_design(s, ah.design.design_report(s, s.simulate()))
+    >>> d.K, d.report.candidates
+    (array([6., 5.]), 1)
     """
     d = scenario.design
     if "theorem" not in d:
