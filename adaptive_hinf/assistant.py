@@ -706,7 +706,7 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     >>> task = ah.gallery.scenario("mass_spring_damper")
     >>> b = task.blocks
     >>> d = ah.design.autodesign(b["plant"], task.design["bounds"], b["reference"],
-    ...                          disturbance=b["disturbance"], u_max=5.0, T=10.0,
+    ...                          disturbance=b["disturbance"], u_max=5.0, T=6.0,
     ...                          pole_scales=(2.0,), q_scales=(10.0, 100.0))
     >>> d.report.effort_met, d.K.shape
     (True, (2,))

@@ -230,7 +230,11 @@ _DENSE = 10
 class Certificate:
     """One inequality evaluated along a trajectory.
 
-    Attributes
+    Made by :func:`~adaptive_hinf.certificates.check` (the values of a
+    :class:`~adaptive_hinf.certificates.CertificateReport` and of its
+    ``preconditions``); the fields are kept as attributes of the same names.
+
+    Parameters
     ----------
     label : str
         The paper's equation label (``'(16)'``) or, for a baseline, the name
@@ -246,15 +250,38 @@ class Certificate:
         The time (s) of the worst margin (None for a condition that does not
         depend on time).
     time, lhs, rhs, margin, tolerance : numpy.ndarray
-        Per sample: the time, both sides, their difference and the tolerance.
-    note : str
-        What the evaluation used, or why the inequality fails.
-    outside : str
-        Empty when the loop meets the hypotheses of the theorem (or of the
+        Per sample: the time (s), both sides, their difference (right minus
+        left) and the rounding tolerance.
+    note : str, optional
+        What the evaluation used, or why the inequality fails; default ``''``.
+    outside : str, optional
+        Empty (the default) when the loop meets the hypotheses of the theorem (or of the
         textbook design) the inequality comes from; otherwise which of them
         it does not meet (``CertificateReport.hypotheses``): the inequality
         is still evaluated, but it is then outside the theorem, and a failure
         says nothing against the theorem.
+
+    Attributes
+    ----------
+    fraction_violated : float
+        (property) Fraction of the samples at which ``margin < -tolerance``.
+
+    See Also
+    --------
+    adaptive_hinf.certificates.check : evaluates the certificates of a run.
+    adaptive_hinf.certificates.CertificateReport : the dict they are kept in.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.scenario("genesio_tesi")
+    >>> cert = ah.certificates.check(s, s.simulate(T=10.0))["(25)"]
+    >>> cert.label, cert.holds, round(cert.worst_margin, 6), cert.where
+    ('(25)', False, -40.0, 0.0)
+    >>> cert.time.shape == cert.margin.shape
+    True
+    >>> print(cert)
+    (25): FAILS at 30% of the samples; worst margin -40 at t = 0 s
     """
 
     label: str
@@ -333,6 +360,10 @@ class Hypothesis:
 class CertificateReport(dict):
     """The result of :func:`check`: a dict ``label -> Certificate``.
 
+    Made empty and filled by :func:`~adaptive_hinf.certificates.check`;
+    ``str(report)`` lists the unmet hypotheses, then every certificate, one a
+    line.
+
     Attributes
     ----------
     theorem : int or None
@@ -380,6 +411,23 @@ class CertificateReport(dict):
         baseline: ``'t'``, ``'E'`` and its own (``'V'``, ``'Vdot'``;
         ``'sigma'``, ``'theta'``, ``'theta_hat'``, ``'h'`` ...; ``'w'``,
         ``'s'``).
+
+    See Also
+    --------
+    adaptive_hinf.certificates.check : makes the report.
+    adaptive_hinf.certificates.Certificate : the values of the dict.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.scenario("genesio_tesi")
+    >>> report = ah.certificates.check(s, s.simulate(T=2.0))
+    >>> report.theorem, sorted(report.preconditions)
+    (2, ['Assumption 1', 'Assumption 2', 'P, W'])
+    >>> report.outside
+    ''
+    >>> [row["label"] for row in report.summary()][:3]
+    ['Assumption 1', 'Assumption 2', 'P, W']
     """
 
     theorem: int | None
@@ -421,6 +469,23 @@ def paper_theta(name: str) -> Callable[[float], np.ndarray] | None:
     ``'cart_pendulum...'``: ``eta(t) = m_p(t)/(m_c(t) + m_p(t))`` with the
     masses of Sect. 4.1; ``'genesio_tesi...'``: ``[6 sin t, 2(1 + cos t),
     1.2 - sin t]`` of Sect. 4.2.
+
+    Parameters
+    ----------
+    name : str
+        A scenario name; only its prefix (``'cart_pendulum'`` or
+        ``'genesio_tesi'``) is read.
+
+    Returns
+    -------
+    callable or None
+        ``theta(t) -> numpy.ndarray`` (t in s; one value for the
+        cart-pendulum, three for Genesio-Tesi), or None for any other name.
+
+    See Also
+    --------
+    adaptive_hinf.certificates.check : takes it as ``theta``.
+    adaptive_hinf.paper.scenario : the scenarios these names belong to.
 
     Examples
     --------
@@ -1884,6 +1949,13 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
         of Theorem 1 or 2 or of :mod:`adaptive_hinf.baselines`; a response
         without the loop's states or not starting at t = 0; Theorem 1
         without rho (given, the scenario's or the controller's).
+
+    See Also
+    --------
+    adaptive_hinf.certificates.CertificateReport : the report returned.
+    adaptive_hinf.certificates.paper_theta : the true theta(t) of the paper's loops.
+    adaptive_hinf.design.check_riccati_inequality : the design condition (6) alone.
+    adaptive_hinf.simulate : a response to check.
 
     Examples
     --------
