@@ -77,7 +77,26 @@ _C_KEYWORDS = frozenset(
 
 
 class ExportError(ValueError):
-    """A loop, a sample period or a destination the export refuses."""
+    """A loop, a sample period or a destination the export refuses.
+
+    A ``ValueError``, so that ``except ValueError`` catches it too; the
+    message names the quantity refused and, where there is one, the remedy.
+
+    See Also
+    --------
+    adaptive_hinf.export.c_controller : raises it for what it cannot export.
+    adaptive_hinf.export.build : raises it when there is no compiler.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.export.as_scenario("no_such_loop")
+    Traceback (most recent call last):
+    ...
+    adaptive_hinf.export.ExportError: unknown scenario 'no_such_loop'; choose from ...
+    >>> issubclass(ah.export.ExportError, ValueError)
+    True
+    """
 
 
 def _c_name(text: str) -> str:
@@ -97,12 +116,50 @@ def sample_period_limit(scenario: Scenario, *, observer: ct.NonlinearIOSystem | 
     period; simulate :func:`~adaptive_hinf.sampled_closed_loop` at the chosen
     ``dt`` to confirm.
 
+    Parameters
+    ----------
+    scenario : paper.Scenario
+        The loop; its block ``controller`` is read (``K``, ``P`` and the
+        parameter ``'<name>.r'`` where it has them), and its ``observer``, if
+        any.
+    observer : control.NonlinearIOSystem, optional
+        An observer to judge in place of the scenario's own (its rate from
+        the Jacobian of its dynamics at the origin); default the scenario's
+        block ``observer``, if any.
+
+    Returns
+    -------
+    limit : float
+        The longest sample period (s), ``SAMPLE_RATE_LIMIT / omega``; inf
+        when the loop has no linear part to bound it.
+    reason : str
+        The rate that sets it, with its value in 1/s.
+
+    Raises
+    ------
+    KeyError
+        For a scenario without a ``controller`` block.
+
+    See Also
+    --------
+    adaptive_hinf.export.c_controller : refuses a ``dt`` above this limit.
+    adaptive_hinf.sampled_closed_loop : the sampled loop to confirm it on.
+    adaptive_hinf.assistant.autodesign : designs within it for its ``dt``.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
-    >>> limit, why = ah.export.sample_period_limit(ah.paper.scenario("cart_pendulum_case1_rho1"))
+    >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+    >>> limit, why = ah.export.sample_period_limit(s)
     >>> round(limit, 4), why
     (0.3333, 'B^T P B / (2 r) = 3 1/s')
+
+    A high-gain observer is much faster than the law:
+
+    >>> obs = ah.observers.high_gain_observer(2, limits=[1.0, 5.0])
+    >>> limit, why = ah.export.sample_period_limit(s, observer=obs)
+    >>> round(limit, 6), why
+    (0.0005, "the observer's fastest eigenvalue 2000 1/s")
     """
     blocks = scenario.blocks
     controller = blocks["controller"]
@@ -163,6 +220,28 @@ def _what_function(value) -> str:
 def as_scenario(scenario: Scenario | str) -> Scenario:
     """A :class:`~adaptive_hinf.paper.Scenario` as given, or built from its name
     (:data:`adaptive_hinf.paper.SCENARIOS`, :data:`adaptive_hinf.gallery.SCENARIOS`).
+
+    Parameters
+    ----------
+    scenario : paper.Scenario or str
+        A scenario, or the name of one of the paper's or the gallery's.
+
+    Returns
+    -------
+    paper.Scenario
+        The scenario itself, or a new one built by
+        :func:`adaptive_hinf.paper.scenario` or :func:`adaptive_hinf.gallery.scenario`.
+
+    Raises
+    ------
+    ExportError
+        For an unknown name (the message lists the known ones) or an object
+        that is neither a scenario nor a string.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : the paper's scenarios by name.
+    adaptive_hinf.gallery.scenario : the gallery's scenarios by name.
 
     Examples
     --------
@@ -512,7 +591,26 @@ def c_controller(scenario: Scenario | str, dt: float, out_dir: str | os.PathLike
 
 def c_compiler() -> str | None:
     """The C compiler :func:`build` uses: ``$CC``, else ``cc``, ``gcc`` or
-    ``clang`` on the ``PATH``; None when there is none."""
+    ``clang`` on the ``PATH``; None when there is none.
+
+    Returns
+    -------
+    str or None
+        The first of ``$CC``, ``'cc'``, ``'gcc'``, ``'clang'`` that
+        :func:`shutil.which` finds, as given (not its full path); None when
+        none is found.
+
+    See Also
+    --------
+    adaptive_hinf.export.build : compiles with it.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> cc = ah.export.c_compiler()      # e.g. 'cc' on Linux, None without a compiler
+    >>> cc is None or isinstance(cc, str)
+    True
+    """
     import shutil
 
     for candidate in (os.environ.get("CC"), "cc", "gcc", "clang"):
@@ -540,6 +638,23 @@ def _shim(name: str) -> str:
 class CController:
     """The generated controller, compiled and loaded (:func:`build`).
 
+    Loading calls ``NAME_init`` with the default parameters
+    (:meth:`reset`); :meth:`step` then runs ``NAME_step`` once per sample
+    and :attr:`status` reads ``s.status``.
+
+    Parameters
+    ----------
+    library : pathlib.Path
+        The shared library :func:`build` compiled (``ctypes`` loads it).
+    name : str
+        The prefix of its functions (the ``name`` given to
+        :func:`c_controller`).
+    ny : int
+        Size of ``y``: the n states, or the m measurements of a loop with an
+        observer.
+    nr : int
+        Size of ``yr``: n + 1, the reference and its n derivatives.
+
     Attributes
     ----------
     name : str
@@ -549,13 +664,31 @@ class CController:
     ny, nr : int
         Sizes of ``y`` and ``yr``.
 
+    Raises
+    ------
+    OSError
+        When the library cannot be loaded.
+    AttributeError
+        When it lacks the functions of ``name`` (not built by :func:`build`).
+
+    See Also
+    --------
+    adaptive_hinf.export.build : compiles the files and returns one.
+    adaptive_hinf.export.run_against_plant : runs one against the sampled plant.
+
     Examples
     --------
+    Compiling needs a C compiler (:func:`c_compiler`), so those lines are not
+    run as doctests:
+
     >>> import tempfile
     >>> import adaptive_hinf as ah
     >>> paths = ah.export.c_controller("cart_pendulum_case1_rho1", 1e-3, tempfile.mkdtemp())
     >>> ctl = ah.export.build(paths)                  # doctest: +SKIP
-    >>> ctl.step(0.0, [0.05, 0.0], [0.0, 0.12 * 1.047, 0.0])    # doctest: +SKIP
+    >>> ctl.name, ctl.ny, ctl.nr, ctl.status          # doctest: +SKIP
+    ('ahctl', 2, 3, 0)
+    >>> round(ctl.step(0.0, [0.05, 0.0], [0.0, 0.12 * 1.047, 0.0]), 6)    # doctest: +SKIP
+    0.840213
     """
 
     def __init__(self, library: Path, name: str, ny: int, nr: int) -> None:
@@ -623,12 +756,34 @@ def build(paths: Sequence[str | os.PathLike], out: str | os.PathLike | None = No
     Returns
     -------
     CController
+        The library loaded and initialised with the default parameters; its
+        ``step(t, y, yr)`` returns the command u for one sample.
 
     Raises
     ------
     ExportError
-        When no C compiler is found (``$CC``, ``cc``, ``gcc``, ``clang``) or
-        the compiler fails (its message).
+        When no C compiler is found (``$CC``, ``cc``, ``gcc``, ``clang``),
+        the compiler fails (its message), or the header was not written by
+        :func:`c_controller`.
+
+    See Also
+    --------
+    adaptive_hinf.export.c_controller : writes the files it compiles.
+    adaptive_hinf.export.c_compiler : the compiler it uses.
+    adaptive_hinf.export.CController : the object returned.
+    adaptive_hinf.export.run_against_plant : the result in the loop.
+
+    Examples
+    --------
+    Compiling needs a C compiler (:func:`c_compiler`), so those lines are not
+    run as doctests:
+
+    >>> import tempfile
+    >>> import adaptive_hinf as ah
+    >>> paths = ah.export.c_controller("cart_pendulum_case1_rho1", 1e-3, tempfile.mkdtemp())
+    >>> ctl = ah.export.build(paths)                  # doctest: +SKIP
+    >>> ctl.library.name                              # doctest: +SKIP
+    'libahctl.so'
     """
     import subprocess
 
@@ -677,6 +832,41 @@ def sampled_loop(scenario: Scenario | str, dt: float, **kwargs: Any
     which the exported code reproduces) and its initial state (the scenario's,
     state by state).
 
+    The scenario's parameter overrides are applied to its blocks first.
+
+    Parameters
+    ----------
+    scenario : paper.Scenario or str
+        The loop, or the name of a scenario (:func:`as_scenario`); its blocks
+        (with an actuator, a sensor and an observer, if any) are passed on.
+    dt : float
+        Sample period (s), > 0.
+    **kwargs
+        Further keywords of :func:`adaptive_hinf.sampled_closed_loop`
+        (``substeps``, ``name``).
+
+    Returns
+    -------
+    loop : control.InterconnectedSystem
+        Discrete-time, period ``dt``, no inputs; the signals of
+        :func:`adaptive_hinf.sampled_closed_loop`.
+    x0 : numpy.ndarray
+        Its initial state: each state the scenario's value of the state of
+        the same name, 0 for states the continuous loop does not have.
+
+    Raises
+    ------
+    ExportError
+        For an unknown scenario (:func:`as_scenario`).
+    ValueError
+        For a bad ``dt`` or blocks the sampled loop refuses.
+
+    See Also
+    --------
+    adaptive_hinf.sampled_closed_loop : the loop it builds.
+    adaptive_hinf.export.c_controller : the C code of its controller side.
+    adaptive_hinf.export.run_against_plant : the C code against its plant.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -708,11 +898,52 @@ def run_against_plant(scenario: Scenario | str, controller: CController, dt: flo
     integration (:func:`adaptive_hinf.sampled_plant`), as in
     :func:`adaptive_hinf.sampled_closed_loop`.
 
+    Parameters
+    ----------
+    scenario : paper.Scenario or str
+        The loop the controller was generated for, or its name.
+    controller : CController
+        The compiled controller (:func:`build`); it is reset first.
+    dt : float
+        Sample period (s), the one the code was generated for.
+    T : float
+        Horizon (s); ``round(T / dt)`` periods are run.
+
     Returns
     -------
     dict
         ``t``, ``u`` (the commands) and ``X`` (the plant's state, n x samples)
         at the samples ``0, dt, ..., T``.
+
+    Raises
+    ------
+    ExportError
+        For an unknown scenario (:func:`as_scenario`).
+    ValueError
+        For a bad ``dt``, or a controller whose sizes of ``y`` and ``yr`` do
+        not match the loop's.
+    adaptive_hinf.SimulationError
+        When the plant diverges over a period.
+
+    See Also
+    --------
+    adaptive_hinf.export.build : the controller it runs.
+    adaptive_hinf.export.sampled_loop : the same loop, all in Python.
+    adaptive_hinf.sampled_plant : the plant integrated with u held.
+
+    Examples
+    --------
+    Compiling needs a C compiler (:func:`c_compiler`), so those lines are not
+    run as doctests:
+
+    >>> import tempfile
+    >>> import adaptive_hinf as ah
+    >>> name = "cart_pendulum_case1_rho1"
+    >>> paths = ah.export.c_controller(name, 1e-3, tempfile.mkdtemp())
+    >>> ctl = ah.export.build(paths)                  # doctest: +SKIP
+    >>> run = ah.export.run_against_plant(name, ctl, 1e-3, 1.0)      # doctest: +SKIP
+    >>> run["t"].shape, run["X"].shape, round(float(run["u"][0]), 6)    # doctest: +SKIP
+    ((1001,), (2, 1001), 0.840291)
     """
     scenario = as_scenario(scenario)
     loop, x0 = sampled_loop(scenario, dt)
