@@ -196,7 +196,14 @@ def sampled_observer(observer: ct.NonlinearIOSystem, dt: float, *,
     Raises
     ------
     ValueError
-        For a block without the toolbox's template, a bad ``dt`` or ``substeps``.
+        For a block without the toolbox's template, a discrete-time block or
+        one without states, a bad ``dt`` or ``substeps``.
+
+    See Also
+    --------
+    adaptive_hinf.observers.high_gain_observer : an observer to sample.
+    adaptive_hinf.sampled_closed_loop : runs it at the sample period.
+    adaptive_hinf.sampled.controller_side : wires it before the controller.
 
     Examples
     --------
@@ -237,12 +244,22 @@ def sampled_controller(controller: TrackingController, dt: float, *,
     Returns
     -------
     control.NonlinearIOSystem
-        Discrete-time, period ``dt``.
+        Discrete-time, period ``dt``, with the controller's name, inputs
+        (``x[0..n-1]``, ``yr[0..n]``, ``alpha_hat``), outputs (``u``, ``s``,
+        ``phi_s_norm``) and parameters; static for the controllers of
+        Theorems 1 and 2.
 
     Raises
     ------
     ValueError
-        For a block that is not a controller of the toolbox, a bad ``dt``.
+        For a block that is not a controller of the toolbox, a bad ``dt``
+        or ``substeps``.
+
+    See Also
+    --------
+    adaptive_hinf.hinf_controller : a controller to sample.
+    adaptive_hinf.sampled_adaptation_law : its adaptation law, sampled.
+    adaptive_hinf.sampled_closed_loop : the whole loop, sampled.
 
     Examples
     --------
@@ -288,6 +305,32 @@ def sampled_adaptation_law(adaptation: ct.NonlinearIOSystem, dt: float
     ``alpha_hat[k+1] = a alpha_hat[k] + (1 - a) w[k] / leakage`` with
     ``a = exp(-gamma leakage dt)`` with it; then the projection, if any, stops
     it at ``alpha_max``.
+
+    Parameters
+    ----------
+    adaptation : control.NonlinearIOSystem
+        An adaptation law of :func:`adaptive_hinf.adaptation_law` (with its
+        parameters ``gamma``, ``leakage`` and ``alpha_max``).
+    dt : float
+        Sample period (s), > 0.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Discrete-time, period ``dt``, with the law's name, input
+        (``phi_s_norm``), output and state (``alpha_hat``) and parameters.
+
+    Raises
+    ------
+    ValueError
+        For a block that is not a law of :func:`adaptive_hinf.adaptation_law`
+        or a bad ``dt``.
+
+    See Also
+    --------
+    adaptive_hinf.adaptation_law : the continuous-time law.
+    adaptive_hinf.sampled_controller : the controller it is sampled with.
+    adaptive_hinf.sampled_closed_loop : the whole loop, sampled.
 
     Examples
     --------
@@ -397,7 +440,20 @@ def sampled_plant(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSystem,
         signals, ``yr[0..n]`` and ``d`` at the sample times, then with an
         actuator ``u_plant`` (what the plant receives) and with a sensor
         ``ym[0..m-1]``; states those of the plant, the reference and the
-        actuator.
+        actuator.  Its update raises :class:`~adaptive_hinf.SimulationError`
+        when the state becomes non-finite within a period.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``dt`` or ``substeps``, or a plant, reference or
+        disturbance that is not a ``control.NonlinearIOSystem``.
+
+    See Also
+    --------
+    adaptive_hinf.sampled_closed_loop : wires it with the sampled controller.
+    adaptive_hinf.closed_loop : the continuous-time loop.
+    adaptive_hinf.export.run_against_plant : runs the C controller against it.
 
     Examples
     --------
@@ -459,7 +515,10 @@ class ControllerSide:
     """What runs at the sample period in a sampled loop: the blocks and their
     wiring, from the measurements and the reference to the held command.
 
-    Attributes
+    Made by :func:`~adaptive_hinf.sampled.controller_side`; the fields are kept
+    as attributes of the same names (frozen).
+
+    Parameters
     ----------
     blocks : tuple of control.NonlinearIOSystem
         Discrete-time: the observer (if any), the controller, the static
@@ -476,6 +535,24 @@ class ControllerSide:
     signals : dict
         Further signals by their loop names (``u_cmd``, ``s``,
         ``phi_s_norm``, ``alpha_hat``, ``xhat[i]``).
+
+    See Also
+    --------
+    adaptive_hinf.sampled.controller_side : makes it.
+    adaptive_hinf.sampled_closed_loop : wires it with the sampled plant.
+    adaptive_hinf.export.c_controller : writes it as C.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> b = ah.paper.scenario("cart_pendulum_case1_rho1").blocks
+    >>> side = ah.sampled.controller_side(b["controller"], b["adaptation"], 1e-3)
+    >>> [block.name for block in side.blocks], [block.dt for block in side.blocks]
+    (['controller', 'adaptation'], [0.001, 0.001])
+    >>> side.references
+    ['controller.yr[0]', 'controller.yr[1]', 'controller.yr[2]']
+    >>> side.signals["alpha_hat"]
+    'adaptation.alpha_hat'
     """
 
     blocks: tuple
@@ -516,11 +593,28 @@ def controller_side(controller: ct.NonlinearIOSystem, adaptation: ct.NonlinearIO
         The static blocks of the toolbox that lead the actuator chain (a
         saturation): they act on the command before the hold.
     substeps : int, optional
-        Runge-Kutta steps per period of the blocks with states.
+        Runge-Kutta steps per period of the blocks with states; default as
+        for :func:`~adaptive_hinf.sampled_observer`.
 
     Returns
     -------
     ControllerSide
+        The discrete-time blocks of period ``dt`` (observer, controller,
+        static actuator blocks, adaptation law), their connections, the
+        inputs of the measurements and the reference, the held command and
+        the further signals.
+
+    Raises
+    ------
+    ValueError
+        For a controller, adaptation law or observer that is not a block of
+        the toolbox, a bad ``dt`` or ``substeps``.
+
+    See Also
+    --------
+    adaptive_hinf.sampled.ControllerSide : the object returned.
+    adaptive_hinf.sampled_closed_loop : wires it with the sampled plant.
+    adaptive_hinf.export.c_controller : writes it as C.
 
     Examples
     --------
@@ -606,8 +700,20 @@ def sampled_closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSy
 
     Parameters
     ----------
-    plant, reference, controller, adaptation, disturbance
-        As for :func:`adaptive_hinf.closed_loop`.
+    plant : control.NonlinearIOSystem
+        Inputs ``u``, ``d``; n outputs, the state X, as for
+        :func:`adaptive_hinf.closed_loop`.
+    reference : control.NonlinearIOSystem
+        No inputs; outputs ``yr[0..n]``.
+    controller : TrackingController
+        From :func:`~adaptive_hinf.hinf_controller` or
+        :func:`~adaptive_hinf.adaptive_controller`, or a baseline of
+        :mod:`adaptive_hinf.baselines`; run at the sample period.
+    adaptation : control.NonlinearIOSystem
+        The adaptation law (:func:`~adaptive_hinf.adaptation_law`); run at
+        the sample period.
+    disturbance : control.NonlinearIOSystem, optional
+        No inputs; output ``d``.  Default: ``d = 0``.
     dt : float
         Sample period (s), > 0.
     actuator : block or sequence of blocks, optional
@@ -632,7 +738,17 @@ def sampled_closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSy
     Raises
     ------
     ValueError
-        For a bad ``dt``, a block of the wrong kind or size.
+        For a bad ``dt`` or ``substeps``, a block of the wrong kind or size
+        (as :func:`adaptive_hinf.closed_loop` refuses), or an observer,
+        controller or adaptation law that is not of the toolbox (it has no
+        template to run at the sample period).
+
+    See Also
+    --------
+    adaptive_hinf.closed_loop : the continuous-time loop of the same blocks.
+    adaptive_hinf.sampled_plant : the continuous part, integrated with u held.
+    adaptive_hinf.export.c_controller : the C code of its controller side.
+    adaptive_hinf.export.sample_period_limit : the longest ``dt`` to try.
 
     Examples
     --------
