@@ -54,6 +54,18 @@ def _values(source: AutoDesign | Scenario) -> dict:
 class Tuner:
     """Sliders on a design, and its run (made by :func:`tuner`).
 
+    Building it builds the design at the sliders' starting values, simulates
+    it and draws it (into the widget's output area, which a notebook shows);
+    each change of a slider does so again.  A change that cannot be built or
+    simulated leaves the last run shown and says why in ``message``.
+
+    Parameters
+    ----------
+    source : AutoDesign or Scenario
+        A design of :func:`~adaptive_hinf.design.autodesign`, or a scenario
+        whose controller is of Theorem 1 or 2; its K (as poles), Q, rho,
+        gamma and smoothing terms are where the sliders start.
+
     Attributes
     ----------
     widget : ipywidgets.VBox
@@ -74,6 +86,45 @@ class Tuner:
         The plotted lines (``'y'``, ``'yr'``, ``'e'``, ``'u'``, ``'alpha_hat'``).
     chosen : AutoDesign or None
         The design kept by the button.
+    figure : matplotlib.figure.Figure
+        The figure drawn (tracking, error, control, adaptation; t in s).
+    axes : numpy.ndarray
+        Its 2 x 2 axes.
+
+    Raises
+    ------
+    ImportError
+        Without ipywidgets (the ``interactive`` extra).
+    ValueError
+        For a source that is not an ``AutoDesign`` or a ``Scenario``, or
+        whose controller is not of Theorem 1 or 2; and whatever the first
+        build or run raises (a design that :func:`~adaptive_hinf.assistant.design_from`
+        refuses).
+
+    See Also
+    --------
+    adaptive_hinf.interactive.tuner : makes one.
+    adaptive_hinf.assistant.design_from : builds the design at each change.
+    adaptive_hinf.assistant.design_report : the report it prints.
+
+    Examples
+    --------
+    The tuner draws into a notebook, so its use is shown, not run here:
+
+    >>> import adaptive_hinf as ah
+    >>> t = ah.interactive.Tuner(ah.gallery.scenario("mass_spring_damper"))  # doctest: +SKIP
+    >>> sorted(t.sliders)                                                   # doctest: +SKIP
+    ['delta1', 'delta2', 'gamma', 'pole_scale', 'q0', 'q1', 'rho', 'sigma1', 'sigma2']
+    >>> t.sliders["rho"].value = 0.3          # the loop runs again         # doctest: +SKIP
+    >>> t.message, t.values()["rho"]                                        # doctest: +SKIP
+    ('', 0.3)
+
+    A source that is not a design is refused before anything is drawn:
+
+    >>> ah.interactive.Tuner(42)
+    Traceback (most recent call last):
+    ...
+    ValueError: the tuner takes an AutoDesign or a Scenario, got int
     """
 
     def __init__(self, source: AutoDesign | Scenario) -> None:
@@ -246,12 +297,27 @@ def tuner(source: AutoDesign | Scenario) -> Tuner:
     ValueError
         For a source that is not a design of Theorem 1 or 2.
 
+    See Also
+    --------
+    adaptive_hinf.interactive.Tuner : the object returned.
+    adaptive_hinf.assistant.autodesign : a design to start from.
+    adaptive_hinf.assistant.design_from : builds the design at each change.
+
     Examples
     --------
+    The tuner draws into a notebook, so its use is shown, not run here:
+
     >>> import adaptive_hinf as ah
     >>> t = ah.interactive.tuner(ah.gallery.scenario("mass_spring_damper"))  # doctest: +SKIP
     >>> t.sliders["gamma"].value = 4.0          # the loop runs again   # doctest: +SKIP
     >>> t.design().gamma                                                 # doctest: +SKIP
     4.0
+
+    A source that is not a design is refused before anything is drawn:
+
+    >>> ah.interactive.tuner("mass_spring_damper")
+    Traceback (most recent call last):
+    ...
+    ValueError: the tuner takes an AutoDesign or a Scenario, got str
     """
     return Tuner(source)
