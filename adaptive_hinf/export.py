@@ -597,7 +597,7 @@ def c_compiler() -> str | None:
     -------
     str or None
         The first of ``$CC``, ``'cc'``, ``'gcc'``, ``'clang'`` that
-        :func:`shutil.which` finds, as given (not its full path); None when
+        ``shutil.which`` finds, as given (not its full path); None when
         none is found.
 
     See Also
