@@ -642,7 +642,8 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     reference : control.NonlinearIOSystem
         The reference with its n derivatives (``yr[0..n]``).
     disturbance : control.NonlinearIOSystem, optional
-        The disturbance ``d`` the design is verified with; default none.
+        The disturbance ``d`` the design is verified with (no inputs, one
+        output); default none (``d = 0``).
     u_max : float, optional
         The largest ``|u|`` allowed (units of u); default no limit.
     target : float, optional
@@ -666,11 +667,13 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
         disturbance has an ``amplitude`` parameter, that amplitude in [0, 2
         times its value]; reported in ``report.robustness``.  Default 0 (none).
     seed : int, optional
-        The Monte-Carlo's seed.
+        The Monte-Carlo's seed; default 0.
     name : str, optional
-        The scenario's name.
+        The scenario's name; default ``'autodesign'``.
     pole_scales, q_scales : sequence of float, optional
-        The first grid of the search (``lambda / omega_r`` and ``q``).
+        The first grid of the search (``lambda / omega_r`` and ``q``), each
+        value > 0; default :data:`~adaptive_hinf.assistant.SEARCH_POLE_SCALES`
+        and :data:`~adaptive_hinf.assistant.SEARCH_Q_SCALES`.
 
     Returns
     -------

@@ -467,9 +467,9 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         The weighting matrix P was designed for, n x n symmetric positive
         definite; checked and kept as ``rho`` is.
     delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^{-sigma_i t}``; ``delta_i > 0``,
-        ``sigma_i >= 0``.  Defaults 0.5 and 0.1 (the cart-pendulum values of
-        Sect. 4.1).
+        Smoothing terms ``delta_i e^{-sigma_i t}`` (sigma_i in 1/s);
+        ``delta_i > 0``, ``sigma_i >= 0``.  Defaults 0.5 and 0.1 (the
+        cart-pendulum values of Sect. 4.1).
     smoothing_floor : float, optional
         Lower bound on ``e^{-sigma_i t}``: the smoothing terms are
         ``delta_i max(e^{-sigma_i t}, smoothing_floor)``.  Default 1e-3, reached
