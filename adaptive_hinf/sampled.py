@@ -190,8 +190,10 @@ def sampled_observer(observer: ct.NonlinearIOSystem, dt: float, *,
     Returns
     -------
     control.NonlinearIOSystem
-        Discrete-time, period ``dt``, with the observer's signals, name and
-        parameters; ``substeps`` the number of steps it takes per period.
+        Discrete-time, period ``dt``, with the observer's name, inputs (the
+        measurements and ``u``), outputs and states (``xhat[0..n-1]`` for a
+        high-gain observer) and parameters; its attribute ``substeps`` is the
+        number of steps it takes per period.
 
     Raises
     ------
@@ -731,9 +733,14 @@ def sampled_closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSy
     Returns
     -------
     control.InterconnectedSystem
-        Discrete-time, no inputs; the outputs of :func:`adaptive_hinf.closed_loop`,
-        and with an actuator ``u_held``, the command held over each period
-        (after the actuator's leading static blocks).
+        Discrete-time, no inputs; the outputs of :func:`adaptive_hinf.closed_loop`
+        (``u`` what the plant receives), and with an actuator ``u_cmd`` (the
+        controller's output) and ``u_held``, the command held over each period
+        (after the actuator's leading static blocks).  States: the sampled
+        plant's (``sampled_plant_<block>_<state>``: plant, reference,
+        disturbance, continuous actuator blocks), then the observer's, a
+        controller's own (a baseline's) and the adaptation law's, each
+        prefixed with its block name.
 
     Raises
     ------
