@@ -502,6 +502,7 @@ def design_from(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIO
     K = hurwitz_gain(n, poles)
     A = closed_loop_matrix(K)
     _, B = companion(n)
+    _check_theorem(theorem)
     Qm = as_real_array(Q, "Q")
     Qm = np.diag(Qm) if Qm.ndim == 1 else Qm
     if Qm.shape != (n, n):
@@ -590,6 +591,11 @@ def _integrator() -> str | None:
     return "compiled" if numba_available() else None
 
 
+def _check_theorem(theorem) -> None:
+    if theorem not in (1, 2) or isinstance(theorem, bool):
+        raise ValueError(f"theorem must be 1 or 2, got {theorem!r}")
+
+
 def _check_inputs(plant, bounds, reference, disturbance, u_max, target, T, theorem, x0):
     from .plants import ControlAffinePlant
 
@@ -609,8 +615,7 @@ def _check_inputs(plant, bounds, reference, disturbance, u_max, target, T, theor
     if disturbance is not None and (not isinstance(disturbance, ct.NonlinearIOSystem)
                                     or disturbance.ninputs or disturbance.noutputs != 1):
         raise ValueError("disturbance must be a block without inputs and one output d")
-    if theorem not in (1, 2) or isinstance(theorem, bool):
-        raise ValueError(f"theorem must be 1 or 2, got {theorem!r}")
+    _check_theorem(theorem)
     u_max = None if u_max is None else check_positive(u_max, "u_max")
     target = None if target is None else check_positive(target, "target")
     T = 20.0 if T is None else check_positive(T, "T")
@@ -719,6 +724,9 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     u_max, target, T, X0 = _check_inputs(plant, bounds, reference, disturbance, u_max,
                                          target, T, theorem, x0)
     dt = None if dt is None else check_positive(dt, "dt (sample period)")
+    if isinstance(monte_carlo_runs, bool) or not isinstance(monte_carlo_runs, (int, np.integer)) \
+            or monte_carlo_runs < 0:
+        raise ValueError(f"monte_carlo_runs must be an integer >= 0, got {monte_carlo_runs!r}")
     if disturbance is None:
         disturbance = zero_disturbance()
     omega = reference_bandwidth(reference, T)
@@ -766,9 +774,6 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
                          f"{why}")
     design = _conclude(scenario, metrics, tried, omega, u_max, target, theorem,
                        responses[best])
-    if isinstance(monte_carlo_runs, bool) or not isinstance(monte_carlo_runs, (int, np.integer)) \
-            or monte_carlo_runs < 0:
-        raise ValueError(f"monte_carlo_runs must be an integer >= 0, got {monte_carlo_runs!r}")
     if monte_carlo_runs:
         design.report.robustness = _robustness(design.scenario, int(monte_carlo_runs), seed,
                                                integrator)

@@ -287,3 +287,20 @@ def test_sweeps_and_the_search_do_not_repeat_the_hint():
         res = ah.sweep.monte_carlo(sc, 2, seed=0, T=0.5, progress=False,
                                    perturb={"x0": ah.sweep.Uniform([0.0, 0.0], [0.01, 0.0])})
     assert all("delta1" not in rec["warnings"] for rec in res.records)
+
+
+def test_design_from_refuses_a_theorem_it_does_not_know():
+    task = ah.gallery.scenario("mass_spring_damper")
+    b = task.blocks
+    with pytest.raises(ValueError, match=r"theorem must be 1 or 2, got 3"):
+        ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
+                                 poles=[-2.0, -3.0], theorem=3)
+
+
+def test_autodesign_refuses_bad_monte_carlo_runs_before_searching():
+    """Refused at once (no candidate simulated: the search would take seconds)."""
+    task = ah.gallery.scenario("mass_spring_damper")
+    b = task.blocks
+    with pytest.raises(ValueError, match=r"monte_carlo_runs must be an integer >= 0"):
+        ah.design.autodesign(b["plant"], task.design["bounds"], b["reference"],
+                             monte_carlo_runs=-1, pole_scales=(1.0,), q_scales=(1.0,))
