@@ -294,7 +294,7 @@ def test_design_from_refuses_a_theorem_it_does_not_know():
     b = task.blocks
     with pytest.raises(ValueError, match=r"theorem must be 1 or 2, got 3"):
         ah.assistant.design_from(b["plant"], task.design["bounds"], b["reference"],
-                                 poles=[-2.0, -3.0], theorem=3)
+                                 poles=[-2.0, -3.0], Q=[10.0, 10.0], theorem=3)
 
 
 def test_autodesign_refuses_bad_monte_carlo_runs_before_searching():
