@@ -339,7 +339,11 @@ class Parameter:
                              "than t, X, the math names, and not start with '_'")
         object.__setattr__(self, "default", self.check(self.default))
         if self.range is not None:
-            lo, hi = (float(v) for v in self.range)
+            try:
+                lo, hi = (float(v) for v in self.range)
+            except (TypeError, ValueError):
+                raise ValueError(f"{self.name}: range must be (low, high), two numbers, got "
+                                 f"{self.range!r}") from None
             if not lo <= hi:
                 raise ValueError(f"{self.name}: range must be (low, high) with low <= high, "
                                  f"got {self.range!r}")

@@ -407,3 +407,9 @@ def test_a_plant_with_a_function_of_t_keeps_its_stops_and_pickles():
 def test_a_plant_holding_a_lambda_is_refused_by_pickle_naming_it(build, what):
     with pytest.raises(pickle.PicklingError, match=f"{what}.*lambda.*def at module level"):
         pickle.dumps(build())
+
+
+def test_a_parameter_range_that_is_not_two_numbers_is_refused_by_name():
+    for bad in ((1.0,), (1.0, 2.0, 3.0), ("a", 2.0), (float("nan"), 1.0), 5.0):
+        with pytest.raises(ValueError, match=r"^mass: range must be \(low, high\)"):
+            ah.Parameter("mass", 1.0, range=bad)
