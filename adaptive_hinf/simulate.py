@@ -187,7 +187,31 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     SimulationError
         If the solver stops early or the state becomes non-finite; the message
         names the time and the state.  ``odeint`` stopping early is run again
-        with ``solve_ivp``, whose stop gives the message.
+        with ``solve_ivp``, whose stop gives the message.  Also when the budget
+        ``max_evaluations`` is spent, or the control law divides by zero.
+    ValueError
+        If ``system`` is not a ``control.NonlinearIOSystem`` or has inputs;
+        ``integrator`` is unknown, or ``'odeint'``, ``'numba'`` or
+        ``'compiled'`` is given with another ``method`` or
+        ``solve_ivp_options``; ``timepts`` is not a horizon > 0 nor finite,
+        strictly increasing times (for a discrete-time system: not spaced by
+        its ``dt``); ``initial_state`` has the wrong size or is not finite;
+        ``rtol``, ``atol`` are not positive; ``max_evaluations`` is not an
+        integer >= 1; or ``params`` names a parameter the system does not have.
+
+    Warns
+    -----
+    UserWarning
+        When the loop cannot be fused (python-control's evaluation is used),
+        or compiled (``'numba'``, ``'compiled'``: ``odeint`` is used), and
+        when ``odeint`` stopped and the result is ``solve_ivp``'s.
+
+    See Also
+    --------
+    adaptive_hinf.closed_loop : builds the loops this function runs.
+    adaptive_hinf.initial_state : the full initial state from the blocks' own.
+    adaptive_hinf.tracking_metrics : summary numbers of the response.
+    adaptive_hinf.paper.Scenario.simulate : the same for a configured scenario.
 
     Examples
     --------
@@ -548,7 +572,29 @@ def tracking_error(response: ct.TimeResponseData,
     Returns
     -------
     numpy.ndarray
-        Shape (len(components), number of samples).
+        The error components (in the plant's state units), one row each:
+        shape (len(components), number of samples).
+
+    Raises
+    ------
+    ValueError
+        If ``response`` is not a ``control.TimeResponseData`` of a closed loop
+        of this toolbox (no outputs ``yr[0..n]``), or ``components`` is not a
+        sequence of indices in 0..n-1.
+
+    See Also
+    --------
+    adaptive_hinf.tracking_metrics : summary numbers computed from this error.
+    adaptive_hinf.simulate : the response this function reads.
+    adaptive_hinf.plotting.plot_tracking : draws the error with output and input.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.cart_pendulum_scenario(case=1, rho=1.0)
+    >>> e = ah.tracking_error(s.simulate(T=0.5))
+    >>> e.shape, e[:, 0].round(4).tolist()       # E(0) = X(0) - [yr(0), yr'(0)]
+    ((2, 2001), [0.05, -0.1257])
     """
     if not isinstance(response, ct.TimeResponseData):
         raise ValueError(f"response must be a control.TimeResponseData, got "
@@ -587,6 +633,43 @@ def tracking_metrics(response: ct.TimeResponseData,
     * ``alpha_hat_final``: the final adaptive estimate;
     * ``max_abs_u``: the largest ``|u|``;
     * ``rhs_evaluations`` and ``wall_time_s`` when the response has them.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        A closed-loop response, from :func:`adaptive_hinf.simulate` or
+        :meth:`adaptive_hinf.paper.Scenario.simulate`; it must have the
+        outputs ``u`` and ``alpha_hat``.
+    components : sequence of int, optional
+        Which components of E the error metrics use (default all n); a
+        scenario's ``error_components``.
+
+    Returns
+    -------
+    dict
+        ``{name: float}`` as listed above; the errors in the plant's state
+        units, ``max_abs_u`` in its input unit, ``T`` and ``wall_time_s`` in s.
+
+    Raises
+    ------
+    ValueError
+        As :func:`adaptive_hinf.tracking_error` (not a closed-loop response,
+        bad ``components``), or if the response has no output ``u`` or
+        ``alpha_hat``.
+
+    See Also
+    --------
+    adaptive_hinf.tracking_error : the error these metrics summarise.
+    adaptive_hinf.paper.Scenario.metrics : the same on a scenario's components.
+    adaptive_hinf.sweep.monte_carlo : these metrics over many runs.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.cart_pendulum_scenario(case=1, rho=1.0)
+    >>> m = ah.tracking_metrics(s.simulate(T=0.5), s.error_components)
+    >>> m["T"], sorted(m)[:3]
+    (0.5, ['T', 'alpha_hat_final', 'max_abs_error_last_5s'])
     """
     e = tracking_error(response, components)
     t = np.asarray(response.time)
