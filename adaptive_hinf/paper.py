@@ -82,34 +82,57 @@ GENESIO_TESI_PRINTED_P = np.array([[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [10.0, 0.0,
 class Scenario:
     """A fully configured closed-loop experiment.
 
-    Attributes
+    Built by the factories (:func:`cart_pendulum_scenario`,
+    :func:`genesio_tesi_scenario`, the tasks of :mod:`adaptive_hinf.gallery`),
+    or directly from blocks wired with :func:`adaptive_hinf.closed_loop`.
+    Each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     name : str
         Identifier, e.g. ``'cart_pendulum_case1_rho0.3'``.
     system : control.InterconnectedSystem
         The closed loop (no inputs).
     initial_state : numpy.ndarray
-        Its full state vector at t = 0.
+        Its full state vector at t = 0 (the plant's states first, in the
+        plant's units).
     T : float
         Default horizon (s).
     error_components : tuple of int
         Components of E the metrics are computed on.
     blocks : dict
-        The five blocks by role.
-    design : dict
-        The design values (K, P, Q, rho, r, gamma, ...), for the record.
-    description : str
-        One line saying what the scenario is.
-    recipe : tuple of (str, dict)
+        The five blocks by role (``'plant'``, ``'reference'``,
+        ``'disturbance'``, ``'controller'``, ``'adaptation'``; an
+        ``'actuator'`` if any).
+    design : dict, optional
+        The design values (K, P, Q, rho, r, gamma, ...), for the record;
+        default empty.
+    description : str, optional
+        One line saying what the scenario is; default ``''``.
+    recipe : tuple of (str, dict), optional
         What rebuilds the scenario: the factory as ``'module:function'`` and
         its keyword arguments, plain picklable values (see :meth:`Scenario.rebuild`).
         Studies send the recipe, not the blocks, to worker processes.  A
-        scenario built from blocks has none: studies then send the scenario
-        itself (it pickles) and vary its blocks' parameters and its plant's
-        initial state (:meth:`Scenario.varied`).
-    params : dict
+        scenario built from blocks has none (the default ``('', {})``):
+        studies then send the scenario itself (it pickles) and vary its
+        blocks' parameters and its plant's initial state (:meth:`Scenario.varied`).
+    params : dict, optional
         python-control parameter values (``'<block>.<name>'``) that override
-        the blocks' own in :meth:`Scenario.simulate` (empty: the blocks' own).
+        the blocks' own in :meth:`Scenario.simulate` (default empty: the
+        blocks' own).
+
+    Warns
+    -----
+    adaptive_hinf.DesignHintWarning
+        When the loop is one of Theorem 1 or 2 with a nonzero initial error
+        and ``|s(0)|`` below :data:`SMALL_S_RATIO` times ``delta1``.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : builds one of the paper's scenarios by name.
+    adaptive_hinf.gallery.scenario : builds one of the gallery's tasks by name.
+    adaptive_hinf.closed_loop : wires the blocks into ``system``.
+    adaptive_hinf.sweep.monte_carlo : studies of a scenario.
 
     Examples
     --------
@@ -217,9 +240,35 @@ class Scenario:
                  **solver_options: Any) -> ct.TimeResponseData:
         """Simulate on [0, T] (default ``self.T``) at 2001 uniform samples.
 
-        ``X0`` replaces the plant's initial state (the rest of the loop starts
-        as in ``initial_state``); ``solver_options`` go to
-        :func:`adaptive_hinf.simulate` (``method``, ``rtol``, ``atol``, ...).
+        Parameters
+        ----------
+        T : float, optional
+            Horizon (s); default ``self.T``.
+        X0 : array_like, optional
+            Replaces the plant's initial state (the rest of the loop starts as in
+            ``initial_state``).
+        **solver_options
+            Passed to :func:`adaptive_hinf.simulate` (``method``, ``rtol``,
+            ``atol``, ``integrator``, ``max_evaluations``, ...); ``params``
+            defaults to ``self.params``.
+
+        Returns
+        -------
+        control.TimeResponseData
+            As :func:`adaptive_hinf.simulate` returns it.
+
+        Raises
+        ------
+        ValueError
+            If ``X0`` does not hold the plant's n states (and as
+            :func:`adaptive_hinf.simulate`).
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> r = ah.paper.scenario("cart_pendulum_case1_rho1").simulate(T=0.5, X0=[0.1, 0.0])
+        >>> float(r.time[-1]), float(r.states[0, 0])
+        (0.5, 0.1)
         """
         T = self.T if T is None else T
         x0 = self.initial_state.copy()
@@ -235,14 +284,51 @@ class Scenario:
                         **solver_options)
 
     def metrics(self, response: ct.TimeResponseData) -> dict:
-        """Metrics of a response (see :func:`adaptive_hinf.tracking_metrics`)."""
+        """Metrics of a response on the scenario's ``error_components``.
+
+        Parameters
+        ----------
+        response : control.TimeResponseData
+            A response of this scenario's loop (:meth:`simulate`).
+
+        Returns
+        -------
+        dict
+            See :func:`adaptive_hinf.tracking_metrics`.
+        """
         return tracking_metrics(response, self.error_components)
 
 
 
 def initial_reference(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
-    """The reference block's initial state in ``scenario.initial_state`` and
-    its outputs there (``yr[0..n]`` at t = 0)."""
+    """The reference block's initial state and its outputs at t = 0.
+
+    Parameters
+    ----------
+    scenario : adaptive_hinf.paper.Scenario
+        A scenario whose ``blocks`` hold a ``'reference'`` block.
+
+    Returns
+    -------
+    xr0 : numpy.ndarray
+        The reference block's state in ``scenario.initial_state`` (empty for
+        a reference without states).
+    yr0 : numpy.ndarray
+        Its outputs there, ``[yr, yr', ..., yr^(n)]`` at t = 0 (n + 1 values,
+        in the plant's state units).
+
+    See Also
+    --------
+    adaptive_hinf.paper.initial_sliding_variable : ``s(0)`` from these outputs.
+    adaptive_hinf.initial_state : how the full initial state is assembled.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> xr0, yr0 = ah.paper.initial_reference(ah.paper.scenario("genesio_tesi"))
+    >>> xr0.tolist(), yr0.round(3).tolist()
+    ([0.0, -1.0, 1.0], [0.0, -1.0, 1.0, 1.72])
+    """
     ref = scenario.blocks["reference"]
     labels = list(scenario.system.state_labels)
     xr0 = np.array([scenario.initial_state[labels.index(f"{ref.name}_{lab}")]
@@ -251,10 +337,29 @@ def initial_reference(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
 
 
 def initial_sliding_variable(scenario: Scenario) -> tuple[float, np.ndarray, float] | None:
-    """``(s(0), E(0), delta1)`` of a loop of Theorem 1 or 2: the sliding
-    variable ``B^T P E`` and the tracking error at t = 0 (the plant's state
-    against the reference's outputs at its initial state), and the smoothing
-    ``delta1`` (the scenario's parameters applied); None for another loop.
+    """``(s(0), E(0), delta1)`` of a loop of Theorem 1 or 2.
+
+    The sliding variable ``B^T P E`` and the tracking error at t = 0 (the
+    plant's state against the reference's outputs at its initial state), and
+    the smoothing ``delta1`` (the scenario's parameters applied).
+
+    Parameters
+    ----------
+    scenario : adaptive_hinf.paper.Scenario
+        Any scenario; only a loop whose controller is a
+        :class:`adaptive_hinf.TrackingController` has a sliding variable.
+
+    Returns
+    -------
+    tuple of (float, numpy.ndarray, float) or None
+        ``s(0)``, ``E(0)`` (n values, in the plant's state units) and
+        ``delta1``; None for a loop with another controller or no reference.
+
+    See Also
+    --------
+    adaptive_hinf.paper.initial_reference : the reference outputs used here.
+    adaptive_hinf.paper.SMALL_S_RATIO : the design hint built on ``s(0)``.
+    adaptive_hinf.design.design_report : reports the same quantities.
 
     Examples
     --------
@@ -319,10 +424,35 @@ def _gain(n: int, poles, K, default: np.ndarray) -> tuple[np.ndarray, object, ob
 
 def cart_masses(mean: float = 1.0, amplitude: float = 0.1, frequency: float = 2.0,
                 pole_mass_scale: float = 1.0) -> tuple[TimeLaw, TimeLaw]:
-    """The cart's masses as laws: ``m_c(t) = mean + amplitude sin(frequency t)``
-    and ``m_p(t)`` = ``pole_mass_scale`` times the profile of Sect. 4.1 (kg);
-    the defaults are the paper's (:data:`adaptive_hinf.plants.PAPER_CART_MASS`,
-    :data:`adaptive_hinf.plants.PAPER_POLE_MASS`).
+    """The cart-pendulum's masses as laws of time.
+
+    ``m_c(t) = mean + amplitude sin(frequency t)`` and ``m_p(t)`` =
+    ``pole_mass_scale`` times the profile of Sect. 4.1 (kg); the defaults are
+    the paper's (:data:`adaptive_hinf.plants.PAPER_CART_MASS`,
+    :data:`adaptive_hinf.plants.PAPER_POLE_MASS`).  The values are not
+    checked here (:func:`cart_pendulum_scenario` checks them).
+
+    Parameters
+    ----------
+    mean : float, optional
+        Mean cart mass (kg), default 1.
+    amplitude : float, optional
+        Amplitude of the cart mass's variation (kg), default 0.1.
+    frequency : float, optional
+        Its angular frequency (rad/s), default 2.
+    pole_mass_scale : float, optional
+        Factor on the paper's pole-mass profile, default 1.
+
+    Returns
+    -------
+    cart_mass, pole_mass : adaptive_hinf.TimeLaw
+        ``m_c(t)`` and ``m_p(t)`` (kg), callables of t (s).
+
+    See Also
+    --------
+    adaptive_hinf.cart_pendulum : the plant that takes these laws.
+    adaptive_hinf.paper.cart_pendulum_scenario : the scenario built with them.
+    adaptive_hinf.paper.theorem_theta : ``eta(t)`` made from them.
 
     Examples
     --------
@@ -339,13 +469,30 @@ def cart_masses(mean: float = 1.0, amplitude: float = 0.1, frequency: float = 2.
 
 
 def theorem_theta(plant: ControlAffinePlant) -> Callable[[float], np.ndarray] | None:
-    """theta(t) of the theorems for a plant of the toolbox: its ``theta``
-    attribute, which its family (:class:`adaptive_hinf.PlantFamily`) makes from
-    its parameter values (the cart's ``eta(t) = m_p(t)/(m_c(t) + m_p(t))``,
-    Sect. 4.1; Genesio-Tesi's ``[a(t), b(t), c(t)]``, Sect. 4.2); None for a
-    plant given as plain ``f``, ``g``.  Scenarios keep it as
+    """theta(t) of the theorems for a plant of the toolbox.
+
+    The plant's ``theta`` attribute, which its family
+    (:class:`adaptive_hinf.PlantFamily`) makes from its parameter values (the
+    cart's ``eta(t) = m_p(t)/(m_c(t) + m_p(t))``, Sect. 4.1; Genesio-Tesi's
+    ``[a(t), b(t), c(t)]``, Sect. 4.2).  Scenarios keep it as
     ``design['theta']``, where :func:`adaptive_hinf.certificates.check` finds
     the true alpha of the plant they were built with.
+
+    Parameters
+    ----------
+    plant : adaptive_hinf.ControlAffinePlant
+        A plant block, e.g. from :func:`adaptive_hinf.cart_pendulum`.
+
+    Returns
+    -------
+    callable or None
+        ``theta(t) -> numpy.ndarray`` (t in s); None for a plant given as
+        plain ``f``, ``g``.
+
+    See Also
+    --------
+    adaptive_hinf.certificates.check : uses it for the true alpha.
+    adaptive_hinf.paper.cart_masses : the laws the cart's theta is made from.
 
     Examples
     --------
@@ -435,6 +582,31 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
     initial_state : sequence of 2 floats, optional
         ``X(0) = [x1(0), x2(0)]`` (rad, rad/s), ``|x1(0)| < pi/2``; default
         ``[0.05, 0]``.
+
+    Returns
+    -------
+    Scenario
+        Named ``'cart_pendulum_case<case>_rho<rho>'``, T = 20 s, error
+        component 0; its ``recipe`` rebuilds it (:meth:`Scenario.rebuild`).
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: ``case`` not 1 or 2; ``rho``, ``r``, ``gamma``,
+        ``delta_i``, ``m_max``, ``cart_mass_mean`` or
+        ``disturbance_frequency`` not > 0 (``sigma_i``,
+        ``cart_mass_frequency``, ``pole_mass_scale`` not >= 0,
+        ``smoothing_floor`` not in [0, 1]); both ``poles`` and ``K``, or a K
+        for which A is not Hurwitz; ``|cart_mass_amplitude| >=
+        cart_mass_mean``; ``|x1(0)| >= pi/2``; a P that is not 2 x 2 or for
+        which (6) fails.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : the paper's four cart-pendulum cases by name.
+    adaptive_hinf.paper.genesio_tesi_scenario : Theorem 2, Sect. 4.2.
+    adaptive_hinf.hinf_controller : the controller of Theorem 1.
+    adaptive_hinf.sweep.grid : studies over these keywords.
 
     Examples
     --------
@@ -557,8 +729,8 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         ``'lyapunov'`` (default): P solves ``A^T P + P A = -W``.
         ``'paper'``: the matrix printed in Sect. 4.2, which is not symmetric.
         Or any 3 x 3 matrix.
-    validate : bool
-        Refuse (``ValueError`` naming the failed check) a P for which
+    validate : bool, optional
+        Default True: refuse (``ValueError`` naming the failed check) a P for which
         ``P = P^T > 0, A^T P + P A < 0`` fails.  With ``False`` the scenario
         is built anyway, with a warning, so that its behaviour can be shown.
     strict : bool, optional
@@ -583,6 +755,32 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
     initial_state, drive_initial_state : sequences of 3 floats, optional
         The response's ``y(0)`` (default ``[-2, 2, -2]``) and the drive's
         ``x(0)`` (default ``[0, -1, 1]``).
+
+    Returns
+    -------
+    Scenario
+        Named ``'genesio_tesi'`` (``P = 'lyapunov'``), ``'genesio_tesi_paper_P'``
+        or ``'genesio_tesi_given_P'``; T = 60 s, error components (0, 1, 2).
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range (as
+        :func:`cart_pendulum_scenario`); ``theta_*`` not 3 finite values or a
+        negative ``theta_frequency``; a P or W that is not 3 x 3, or W with a
+        P other than ``'lyapunov'``; a P failing the Theorem 2 check while
+        ``validate`` is True.
+
+    Warns
+    -----
+    UserWarning
+        With ``validate=False``, when P fails the Theorem 2 check.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : the paper's two Genesio-Tesi scenarios by name.
+    adaptive_hinf.paper.cart_pendulum_scenario : Theorem 1, Sect. 4.1.
+    adaptive_hinf.adaptive_controller : the controller of Theorem 2.
 
     Examples
     --------
@@ -693,8 +891,34 @@ SCENARIOS: dict[str, Callable[[], Scenario]] = {
 
 
 def scenario(name: str) -> Scenario:
-    """Build one of :data:`SCENARIOS` by name (the paper-P Genesio-Tesi
-    scenario is built without its warning).
+    """Build one of :data:`SCENARIOS` by name.
+
+    The paper-P Genesio-Tesi scenario is built without its warning (its P
+    fails the Theorem 2 check, as the paper prints it).
+
+    Parameters
+    ----------
+    name : str
+        One of ``list(SCENARIOS)``: ``'cart_pendulum_case1_rho1'``,
+        ``'cart_pendulum_case1_rho0.3'``, ``'cart_pendulum_case2_rho1'``,
+        ``'cart_pendulum_case2_rho0.3'``, ``'genesio_tesi'``,
+        ``'genesio_tesi_paper_P'``.
+
+    Returns
+    -------
+    Scenario
+        A new scenario, with the paper's values.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not one of :data:`SCENARIOS`.
+
+    See Also
+    --------
+    adaptive_hinf.paper.cart_pendulum_scenario : the cart-pendulum's factory.
+    adaptive_hinf.paper.genesio_tesi_scenario : the Genesio-Tesi factory.
+    adaptive_hinf.gallery.scenario : the same for the gallery's tasks.
 
     Examples
     --------
