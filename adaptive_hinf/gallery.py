@@ -231,27 +231,53 @@ def mass_spring_damper_task(
 
     Parameters
     ----------
-    rho, r : float, optional
-        Attenuation level and H-infinity gain; ``r = rho^2`` unless given.
+    rho : float, optional
+        Attenuation level of (8), > 0; default 0.5.
     Q : float or sequence, optional
-        Weight of (6): a number (times I), n diagonal weights or an n x n
-        matrix.  It sets the size of P and so of ``s = B^T P E`` against the
-        smoothing terms, and the roots of the sliding surface ``s = 0``.
+        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
+        symmetric positive definite matrix; default ``10 I``.  It sets the size
+        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
+        of the sliding surface ``s = 0``.
+    r : float, optional
+        H-infinity gain of (8), > 0; default ``rho^2``.
     gamma : float, optional
-        Adaptation gain of (10).
-    delta1, sigma1, delta2, sigma2, smoothing_floor, strict : optional
-        Smoothing of the control law (see :func:`adaptive_hinf.hinf_controller`).
-    poles : sequence, optional
-        Eigenvalues of ``A = Lambda - B K^T`` (K by pole placement).
+        Adaptation gain of (10), > 0; default 2.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
+        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
+    poles : sequence of 2 complex, optional
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
+        real part < 0; default ``(-2, -3)``.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
+        :func:`adaptive_hinf.hinf_controller`).
+    strict : bool, optional
+        The paper's control law exactly, without the floor; default False.
     T : float, optional
-        Default horizon (s).
-    x0 : sequence, optional
-        Initial plant state.
+        Default horizon (s), > 0; default 20.
+    x0 : sequence of 2 float, optional
+        ``[x1(0), x2(0)]`` (m, m/s), the mass's position and velocity;
+        default ``(0.05, 0)``.
 
     Returns
     -------
     Scenario
-        Named ``'mass_spring_damper'``.
+        Named ``'mass_spring_damper'``, error component 0; ``design['units']`` holds the
+        output's and the input's units, ``design['box']`` the operating box.
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range, ``poles`` not 2
+        numbers, a Q that is not symmetric positive definite, ``x0`` not 2
+        finite numbers, ``T`` not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.mass_spring_damper : the plant block.
+    adaptive_hinf.mass_spring_damper_bounds : the bounds the controller uses.
+    adaptive_hinf.gallery.scenario : builds a task by name.
+    adaptive_hinf.paper.cart_pendulum_scenario : Theorem 1 on the paper's plant.
 
     Examples
     --------
@@ -288,7 +314,55 @@ def van_der_pol_task(
     ``mu(t) = 1 + 0.3 sin 0.2t``); bounds
     :func:`~adaptive_hinf.van_der_pol_bounds` (``theta = mu(t)``);
     disturbance ``d = 0.2 sin 2t``; Q = 100 I; box ``|x1| <= 3``, ``|x2| <= 4``.
-    Parameters as :func:`mass_spring_damper_task`.
+
+    Parameters
+    ----------
+    rho : float, optional
+        Attenuation level of (8), > 0; default 0.5.
+    Q : float or sequence, optional
+        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
+        symmetric positive definite matrix; default ``100 I``.  It sets the size
+        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
+        of the sliding surface ``s = 0``.
+    r : float, optional
+        H-infinity gain of (8), > 0; default ``rho^2``.
+    gamma : float, optional
+        Adaptation gain of (10), > 0; default 1.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
+        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
+    poles : sequence of 2 complex, optional
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
+        real part < 0; default ``(-2, -3)``.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
+        :func:`adaptive_hinf.hinf_controller`).
+    strict : bool, optional
+        The paper's control law exactly, without the floor; default False.
+    T : float, optional
+        Default horizon (s), > 0; default 20.
+    x0 : sequence of 2 float, optional
+        ``[x1(0), x2(0)]`` (V, V/s); default ``(2, 0)``.
+
+    Returns
+    -------
+    Scenario
+        Named ``'van_der_pol'``, error component 0; ``design['units']`` holds the
+        output's and the input's units, ``design['box']`` the operating box.
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range, ``poles`` not 2
+        numbers, a Q that is not symmetric positive definite, ``x0`` not 2
+        finite numbers, ``T`` not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.van_der_pol : the plant block.
+    adaptive_hinf.van_der_pol_bounds : the bounds the controller uses.
+    adaptive_hinf.gallery.scenario : builds a task by name.
+    adaptive_hinf.paper.cart_pendulum_scenario : Theorem 1 on the paper's plant.
 
     Examples
     --------
@@ -322,7 +396,56 @@ def duffing_holmes_task(
     q = 0.3, omega = 1: chaotic without control); bounds
     :func:`~adaptive_hinf.duffing_holmes_bounds` (``theta(t) = [p1, p2,
     q cos t]``); disturbance ``d = 0.1 sin 2t``; Q = 10 I; box ``|x1| <= 2``,
-    ``|x2| <= 2``.  Parameters as :func:`mass_spring_damper_task`.
+    ``|x2| <= 2``.
+
+    Parameters
+    ----------
+    rho : float, optional
+        Attenuation level of (8), > 0; default 0.5.
+    Q : float or sequence, optional
+        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
+        symmetric positive definite matrix; default ``10 I``.  It sets the size
+        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
+        of the sliding surface ``s = 0``.
+    r : float, optional
+        H-infinity gain of (8), > 0; default ``rho^2``.
+    gamma : float, optional
+        Adaptation gain of (10), > 0; default 1.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
+        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
+    poles : sequence of 2 complex, optional
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
+        real part < 0; default ``(-2, -3)``.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
+        :func:`adaptive_hinf.hinf_controller`).
+    strict : bool, optional
+        The paper's control law exactly, without the floor; default False.
+    T : float, optional
+        Default horizon (s), > 0; default 20.
+    x0 : sequence of 2 float, optional
+        ``[x1(0), x2(0)]`` (dimensionless); default ``(1, 0)``.
+
+    Returns
+    -------
+    Scenario
+        Named ``'duffing_holmes'``, error component 0; ``design['units']`` holds the
+        output's and the input's units, ``design['box']`` the operating box.
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range, ``poles`` not 2
+        numbers, a Q that is not symmetric positive definite, ``x0`` not 2
+        finite numbers, ``T`` not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.duffing_holmes : the plant block.
+    adaptive_hinf.duffing_holmes_bounds : the bounds the controller uses.
+    adaptive_hinf.gallery.scenario : builds a task by name.
+    adaptive_hinf.paper.cart_pendulum_scenario : Theorem 1 on the paper's plant.
 
     Examples
     --------
@@ -360,6 +483,56 @@ def magnetic_levitation_task(
     ``x1r = -(0.05 + 0.005 sin t)`` m (gap 45 to 55 mm); no disturbance;
     Q = 10^4 I; box: gap 30 to 80 mm, ``|y'| <= 0.2`` m/s.  Parameters as
     :func:`mass_spring_damper_task`.
+
+    Parameters
+    ----------
+    rho : float, optional
+        Attenuation level of (8), > 0; default 0.5.
+    Q : float or sequence, optional
+        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
+        symmetric positive definite matrix; default ``10000 I``.  It sets the size
+        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
+        of the sliding surface ``s = 0``.
+    r : float, optional
+        H-infinity gain of (8), > 0; default ``rho^2``.
+    gamma : float, optional
+        Adaptation gain of (10), > 0; default 1.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
+        > 0, ``sigma_i`` >= 0; default 0.05, 0.3, 0.05, 0.3.
+    poles : sequence of 2 complex, optional
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
+        real part < 0; default ``(-4, -5)``.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
+        :func:`adaptive_hinf.hinf_controller`).
+    strict : bool, optional
+        The paper's control law exactly, without the floor; default False.
+    T : float, optional
+        Default horizon (s), > 0; default 20.
+    x0 : sequence of 2 float, optional
+        ``[x1(0), x2(0)]``: the elevation (m, minus the gap under the coil)
+        and its rate (m/s); default ``(-0.055, 0)``, a gap of 55 mm.
+
+    Returns
+    -------
+    Scenario
+        Named ``'magnetic_levitation'``, error component 0; ``design['units']`` holds the
+        output's and the input's units, ``design['box']`` the operating box.
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range, ``poles`` not 2
+        numbers, a Q that is not symmetric positive definite, ``x0`` not 2
+        finite numbers, ``T`` not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.magnetic_levitation : the plant block.
+    adaptive_hinf.magnetic_levitation_bounds : the bounds the controller uses.
+    adaptive_hinf.gallery.scenario : builds a task by name.
+    adaptive_hinf.paper.cart_pendulum_scenario : Theorem 1 on the paper's plant.
 
     Examples
     --------
@@ -401,7 +574,56 @@ def flexible_joint_task(
     mapped to ``Z(0)`` by :meth:`~adaptive_hinf.TransformedPlant.from_physical`
     (``Scenario.simulate(X0=...)`` takes Z: map a physical state first);
     box ``|z1| <= 1``, ``|z2| <= 1.5``, ``|z3| <= 6``, ``|z4| <= 25``.
-    Parameters as :func:`mass_spring_damper_task`.
+
+    Parameters
+    ----------
+    rho : float, optional
+        Attenuation level of (8), > 0; default 0.5.
+    Q : float or sequence, optional
+        Weight of (6): a number (times I), 4 diagonal weights or a 4 x 4
+        symmetric positive definite matrix; default ``diag(27, 9, 3, 1)``.  It sets the size
+        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
+        of the sliding surface ``s = 0``.
+    r : float, optional
+        H-infinity gain of (8), > 0; default ``rho^2``.
+    gamma : float, optional
+        Adaptation gain of (10), > 0; default 1.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
+        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
+    poles : sequence of 4 complex, optional
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
+        real part < 0; default ``(-1.5, -2, -2.5, -3)``.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
+        :func:`adaptive_hinf.hinf_controller`).
+    strict : bool, optional
+        The paper's control law exactly, without the floor; default False.
+    T : float, optional
+        Default horizon (s), > 0; default 20.
+    x0 : sequence of 4 float, optional
+        The *physical* initial state ``[q1, q1', q2, q2']`` (rad, rad/s,
+        rad, rad/s), mapped to ``Z(0)``; default ``(0.1, 0, 0.1, 0)``.
+
+    Returns
+    -------
+    Scenario
+        Named ``'flexible_joint'``, error component 0; ``design['units']`` holds the
+        output's and the input's units, ``design['box']`` the operating box.
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range, ``poles`` not 4
+        numbers, a Q that is not symmetric positive definite, ``x0`` not 4
+        finite numbers, ``T`` not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.flexible_joint : the plant block.
+    adaptive_hinf.flexible_joint_bounds : the bounds the controller uses.
+    adaptive_hinf.gallery.scenario : builds a task by name.
+    adaptive_hinf.paper.cart_pendulum_scenario : Theorem 1 on the paper's plant.
 
     Examples
     --------
@@ -451,20 +673,42 @@ def chaotic_gyro_task(
     Parameters
     ----------
     gamma : float, optional
-        Adaptation gain ``gamma_a`` of (20).
-    delta1, sigma1, delta2, sigma2, smoothing_floor, strict : optional
-        Smoothing of the control law.
-    poles : sequence, optional
-        Eigenvalues of ``A = Lambda - B K^T``.
+        Adaptation gain ``gamma_a`` of (20), > 0; default 0.5.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
+        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
+    poles : sequence of 2 complex, optional
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s), real part < 0; default
+        ``(-2, -3)``.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
+        :func:`adaptive_hinf.adaptive_controller`).
+    strict : bool, optional
+        The paper's control law exactly, without the floor; default False.
     T : float, optional
-        Default horizon (s).
-    x0, drive_x0 : sequence, optional
-        Initial states of the response and of the drive.
+        Default horizon (s), > 0; default 30.
+    x0, drive_x0 : sequence of 2 float, optional
+        Initial states ``[angle, rate]`` (rad, rad/s) of the response and of
+        the drive; default ``(-1, 1)`` and ``(1, -1)``.
 
     Returns
     -------
     Scenario
         Named ``'chaotic_gyro'``; error components (0, 1).
+
+    Raises
+    ------
+    ValueError
+        Naming the quantity: a design value out of range, ``poles`` not 2
+        numbers with negative real part, ``x0`` or ``drive_x0`` not 2 finite
+        numbers, ``T`` not > 0.
+
+    See Also
+    --------
+    adaptive_hinf.chaotic_gyro : the plant block (and the drive's dynamics).
+    adaptive_hinf.chaotic_gyro_bounds : the bounds the controller uses.
+    adaptive_hinf.paper.genesio_tesi_scenario : Theorem 2 on the paper's plant.
+    adaptive_hinf.gallery.scenario : builds a task by name.
 
     Examples
     --------
@@ -528,6 +772,36 @@ SCENARIOS: dict[str, Callable[..., Scenario]] = {
 
 def scenario(name: str, **design: Any) -> Scenario:
     """Build one of :data:`SCENARIOS` by name, with optional design values.
+
+    Parameters
+    ----------
+    name : str
+        One of ``list(SCENARIOS)``: ``'mass_spring_damper'``,
+        ``'van_der_pol'``, ``'duffing_holmes'``, ``'magnetic_levitation'``,
+        ``'flexible_joint'``, ``'chaotic_gyro'``.
+    **design
+        Keywords of the task's factory (e.g. ``rho``, ``gamma``, ``poles``,
+        ``T``, ``x0``: see :func:`mass_spring_damper_task`,
+        :func:`chaotic_gyro_task`).
+
+    Returns
+    -------
+    adaptive_hinf.paper.Scenario
+        The task, its ``recipe`` naming the factory and the values.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not one of :data:`SCENARIOS`, or the factory refuses a
+        design value.
+    TypeError
+        If ``design`` names a keyword the factory does not take.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : the same for the paper's scenarios.
+    adaptive_hinf.gallery.mass_spring_damper_task : one of the factories.
+    adaptive_hinf.sweep.grid : studies over the design values.
 
     Examples
     --------
