@@ -113,7 +113,26 @@ class Uniform:
     """Uniform distribution on ``[low, high]``, element by element.
 
     Called with a :class:`numpy.random.Generator`, returns a float (scalar
-    bounds) or an array of the bounds' shape.
+    bounds) or an array of the bounds' shape.  The bounds are stored as plain
+    floats or lists, so the distribution pickles and prints readably.
+
+    Parameters
+    ----------
+    low, high : float or sequence of float
+        Finite bounds of the same shape, ``high >= low``, in the units of the
+        quantity drawn.
+
+    Raises
+    ------
+    ValueError
+        If a bound is not a finite number or sequence of numbers, the shapes
+        differ, or ``high < low`` somewhere.
+
+    See Also
+    --------
+    adaptive_hinf.sweep.Normal : a normal distribution, optionally clipped.
+    adaptive_hinf.sweep.monte_carlo : draws the quantities from such tables.
+    adaptive_hinf.sweep.DEFAULT_PERTURBATIONS : the default tables.
 
     Examples
     --------
@@ -149,6 +168,29 @@ class Uniform:
 class Normal:
     """Normal distribution with ``mean`` and standard deviation ``std``,
     element by element, optionally clipped to ``[low, high]``.
+
+    Called with a :class:`numpy.random.Generator`, returns a float or an array
+    of the broadcast shape of ``mean`` and ``std``.
+
+    Parameters
+    ----------
+    mean : float or sequence of float
+        Mean, in the units of the quantity drawn.
+    std : float or sequence of float
+        Standard deviation, >= 0, broadcasting with ``mean``.
+    low, high : float or sequence of float, optional
+        Bounds the draws are clipped to; default none.
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite, ``std < 0``, or ``mean`` and ``std`` do not
+        broadcast.
+
+    See Also
+    --------
+    adaptive_hinf.sweep.Uniform : a uniform distribution.
+    adaptive_hinf.sweep.monte_carlo : draws the quantities from such tables.
 
     Examples
     --------
@@ -288,6 +330,19 @@ def register_family(factory: str, perturbations: dict, design_set: Callable | No
         in the worker with the factory's keyword values, the horizon and the
         response (None when the run failed).  A module-level function, so that
         it pickles.  Default: keep the family's check, if it has one.
+
+    Raises
+    ------
+    ValueError
+        If ``factory`` is not ``'module:function'`` naming an importable
+        callable, ``perturbations`` is not a dict of its keywords, or
+        ``design_set`` is not callable.
+
+    See Also
+    --------
+    adaptive_hinf.sweep.monte_carlo : uses the registered table by default.
+    adaptive_hinf.sweep.DEFAULT_PERTURBATIONS : the tables, by factory.
+    adaptive_hinf.register_family : registers a plant family (not a scenario family).
 
     Examples
     --------
@@ -536,9 +591,13 @@ def _plain(value):
 class SweepResult:
     """The records of a :func:`monte_carlo` or :func:`grid` sweep.
 
-    Attributes
+    Made by the sweeps (not meant to be built by hand); each parameter is kept
+    as the attribute of the same name.
+
+    Parameters
     ----------
     kind : {'monte_carlo', 'grid'}
+        Which sweep made it.
     scenario : str
         The scenario's name.
     factory : str
@@ -558,17 +617,25 @@ class SweepResult:
     errors : numpy.ndarray
         Tracking error ``E`` of every run on ``time``, shape (runs,
         components, samples); NaN for failed runs.
-    seed : int or None
-        The Monte-Carlo seed.
-    T : float
-        The horizon (s).
-    integrator : str or None
-        The runs' integrator (``simulate``'s ``integrator``; None: its default).
+    seed : int or None, optional
+        The Monte-Carlo seed (None for a grid, the default).
+    T : float, optional
+        The horizon (s); default NaN.
+    integrator : str or None, optional
+        The runs' integrator (``simulate``'s ``integrator``; None, the
+        default: its default).
+
+    See Also
+    --------
+    adaptive_hinf.sweep.monte_carlo : the Monte-Carlo sweep.
+    adaptive_hinf.sweep.grid : the grid sweep.
+    adaptive_hinf.plotting.plot_error_envelope : the errors over the runs.
+    adaptive_hinf.plotting.plot_metric_histograms : the metrics over the runs.
 
     Examples
     --------
     >>> import adaptive_hinf as ah
-    >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5, 2.0]}, T=2.0,
+    >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5, 2.0]}, T=0.5,
     ...                     progress=False)
     >>> [r["gamma"] for r in res.records], res.errors.shape
     ([0.5, 2.0], (2, 1, 201))
@@ -584,7 +651,7 @@ class SweepResult:
     seed: int | None = None
     T: float = math.nan
     integrator: str | None = None
-    _columns: list = field(default_factory=list, repr=False)
+    _columns: list = field(default_factory=list, repr=False, init=False)
 
     def __len__(self) -> int:
         return len(self.records)
@@ -604,7 +671,7 @@ class SweepResult:
         --------
         >>> import adaptive_hinf as ah
         >>> res = ah.sweep.grid("genesio_tesi", {"poles": [[-1, -2, -3], [1, -2, -3]]},
-        ...                     T=1.0, progress=False)
+        ...                     T=0.5, progress=False)
         >>> res.counts()["infeasible"]
         1
         """
@@ -622,7 +689,7 @@ class SweepResult:
         --------
         >>> import adaptive_hinf as ah
         >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5, 2.0]},
-        ...                     T=2.0, progress=False)
+        ...                     T=0.5, progress=False)
         >>> res.column("gamma")
         array([0.5, 2. ])
         """
@@ -643,7 +710,7 @@ class SweepResult:
         Examples
         --------
         >>> import adaptive_hinf as ah
-        >>> res = ah.sweep.monte_carlo("cart_pendulum_case1_rho1", 1, seed=0, T=1.0,
+        >>> res = ah.sweep.monte_carlo("cart_pendulum_case1_rho1", 1, seed=0, T=0.5,
         ...                            progress=False)
         >>> [k for k in res.rows()[0] if k.startswith("initial_state")]
         ['initial_state[0]', 'initial_state[1]']
@@ -673,7 +740,7 @@ class SweepResult:
         --------
         >>> import adaptive_hinf as ah
         >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5, 2.0]},
-        ...                     T=2.0, progress=False)
+        ...                     T=0.5, progress=False)
         >>> res.to_pandas()["gamma"].tolist()
         [0.5, 2.0]
         """
@@ -691,7 +758,7 @@ class SweepResult:
         --------
         >>> import tempfile, pathlib
         >>> import adaptive_hinf as ah
-        >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5]}, T=1.0,
+        >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5]}, T=0.5,
         ...                     progress=False)
         >>> p = res.to_csv(pathlib.Path(tempfile.mkdtemp()) / "sweep.csv")
         >>> p.read_text().splitlines()[0].split(",")[:2]
@@ -728,7 +795,7 @@ class SweepResult:
         --------
         >>> import adaptive_hinf as ah
         >>> res = ah.sweep.grid("cart_pendulum_case1_rho1", {"gamma": [0.5, 2.0]},
-        ...                     T=2.0, progress=False)
+        ...                     T=0.5, progress=False)
         >>> sorted(res.summary((0.5,))["max_abs_u"])
         [0.5]
         """
@@ -753,6 +820,18 @@ class SweepInterrupted(RuntimeError):
 
     The finished runs are kept: in the file given as ``out`` and in
     ``result``; the message says how to run the rest.
+
+    Parameters
+    ----------
+    message : str
+        What broke, and how to run the rest (``resume=True``).
+    result : SweepResult
+        The runs finished before the executor broke; kept as ``result``.
+
+    See Also
+    --------
+    adaptive_hinf.sweep.monte_carlo : the sweeps that raise it (``executor=``).
+    adaptive_hinf.sweep.grid : the same for grids.
 
     Examples
     --------
@@ -1052,11 +1131,40 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
     Returns
     -------
     SweepResult
+        ``n`` records in run order, the drawn quantities in ``parameters``,
+        and the tracking error of every run on a common grid of
+        :data:`ERROR_SAMPLES` samples.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: ``scenario`` unknown or neither a recipe nor a
+        loop; ``n`` or ``max_evaluations`` not an integer >= 1; ``seed`` not
+        an integer >= 0; ``T`` not a finite horizon > 0; both ``executor``
+        and ``workers``, or either of the wrong type; ``engine`` or
+        ``integrator`` unknown or incompatible; ``perturb`` naming no keyword
+        of the factory or a distribution giving a value of the wrong shape, or
+        no default table for the family; ``resume`` without ``out``, ``out``
+        an existing file without ``resume``, or a file of another sweep.
+    SweepInterrupted
+        If ``executor`` breaks; the finished records are kept.
+
+    Warns
+    -----
+    UserWarning
+        With ``engine='ensemble'`` when numba is not installed.
+
+    See Also
+    --------
+    adaptive_hinf.sweep.grid : one run per combination of design values.
+    adaptive_hinf.sweep.register_family : default perturbations of a family.
+    adaptive_hinf.plotting.plot_error_envelope : draws the result's errors.
+    adaptive_hinf.plotting.plot_metric_histograms : draws its metrics.
 
     Examples
     --------
     >>> import adaptive_hinf as ah
-    >>> res = ah.sweep.monte_carlo("cart_pendulum_case1_rho0.3", 4, seed=1, T=2.0,
+    >>> res = ah.sweep.monte_carlo("cart_pendulum_case1_rho0.3", 4, seed=1, T=0.5,
     ...                            progress=False)
     >>> res.counts()["runs"], res.errors.shape
     (4, (4, 1, 201))
@@ -1109,19 +1217,55 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
         runs go through ``itertools.product`` of the sequences, the last name
         varying fastest.  A combination the factory refuses (e.g. (6) or the
         Hurwitz test fails) is recorded as infeasible with the reason.
-    executor, workers, progress, T, out, resume, max_evaluations, integrator, engine
-        As for :func:`monte_carlo`.
+    executor : concurrent.futures.Executor, optional
+        Runs the simulations; as for :func:`monte_carlo`.
+    workers : int, optional
+        The toolbox's own pool of this many processes; as for
+        :func:`monte_carlo`.  Default (neither): in this process.
+    progress : bool, optional
+        A tqdm progress bar when tqdm is installed; default True.
+    T : float, optional
+        Horizon (s); default the scenario's.
+    out : str or os.PathLike, optional
+        A JSON-lines file receiving each record as its run finishes.
+    resume : bool, optional
+        Run only the runs missing in ``out``; default False.
+    max_evaluations : int, optional
+        Budget of right-hand-side evaluations of each run; default 200,000.
+    integrator : str, optional
+        The integrator of every run (:func:`adaptive_hinf.simulate`'s);
+        default its default.
+    engine : {'auto', 'ensemble', 'pool'}, optional
+        How the runs execute (see :func:`monte_carlo`); default ``'auto'``.
 
     Returns
     -------
     SweepResult
+        One record per combination, in ``itertools.product`` order, the
+        gridded names in ``parameters``; infeasible combinations recorded
+        with ``feasible=False`` and the reason in ``message``.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: ``values`` empty, naming no keyword of the
+        factory, or with an empty sequence; and as :func:`monte_carlo`
+        (``T``, ``executor``, ``workers``, ``engine``, ``out``, ``resume``).
+    SweepInterrupted
+        If ``executor`` breaks; the finished records are kept.
+
+    See Also
+    --------
+    adaptive_hinf.sweep.monte_carlo : runs with the uncertain quantities drawn.
+    adaptive_hinf.plotting.plot_grid_heatmap : draws one metric over two names.
+    adaptive_hinf.baselines.compare : a grid over controllers and conditions.
 
     Examples
     --------
     >>> import adaptive_hinf as ah
     >>> res = ah.sweep.grid("cart_pendulum_case1_rho1",
     ...                     {"rho": [0.3, 1.0], "poles": [[-1 + 1j, -1 - 1j], [-3, -4]]},
-    ...                     T=2.0, progress=False)
+    ...                     T=0.5, progress=False)
     >>> [r["feasible"] for r in res.records]
     [True, False, True, False]
     >>> res.records[1]["message"][:60]
