@@ -96,17 +96,49 @@ def _singular(what: str) -> Callable:
 class BaselineController(ct.NonlinearIOSystem):
     """A baseline controller block (made by the factories of this module).
 
-    Attributes
+    A ``control.NonlinearIOSystem`` with the signals of the theorems'
+    controllers: inputs ``x[0..n-1]``, ``yr[0..n]``, ``alpha_hat``; outputs
+    ``u``, ``s``, ``phi_s_norm``.  Build it with the factories, not directly.
+
+    Parameters
     ----------
     kind : str
         ``'certainty_equivalence'``, ``'sliding_mode'``,
-        ``'feedback_linearizing'`` or ``'linear_hinf'``.
+        ``'feedback_linearizing'`` or ``'linear_hinf'``; kept as ``kind``.
+    code : BlockCode
+        The block's generated arithmetic (private to the toolbox).
     order : int
-        n, the plant's order.
+        n, the plant's order; kept as ``order``.
     design : dict
-        The design values (K, P, gains), for the record.
+        The design values (K, P, gains), for the record; kept as ``design``.
+    name : str
+        Block name.
+    params : dict
+        The block's python-control parameters (``'<name>.<parameter>'``).
+    states : list of str, optional
+        State names (default none: a static block).
+
+    Attributes
+    ----------
     tracking_controller : bool
         True: :func:`adaptive_hinf.closed_loop` takes the block as a controller.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.sliding_mode_controller : one of the factories.
+    adaptive_hinf.baselines.certainty_equivalence_controller : another one.
+    adaptive_hinf.TrackingController : the theorems' controllers.
+    adaptive_hinf.closed_loop : wires it into a loop.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ctrl = ah.baselines.feedback_linearizing_controller(
+    ...     ah.cart_pendulum(cart_mass=1.0, pole_mass=0.3), [2, 2])
+    >>> isinstance(ctrl, ah.baselines.BaselineController), ctrl.kind, ctrl.order
+    (True, 'feedback_linearizing', 2)
+    >>> ctrl.output_labels
+    ['u', 's', 'phi_s_norm']
     """
 
     tracking_controller = True
@@ -165,18 +197,33 @@ class Regressor:
     that ``V = h sigma^2 / 2 + (theta_hat - theta)^T Gamma^{-1}
     (theta_hat - theta) / 2`` decreases under ``theta_hat' = -Gamma Y^T sigma``.
 
-    Attributes
+    Parameters
     ----------
     function : callable
-        ``function(X, v, sigma) -> (Y0, Y)``.
+        ``function(X, v, sigma) -> (Y0, Y)``, with X the plant's state, v the
+        signal of the module docstring and ``sigma = s / p_n``; a
+        module-level function (or a ``functools.partial`` of one), so that it
+        pickles.
     n_params : int
-        p.
+        p, the number of unknown parameters, >= 1.
     order : int
-        n, the plant's order.
-    names : tuple of str
-        What each parameter is, for the record.
-    description : str
-        Where the parametrisation comes from.
+        n, the plant's order, >= 1.
+    names : tuple of str, optional
+        What each parameter is, for the record; default empty.
+    description : str, optional
+        Where the parametrisation comes from; default ``''``.
+
+    Raises
+    ------
+    ValueError
+        If ``function`` is not callable, or ``n_params`` or ``order`` is not
+        an integer >= 1.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.cart_pendulum_regressor : the cart-pendulum's.
+    adaptive_hinf.baselines.genesio_tesi_regressor : Genesio-Tesi's.
+    adaptive_hinf.baselines.certainty_equivalence_controller : its user.
 
     Examples
     --------
@@ -233,6 +280,29 @@ def cart_pendulum_regressor(*, length: float = 0.3, gravity: float = 9.8) -> Reg
     ``tau = Y a_hat - K_D s``, ``a_hat' = -Gamma Y^T s``; the term
     ``-h' sigma/2`` in Y is what their skew-symmetry argument supplies there.)
 
+    Parameters
+    ----------
+    length : float, optional
+        ``l``, half the pole's length (m), > 0; default 0.3 (Sect. 4.1).
+    gravity : float, optional
+        ``g0`` (m/s^2), > 0; default 9.8.
+
+    Returns
+    -------
+    Regressor
+        ``n_params = 2`` (``theta = [m_c + m_p, m_p]``, kg), ``order = 2``.
+
+    Raises
+    ------
+    ValueError
+        If ``length`` or ``gravity`` is not a finite number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.certainty_equivalence_controller : uses it.
+    adaptive_hinf.baselines.genesio_tesi_regressor : the other plant's.
+    adaptive_hinf.cart_pendulum : the plant (26).
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -258,6 +328,17 @@ def genesio_tesi_regressor() -> Regressor:
     """The Genesio-Tesi response (29) linear in ``theta = [a, b, c]``:
     ``y3' = -theta^T X + y1^2 + u + d`` (``h = 1``), so ``Y0 = v - y1^2`` and
     ``Y = X``.
+
+    Returns
+    -------
+    Regressor
+        ``n_params = 3``, ``order = 3``.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.certainty_equivalence_controller : uses it.
+    adaptive_hinf.baselines.cart_pendulum_regressor : the other plant's.
+    adaptive_hinf.genesio_tesi : the plant (29).
 
     Examples
     --------
@@ -317,6 +398,19 @@ def certainty_equivalence_controller(regressor: Regressor, P: ArrayLike, *, kd: 
         States ``theta_hat[0..p-1]``; outputs ``u``, ``s``, and
         ``phi_s_norm = ||Y|| |sigma|`` (for the record: no adaptation law
         reads it); parameters ``'<name>.kd'``, ``'<name>.gamma[j]'``.
+
+    Raises
+    ------
+    ValueError
+        If ``regressor`` is not a :class:`Regressor`; P is not n x n symmetric
+        positive definite; ``kd`` is not > 0; ``gamma`` is not one or p
+        positive numbers; or ``name`` is not a valid block name.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.Regressor : the parametrisation it needs.
+    adaptive_hinf.baselines.sliding_mode_controller : a robust, non-adaptive baseline.
+    adaptive_hinf.hinf_controller : Theorem 1's controller.
 
     Examples
     --------
@@ -418,6 +512,22 @@ def sliding_mode_controller(bounds: UncertaintyBounds, P: ArrayLike, *, alpha: f
         No states; outputs ``u``, ``s``, ``phi_s_norm = 0``; parameters
         ``'<name>.alpha'``, ``'<name>.disturbance_bound'``,
         ``'<name>.boundary_layer'``, ``'<name>.eta'``.
+
+    Raises
+    ------
+    ValueError
+        If ``bounds`` is not an :class:`adaptive_hinf.UncertaintyBounds`; P is
+        not square symmetric positive definite; ``alpha`` or
+        ``disturbance_bound`` is not >= 0, ``boundary_layer`` or ``eta`` not
+        > 0; or ``name`` is not a valid block name.
+    SimulationError
+        In a simulation, when ``b(X)`` is not > 0 (the law divides by it).
+
+    See Also
+    --------
+    adaptive_hinf.cart_pendulum_bounds : bounds to size the gain from.
+    adaptive_hinf.baselines.certainty_equivalence_controller : an adaptive baseline.
+    adaptive_hinf.hinf_controller : Theorem 1's controller, on the same bounds.
 
     Examples
     --------
@@ -522,6 +632,20 @@ def feedback_linearizing_controller(model: ControlAffinePlant, K: ArrayLike, *,
     BaselineController
         No states or parameters; outputs ``u``, ``s = K^T E``, ``phi_s_norm = 0``.
 
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`adaptive_hinf.ControlAffinePlant`, its
+        order differs from K's length, K does not make A Hurwitz, or ``name``
+        is not a valid block name.
+    SimulationError
+        In a simulation, when the nominal ``g0(X, t)`` is 0.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.linear_hinf_controller : the same with an H-infinity term.
+    adaptive_hinf.design.hurwitz_gain : K from closed-loop poles.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -576,6 +700,19 @@ def linear_hinf_controller(model: ControlAffinePlant, K: ArrayLike, *, rho: floa
         No states or parameters; outputs ``u``, ``s = B^T P E``,
         ``phi_s_norm = 0``; ``design['P']`` holds P.
 
+    Raises
+    ------
+    ValueError
+        As :func:`feedback_linearizing_controller`; and if ``rho`` or ``r`` is
+        not > 0, Q is not n x n symmetric positive definite, or (6) has no
+        solution (:func:`adaptive_hinf.design.solve_riccati_inequality`).
+
+    See Also
+    --------
+    adaptive_hinf.baselines.feedback_linearizing_controller : without the H-infinity term.
+    adaptive_hinf.design.solve_riccati_inequality : the P of (6).
+    adaptive_hinf.hinf_controller : Theorem 1, this law made robust and adaptive.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
@@ -605,10 +742,25 @@ def frozen_adaptation(*, name: str = "adaptation") -> ct.NonlinearIOSystem:
     controller (which reads no ``alpha_hat``), or with Theorem 1 or 2 to
     show what the adaptation adds (``alpha_hat`` frozen at ``alpha_hat(0)``).
 
+    Parameters
+    ----------
+    name : str, optional
+        Block name, default ``'adaptation'``.
+
     Returns
     -------
     control.NonlinearIOSystem
         Input ``phi_s_norm``; state and output ``alpha_hat``.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a valid block name.
+
+    See Also
+    --------
+    adaptive_hinf.adaptation_law : the adaptation of Theorems 1 and 2.
+    adaptive_hinf.baselines.comparison_scenario : uses it for the baselines.
 
     Examples
     --------
@@ -731,19 +883,22 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
 
     Parameters
     ----------
-    plant : {'cart_pendulum', 'genesio_tesi'}
-    controller : str
-        One of :data:`CONTROLLERS` for the plant.
+    plant : {'cart_pendulum', 'genesio_tesi'}, optional
+        The plant; default ``'cart_pendulum'``.
+    controller : str, optional
+        One of :data:`CONTROLLERS` for the plant; default ``'theorem1'``.
     omega : float, optional
         The parameters' variation frequency (rad/s), >= 0.
     amplitude : float, optional
         Cart: the cart-mass amplitude a (kg), ``0 <= a < 1``; Genesio-Tesi: the
         factor on the paper's amplitudes of theta, >= 0.
-    disturbance : {'periodic', 'random', 'chirp'}
-    variation : {'sinusoid', 'random'}
-        How the cart mass or theta varies.
-    seed : int
-        Seed of the random disturbance and of a random cart mass or theta.
+    disturbance : {'periodic', 'random', 'chirp'}, optional
+        The disturbance (see above); default ``'periodic'``.
+    variation : {'sinusoid', 'random'}, optional
+        How the cart mass or theta varies; default ``'sinusoid'``.
+    seed : int, optional
+        Seed (>= 0) of the random disturbance and of a random cart mass or
+        theta; default 0.
     gain : float, optional
         The baseline's tuned gain (:data:`TUNING_KNOBS`); default
         :data:`TUNED_GAINS`.
@@ -770,6 +925,23 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
     -------
     adaptive_hinf.paper.Scenario
         With ``recipe`` naming this function, for :mod:`adaptive_hinf.sweep`.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: an unknown ``plant``, ``controller``,
+        ``disturbance`` or ``variation``; ``omega`` or ``amplitude`` < 0, a
+        cart amplitude >= 1 kg, ``omega = 0`` with ``variation='random'``;
+        ``pole_mass_scale``, ``u_max``, ``actuator_lag`` or a gain not > 0, or
+        ``pole_mass_scale`` other than 1 for Genesio-Tesi; ``gain`` for a
+        controller without a tuned gain, or ``gains`` not a dict of tuned
+        controllers; ``seed`` not an integer >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.compare : runs these scenarios over a grid.
+    adaptive_hinf.baselines.tune : chooses the baselines' gains.
+    adaptive_hinf.paper.cart_pendulum_scenario : the paper's Case 1 it starts from.
 
     Examples
     --------
@@ -1007,9 +1179,12 @@ def tune(plant: str, controller: str, *, target: float | None = None,
     Parameters
     ----------
     plant : {'cart_pendulum', 'genesio_tesi'}
+        The plant.
     controller : {'certainty_equivalence', 'sliding_mode', 'linear_hinf'}
+        The baseline, compared on ``plant`` (:data:`CONTROLLERS`).
     target : float, optional
-        The budget on the peak ``|u|``; default the theorem's.
+        The budget on the peak ``|u|`` (the plant's input unit, N for the
+        cart), > 0; default the theorem's.
     grid : sequence of float, optional
         The values tried, each > 0; default :data:`TUNING_GRID`.
     actuator_lag : float, optional
@@ -1029,6 +1204,20 @@ def tune(plant: str, controller: str, *, target: float | None = None,
         max_abs_error_last_5s)`` for every value, unsaturated (NaN for a run
         that failed), and ``'tried_saturated'`` the same with the
         saturation (empty when none was needed).
+
+    Raises
+    ------
+    ValueError
+        If ``plant`` or ``controller`` is unknown or not compared on that
+        plant, ``grid`` is not a non-empty sequence of gains > 0, ``target``
+        or ``actuator_lag`` is not > 0, or no value of the grid gives a run
+        that succeeds within the budget, saturated or not.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.TUNED_GAINS : what this rule chose.
+    adaptive_hinf.baselines.comparison_scenario : the runs it makes.
+    adaptive_hinf.baselines.compare : uses the tuned gains.
 
     Examples
     --------
@@ -1077,23 +1266,32 @@ DEFAULT_OMEGA = (0.01, 0.1, 1.0, 10.0, 100.0)
 class ComparisonResult:
     """The runs of :func:`compare`.
 
-    Attributes
+    Made by :func:`compare`; each parameter is kept as the attribute of the
+    same name.
+
+    Parameters
     ----------
     plant : str
+        ``'cart_pendulum'`` or ``'genesio_tesi'``.
     sweep : adaptive_hinf.sweep.SweepResult
         The runs, as the sweep made them (records, errors on a common grid).
-    u_max : float or None
-        The saturation :func:`compare` was given (None: each controller's
-        :data:`TUNED_LIMITS`).
-    actuator_lag : float or None
-        The corner frequency of the actuator :func:`compare` was given (None:
-        ideal).
+    u_max : float or None, optional
+        The saturation :func:`compare` was given (N for the cart; None, the
+        default: each controller's :data:`TUNED_LIMITS`).
+    actuator_lag : float or None, optional
+        The corner frequency (rad/s) of the actuator :func:`compare` was
+        given (None, the default: ideal).
+
+    See Also
+    --------
+    adaptive_hinf.baselines.compare : makes it.
+    adaptive_hinf.sweep.SweepResult : the runs it holds.
 
     Examples
     --------
     >>> from adaptive_hinf import baselines
     >>> res = baselines.compare("cart_pendulum", controllers=["theorem1"], omega=[2.0],
-    ...                         disturbance=["periodic"], T=2.0)
+    ...                         disturbance=["periodic"], T=0.5)
     >>> res.to_pandas()[["controller", "omega", "success"]].values.tolist()
     [['theorem1', 2.0, True]]
     """
@@ -1121,7 +1319,7 @@ class ComparisonResult:
         --------
         >>> from adaptive_hinf import baselines
         >>> res = baselines.compare("cart_pendulum", controllers=["linear_hinf"],
-        ...                         omega=[2.0], disturbance=["chirp"], T=1.0)
+        ...                         omega=[2.0], disturbance=["chirp"], T=0.5)
         >>> row = res.rows()[0]
         >>> row["controller"], row["u_max"], row["outside_design_set"]
         ('linear_hinf', inf, False)
@@ -1152,7 +1350,7 @@ class ComparisonResult:
         --------
         >>> from adaptive_hinf import baselines
         >>> res = baselines.compare("genesio_tesi", controllers=["sliding_mode"],
-        ...                         omega=[1.0], disturbance=["periodic"], T=1.0)
+        ...                         omega=[1.0], disturbance=["periodic"], T=0.5)
         >>> list(res.to_pandas().columns)[:3]
         ['controller', 'omega', 'disturbance']
         """
@@ -1202,6 +1400,7 @@ def compare(plant: str, *, controllers: Sequence[str] | None = None,
     Parameters
     ----------
     plant : {'cart_pendulum', 'genesio_tesi'}
+        The plant.
     controllers : sequence of str, optional
         Default all of :data:`CONTROLLERS` for the plant.
     omega : sequence of float, optional
@@ -1220,9 +1419,14 @@ def compare(plant: str, *, controllers: Sequence[str] | None = None,
     seed : int, optional
         Seed of the random signals, default 0.
     T : float, optional
-        Horizon; default the scenario's (20 s, 60 s).
-    workers, executor, progress
-        As for :func:`adaptive_hinf.sweep.grid` (``progress`` default False).
+        Horizon (s); default the scenario's (20 s, 60 s).
+    workers : int, optional
+        Run in the toolbox's own pool of this many processes
+        (:func:`adaptive_hinf.sweep.grid`); default in this process.
+    executor : concurrent.futures.Executor, optional
+        Run on this executor instead (not with ``workers``).
+    progress : bool, optional
+        A progress bar; default False.
     u_max : float, optional
         Saturate every controller's output at ``+-u_max`` (the same actuator
         for all; ``math.inf``: no saturation for any).  Default: each
@@ -1248,11 +1452,27 @@ def compare(plant: str, *, controllers: Sequence[str] | None = None,
         Genesio-Tesi's ``||theta(t)|| <= 6.75`` and ``|d| <= D`` (what only
         the sliding mode assumes; the bounds of Theorem 2 hold for every theta).
 
+    Raises
+    ------
+    ValueError
+        Naming the argument: an unknown ``plant``, controller, disturbance or
+        variation; an empty sequence; ``omega`` or ``amplitude`` < 0,
+        ``pole_mass_scale`` not > 0 (or other than 1 for Genesio-Tesi); and as
+        :func:`comparison_scenario` and :func:`adaptive_hinf.sweep.grid`.
+    adaptive_hinf.sweep.SweepInterrupted
+        If ``executor`` breaks; the finished records are kept.
+
+    See Also
+    --------
+    adaptive_hinf.baselines.comparison_scenario : one run of the comparison.
+    adaptive_hinf.baselines.tune : how the baselines' gains were chosen.
+    adaptive_hinf.sweep.grid : what runs the combinations.
+
     Examples
     --------
     >>> from adaptive_hinf import baselines
     >>> res = baselines.compare("cart_pendulum", controllers=["theorem1", "sliding_mode"],
-    ...                         omega=[2.0], disturbance=["random"], T=2.0)
+    ...                         omega=[2.0], disturbance=["random"], T=0.5)
     >>> len(res)
     2
     """
