@@ -178,9 +178,12 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         (calls of the right-hand side), ``wall_time_s`` (the integration
         alone), ``solver`` (the method: ``'BDF'`` for ``'compiled'``),
         ``integrator`` (``'odeint'``, ``'solve_ivp'``, ``'numba'``,
-        ``'compiled'`` or ``'discrete-time'``: the one that ran) and
+        ``'compiled'`` or ``'discrete-time'``: the one that ran),
         ``compile_time_s`` (numba's compilation or cache load in this call, 0
-        otherwise).
+        otherwise), and ``state_units`` (tuple of str) and ``input_unit``
+        (str), the units of the loop's plant from its family (None for a plant
+        given as plain ``f``, ``g``), which :mod:`adaptive_hinf.plotting`
+        puts on its axes.
 
     Raises
     ------
@@ -363,6 +366,7 @@ def _response(system, params, tout, y, states, count, wall, method, integrator,
     response.solver = method
     response.integrator = integrator
     response.compile_time_s = compile_time
+    response.state_units, response.input_unit = plant_units(system)
     if note:
         response.note = note
     return response
@@ -521,7 +525,24 @@ def _discrete(system, timepts, x0, params):
     response.wall_time_s = wall
     response.solver = "discrete-time"
     response.integrator = "discrete-time"
+    response.state_units, response.input_unit = plant_units(system)
     return response
+
+
+def plant_units(system) -> tuple[tuple[str, ...] | None, str | None]:
+    """The units of the plant of a closed loop: ``(state_units, input_unit)``
+    of the family of its plant block (the block named ``'plant'``, else the
+    first with a family), or ``(None, None)`` when no block has one (a plant
+    given as plain ``f``, ``g``, or a foreign system).  For the axis labels of
+    :mod:`adaptive_hinf.plotting`."""
+    blocks = list(getattr(system, "syslist", None) or [system])
+    blocks.sort(key=lambda b: getattr(b, "name", None) != "plant")
+    for block in blocks:
+        family = getattr(block, "family", None)
+        units = getattr(family, "state_units", None)
+        if units:
+            return tuple(str(u) for u in units), str(getattr(family, "input_unit", "") or "")
+    return None, None
 
 
 def _python_control_path(system, params):

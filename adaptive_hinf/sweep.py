@@ -69,6 +69,7 @@ from .simulate import (
     DEFAULT_NPOINTS,
     compiled_loop,
     compiled_response,
+    plant_units,
     tracking_error,
 )
 
@@ -624,6 +625,12 @@ class SweepResult:
     integrator : str or None, optional
         The runs' integrator (``simulate``'s ``integrator``; None, the
         default: its default).
+    error_units : tuple of str or None, optional
+        The unit of each component of ``errors`` (the plant's state units,
+        from its family); None, the default, when unknown.
+    input_unit : str or None, optional
+        The unit of the control input (of ``max_abs_u``); None, the default,
+        when unknown.
 
     See Also
     --------
@@ -651,6 +658,8 @@ class SweepResult:
     seed: int | None = None
     T: float = math.nan
     integrator: str | None = None
+    error_units: tuple | None = None
+    input_unit: str | None = None
     _columns: list = field(default_factory=list, repr=False, init=False)
 
     def __len__(self) -> int:
@@ -1569,9 +1578,13 @@ def _assemble(header, scenario, factory, names, runs, done, T) -> SweepResult:
         records.append({"run": i, **values, **rec})
     horizon = scenario.T if T is None else T
     errors = (np.stack(errs) if errs else np.zeros((0, ncomp, ERROR_SAMPLES)))
+    state_units, input_unit = plant_units(scenario.system)
+    error_units = None if state_units is None else tuple(
+        state_units[i] if i < len(state_units) else "" for i in scenario.error_components)
     return SweepResult(kind=header["kind"], scenario=scenario.name, factory=factory,
                        parameters=tuple(names), records=records,
                        time=np.linspace(0.0, horizon, ERROR_SAMPLES), errors=errors,
                        seed=header["seed"], T=float(horizon),
-                       integrator=header.get("integrator"))
+                       integrator=header.get("integrator"), error_units=error_units,
+                       input_unit=input_unit)
 

@@ -345,13 +345,13 @@ def test_plots_draw_into_given_axes_and_return_them():
     r = s.simulate(T=1.0)
     g = ah.paper.scenario("genesio_tesi").simulate(T=1.0)
     fig, axs = plt.subplots(3, 3)
-    got = ah.plotting.plot_tracking(r, axes=axs[:, 0])
+    got = ah.plotting.plot_tracking(r, ax=axs[:, 0])
     assert got == list(axs[:, 0]) and axs[0, 0].get_ylabel().startswith("(a) output")
-    assert ah.plotting.plot_synchronization(g, axes=axs[:, 1]) == list(axs[:, 1])
+    assert ah.plotting.plot_synchronization(g, ax=axs[:, 1]) == list(axs[:, 1])
     assert len(axs[0, 1].lines) == 2
     assert ah.plotting.plot_synchronization_errors(g, ax=axs[0, 2]) is axs[0, 2]
     assert ah.plotting.plot_control(r, ax=axs[1, 2]) is axs[1, 2]
-    assert axs[1, 2].get_ylabel() == "control input u" and len(axs[1, 2].lines) == 1
+    assert axs[1, 2].get_ylabel() == "control input u [N]" and len(axs[1, 2].lines) == 1
     assert len(fig.axes) == 9                                 # no new axes made
     plt.close("all")
 
