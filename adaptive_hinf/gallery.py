@@ -38,7 +38,7 @@ plain values, recorded in ``Scenario.recipe``, so that
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -65,7 +65,7 @@ from .design import (
     solve_riccati_inequality,
 )
 from .models import FAMILIES, TimeLaw
-from .paper import Scenario
+from .paper import Scenario, _ScenarioTable
 from .plants import (
     chaotic_gyro,
     duffing_holmes,
@@ -759,15 +759,16 @@ def chaotic_gyro_task(
                  "strict": strict, "T": T, "x0": X0, "drive_x0": D0}))
 
 
-#: The gallery's tasks, by name.
-SCENARIOS: dict[str, Callable[..., Scenario]] = {
+#: The gallery's tasks, by name: ``SCENARIOS[name](**design)`` builds one (as
+#: :func:`scenario` does).
+SCENARIOS = _ScenarioTable({
     "mass_spring_damper": mass_spring_damper_task,
     "van_der_pol": van_der_pol_task,
     "duffing_holmes": duffing_holmes_task,
     "magnetic_levitation": magnetic_levitation_task,
     "flexible_joint": flexible_joint_task,
     "chaotic_gyro": chaotic_gyro_task,
-}
+})
 
 
 def scenario(name: str, **design: Any) -> Scenario:

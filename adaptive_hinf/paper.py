@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, MutableMapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -879,15 +879,88 @@ def _gt_paper() -> Scenario:
         return genesio_tesi_scenario(P="paper", validate=False)
 
 
-#: The six scenarios of the reproduction, by name.
-SCENARIOS: dict[str, Callable[[], Scenario]] = {
+class _ScenarioTable(MutableMapping):
+    """A table ``{name: factory}`` of scenarios, whose repr says what each builds.
+
+    A mapping as a dict is (``table[name]()`` builds the scenario; iteration,
+    ``in``, ``len``, assignment), whose one-line repr reads as a dict of the
+    calls each entry makes, e.g. ``{'genesio_tesi':
+    genesio_tesi_scenario('lyapunov'), ...}``, instead of the factories' own
+    reprs (``functools.partial(<function ...>)``); the API pages show it.  It pickles when its
+    factories do (module-level functions and ``functools.partial`` of them).
+
+    Parameters
+    ----------
+    factories : dict, optional
+        ``{name: factory}``, each factory a callable returning a
+        :class:`Scenario`.
+    calls : dict, optional
+        ``{name: text}``: what the repr shows for an entry (default: the
+        factory's name, with a partial's arguments).
+
+    See Also
+    --------
+    adaptive_hinf.paper.SCENARIOS : the paper's table.
+    adaptive_hinf.gallery.SCENARIOS : the gallery's table.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> t = ah.paper._ScenarioTable({"mine": ah.gallery.van_der_pol_task})
+    >>> t
+    {'mine': van_der_pol_task(...)}
+    >>> t["mine"](rho=1.0).name, list(t), "mine" in t
+    ('van_der_pol', ['mine'], True)
+    """
+
+    def __init__(self, factories: dict | None = None, calls: dict | None = None) -> None:
+        self._factories: dict[str, Callable[..., Scenario]] = {}
+        self._calls: dict[str, str] = {}
+        for name, factory in (factories or {}).items():
+            self[name] = factory
+        self._calls.update({k: v for k, v in (calls or {}).items() if k in self._factories})
+
+    def __getitem__(self, name: str) -> Callable[..., Scenario]:
+        return self._factories[name]
+
+    def __setitem__(self, name: str, factory: Callable[..., Scenario]) -> None:
+        self._factories[name] = factory
+        self._calls[name] = _call_text(factory)
+
+    def __delitem__(self, name: str) -> None:
+        del self._factories[name]
+        del self._calls[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._factories)
+
+    def __len__(self) -> int:
+        return len(self._factories)
+
+    def __repr__(self) -> str:
+        body = ", ".join(f"{name!r}: {self._calls[name]}" for name in self._factories)
+        return f"{{{body}}}"
+
+
+def _call_text(factory) -> str:
+    """``name(args)`` for a partial, ``name(...)`` for a function of keywords."""
+    if isinstance(factory, functools.partial):
+        args = [repr(a) for a in factory.args]
+        args += [f"{k}={v!r}" for k, v in factory.keywords.items()]
+        return f"{getattr(factory.func, '__name__', 'factory')}({', '.join(args)})"
+    return f"{getattr(factory, '__name__', type(factory).__name__)}(...)"
+
+
+#: The six scenarios of the reproduction, by name: ``SCENARIOS[name]()``
+#: builds one (as :func:`scenario` does).
+SCENARIOS = _ScenarioTable({
     "cart_pendulum_case1_rho1": functools.partial(cart_pendulum_scenario, 1, 1.0),
     "cart_pendulum_case1_rho0.3": functools.partial(cart_pendulum_scenario, 1, 0.3),
     "cart_pendulum_case2_rho1": functools.partial(cart_pendulum_scenario, 2, 1.0),
     "cart_pendulum_case2_rho0.3": functools.partial(cart_pendulum_scenario, 2, 0.3),
     "genesio_tesi": functools.partial(genesio_tesi_scenario, "lyapunov"),
     "genesio_tesi_paper_P": _gt_paper,
-}
+}, calls={"genesio_tesi_paper_P": "genesio_tesi_scenario('paper', validate=False)"})
 
 
 def scenario(name: str) -> Scenario:
