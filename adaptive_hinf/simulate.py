@@ -191,7 +191,8 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         If the solver stops early or the state becomes non-finite; the message
         names the time and the state.  ``odeint`` stopping early is run again
         with ``solve_ivp``, whose stop gives the message.  Also when the budget
-        ``max_evaluations`` is spent, or the control law divides by zero.
+        ``max_evaluations`` is spent, or a block stops the run (e.g. a
+        baseline's law dividing by zero).
     ValueError
         If ``system`` is not a ``control.NonlinearIOSystem`` or has inputs;
         ``integrator`` is unknown, or ``'odeint'``, ``'numba'`` or
