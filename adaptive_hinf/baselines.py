@@ -1292,7 +1292,7 @@ class ComparisonResult:
     >>> from adaptive_hinf import baselines
     >>> res = baselines.compare("cart_pendulum", controllers=["theorem1"], omega=[2.0],
     ...                         disturbance=["periodic"], T=0.5)
-    >>> res.to_pandas()[["controller", "omega", "success"]].values.tolist()
+    >>> [[r["controller"], r["omega"], r["success"]] for r in res.rows()]
     [['theorem1', 2.0, True]]
     """
 
