@@ -102,7 +102,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
       error against Radau (rtol 1e-10) is no larger than ``odeint``'s at its
       defaults on every paper scenario and gallery task; several times
       faster than ``'numba'`` (``python benchmarks/bench_compiled.py``; a run
-      of it is in the README's "Speed").  The
+      of it is on the docs page "Speed", docs/speed.md).  The
       integrator is compiled once per machine; the loop's ``deriv`` once per
       loop structure, as for ``'numba'``.  Where the loop cannot be compiled
       it falls back to ``odeint`` on the Python right-hand side with the same

@@ -293,7 +293,7 @@ def test_comparison_rows_are_single_simulate_calls():
 def test_comparison_of_theorem_1_is_the_paper_scenario():
     s = bl.comparison_scenario("cart_pendulum", "theorem1")
     m = s.metrics(s.simulate())
-    # the README's table (python -m adaptive_hinf reproduce): Case 1, rho = 0.3
+    # the table of docs/reproduction.md (python -m adaptive_hinf reproduce): Case 1, rho = 0.3
     assert m["max_abs_error_last_5s"] == pytest.approx(2.511e-03, rel=1e-3)
     assert m["max_abs_u"] == pytest.approx(3.753, rel=1e-3)
 

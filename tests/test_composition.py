@@ -315,7 +315,7 @@ def test_output_feedback_tracks_within_twice_state_feedback():
     """Case 1, rho = 0.3, only the angle measured, high-gain observer with the
     default epsilon, integrated finely enough to resolve the loop (odeint, rtol
     1e-10): max|e| over the last 5 s within 2x of the state-feedback run's
-    (2.511e-3, the README table) and |u| below 12 N.  Where 12 N comes from:
+    (2.511e-3, the table of docs/reproduction.md) and |u| below 12 N.  Where 12 N comes from:
     notebook 08 integrates the same loop at rtol 1e-11 with 1 ms samples and
     prints a peak of 10.938 N on one processor, 10.953 N on another (10.954 N at
     rtol 1e-10; 3.753 N with state feedback); at python-control's rtol 1e-6 the

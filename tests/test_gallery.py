@@ -362,7 +362,7 @@ def test_flexible_joint_end_to_end(runs):
     assert report["(16) corrected"].holds and report["(11) corrected"].holds
 
 
-# --- the README's gallery table: tests/test_readme.py (tests/readme_tables.py) ----------
+# --- the gallery table of docs/gallery_plants.md: tests/test_readme.py (tests/readme_tables.py)
 
 def test_reproduce_gallery_writes_every_task_beside_the_paper(tmp_path, capsys):
     """``python -m adaptive_hinf reproduce --gallery``: the gallery's tasks into
