@@ -141,6 +141,16 @@ _CITATION = """\
 def citation() -> str:
     """BibTeX entry of the paper this toolbox implements (see also CITATION.cff).
 
+    Returns
+    -------
+    str
+        The entry, ``@article{...}``, for the paper of Koofgar, Hosseinnia and
+        Sheikholeslam.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : The paper's scenarios, reproduced.
+
     Examples
     --------
     >>> import adaptive_hinf as ah

@@ -151,7 +151,22 @@ def check_params(params, known) -> dict:
 
 class SimulationError(RuntimeError):
     """A simulation could not go on; the message names the time, the
-    offending quantity and the state."""
+    offending quantity and the state.
+
+    See Also
+    --------
+    adaptive_hinf.simulate : Raises it when a run stops.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.magnetic_levitation()           # holds for gaps y = -x1 > 0
+    >>> try:
+    ...     plant.f([0.01, 0.0], 0.0)
+    ... except ah.SimulationError as exc:
+    ...     print(str(exc).split(":")[0])
+    the ball touches the coil face (gap y = -x1 = -0.01 m <= 0) at t = 0.0 s
+    """
 
 
 class DesignHintWarning(UserWarning):
@@ -159,7 +174,23 @@ class DesignHintWarning(UserWarning):
     found from its numbers when it is built (a sliding-surface root that does
     not decay; ``|s(0)|`` far below the smoothing ``delta1``).
     :func:`adaptive_hinf.design.design_report` says more and what to change;
-    ``warnings.simplefilter("ignore", ah.DesignHintWarning)`` silences it."""
+    ``warnings.simplefilter("ignore", ah.DesignHintWarning)`` silences it.
+
+    See Also
+    --------
+    adaptive_hinf.design.design_report : The report that explains the hint.
+    adaptive_hinf.paper.SMALL_S_RATIO : The threshold on ``abs(s(0)) / delta1``.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import adaptive_hinf as ah
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always", ah.DesignHintWarning)
+    ...     task = ah.gallery.mass_spring_damper_task(Q=1.0)
+    >>> [w.category.__name__ for w in caught]
+    ['DesignHintWarning']
+    """
 
 
 # --- functions of a user probed when a block is built ---------------------------------

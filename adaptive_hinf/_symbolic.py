@@ -114,6 +114,11 @@ def state_symbols(n: int) -> tuple[tuple[SympySymbol, ...], SympySymbol]:
     ImportError
         If sympy is not installed.
 
+    See Also
+    --------
+    adaptive_hinf.control_affine_plant : A plant from expressions of these symbols.
+    adaptive_hinf.UncertaintyBounds : Bounds from expressions of these symbols.
+
     Examples
     --------
     >>> import sympy as sp
