@@ -574,6 +574,10 @@ class PlantFamily:
             if not callable(message):
                 raise ValueError("a stop's message must be a function message(t, X) -> str")
 
+    def __repr__(self) -> str:
+        params = ", ".join(p.name for p in self.parameters)
+        return f"PlantFamily({self.name!r}, order={self.order}, parameters=[{params}])"
+
     # --- values -----------------------------------------------------------------
 
     def defaults(self) -> dict:

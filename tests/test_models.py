@@ -413,3 +413,11 @@ def test_a_parameter_range_that_is_not_two_numbers_is_refused_by_name():
     for bad in ((1.0,), (1.0, 2.0, 3.0), ("a", 2.0), (float("nan"), 1.0), 5.0):
         with pytest.raises(ValueError, match=r"^mass: range must be \(low, high\)"):
             ah.Parameter("mass", 1.0, range=bad)
+
+
+def test_a_family_reads_as_its_name_order_and_parameters():
+    """What the API pages and a notebook show (not the functions it holds)."""
+    text = repr(ah.FAMILIES["cart_pendulum"])
+    assert text == ("PlantFamily('cart_pendulum', order=2, parameters=[length, gravity, "
+                    "cart_mass, pole_mass])")
+    assert "<function" not in repr(ah.FAMILIES)
