@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import json
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -30,6 +31,9 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    # MathJax 3 shipped with the site (``_static/mathjax``), not loaded from a CDN: the
+    # pages show their formulas offline.  It sets ``mathjax_path``; do not set it here.
+    "sphinx-mathjax-offline",
     "numpydoc",
     "myst_nb",
 ]
@@ -70,8 +74,23 @@ suppress_warnings = ["mystnb.unknown_mime_type", "misc.highlighting_failure"]
 
 html_theme = "pydata_sphinx_theme"
 html_title = "adaptive_hinf"
-html_theme_options = {"navigation_depth": 2, "show_toc_level": 2}
-html_static_path: list[str] = []
+html_theme_options = {
+    "navigation_depth": 2,
+    "show_toc_level": 2,
+    # every page of the root toctree in the top bar (Examples and API reference
+    # included), none hidden in a "More" menu
+    "header_links_before_dropdown": 12,
+    "navbar_end": ["genindex-link", "theme-switcher", "navbar-icon-links"],
+}
+html_static_path = ["_static"]
+html_css_files = ["adaptive_hinf.css"]
+
+#: TeX in a notebook's title, for the gallery and the tab: plain text (see _plain)
+_TEX_PLAIN = {
+    r"\alpha": "α", r"\beta": "β", r"\gamma": "γ", r"\delta": "δ", r"\sigma": "σ",
+    r"\rho": "ρ", r"\theta": "θ", r"\phi": "φ", r"\eta": "η", r"\lambda": "λ",
+    r"\Lambda": "Λ", r"\infty": "∞", r"\le": "≤", r"\ge": "≥", r"\cdot": "·",
+}
 
 
 def _last_png(notebook: dict) -> bytes | None:
@@ -86,12 +105,20 @@ def _last_png(notebook: dict) -> bytes | None:
     return base64.b64decode(found) if found else None
 
 
+def _plain(text: str) -> str:
+    r"""A title without TeX: ``$\rho$`` becomes ``ρ`` (titles should be plain already;
+    the check at the end of the build reports any TeX left on a page)."""
+    for tex, char in _TEX_PLAIN.items():
+        text = re.sub(re.escape(tex) + r"(?![A-Za-z])", char, text)
+    return re.sub(r"\$+", "", text).strip()
+
+
 def _title(notebook: dict, fallback: str) -> str:
     for cell in notebook.get("cells", []):
         if cell.get("cell_type") == "markdown":
             for line in "".join(cell.get("source", [])).splitlines():
                 if line.startswith("# "):
-                    return line[2:].strip()
+                    return _plain(line[2:])
     return fallback
 
 
@@ -118,12 +145,17 @@ def _prepare_notebooks() -> None:
              "outputs stored with it.  The source of each is in ``notebooks/``.", "",
              ".. toctree::", "   :hidden:", ""]
     lines += [f"   {stem}" for stem, _, _ in entries]
-    lines.append("")
+    lines += ["", ".. container:: ah-gallery", ""]
     for stem, title, thumb in entries:
-        lines += [f".. rubric:: :doc:`{title} <{stem}>`", ""]
+        number = stem.split("_", 1)[0]
+        lines += ["   .. container:: ah-card", ""]
         if thumb:
-            lines += [f".. image:: {thumb}", "   :width: 320px", f"   :alt: {title}",
-                      f"   :target: {stem}.html", ""]
+            lines += [f"      .. image:: {thumb}", f"         :alt: {title}",
+                      f"         :target: {stem}.html", ""]
+        else:
+            lines += ["      .. container:: ah-card-nothumb", "", "         (no figure)", ""]
+        lines += ["      .. container:: ah-card-title", "",
+                  f"         :doc:`{number} · {title} <{stem}>`", ""]
     (dest / "index.rst").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
@@ -133,7 +165,33 @@ def _fresh_api_stubs() -> None:
     shutil.rmtree(HERE / "api" / "generated", ignore_errors=True)
 
 
+def _check_site(app, exc) -> None:
+    r"""Fail the build when a page shows raw math or loads anything from a CDN.
+
+    The rules are those of ``docs/check_rendered.py`` (:func:`static_problems`): outside
+    code, scripts and math containers no ``$``, ``\(``, ``\[`` or TeX command may
+    remain, no formula may carry two ``\tag``, and no page may load a script or style
+    sheet (MathJax above all) from a content delivery network."""
+    if exc is not None or app.builder.format != "html":
+        return
+    from sphinx.errors import SphinxError
+
+    sys.path.insert(0, str(HERE))
+    try:
+        from check_rendered import static_problems
+    finally:
+        sys.path.remove(str(HERE))
+    found = static_problems(app.outdir)
+    if found:
+        shown = "\n  ".join(str(f) for f in found[:60])
+        more = f"\n  ... and {len(found) - 60} more" if len(found) > 60 else ""
+        raise SphinxError(f"{len(found)} pages show raw math or load from a CDN "
+                          f"(docs/check_rendered.py):\n  {shown}{more}")
+
+
 def setup(app):
+    # after sphinx-mathjax-offline has copied MathJax (priority 500)
+    app.connect("build-finished", _check_site, priority=900)
     # before autosummary's own handler (priority 500) writes the stubs
     app.connect("builder-inited", lambda app: _fresh_api_stubs(), priority=100)
     app.connect("builder-inited", lambda app: _prepare_notebooks())
