@@ -27,6 +27,10 @@ From the command line::
     python docs/check_rendered.py SITE_DIR             # both checks, every page
     python docs/check_rendered.py --build SITE_DIR     # build the site first
     python docs/check_rendered.py SITE_DIR theory.html examples/01_cart_pendulum.html
+    python docs/check_rendered.py --mathjax-pages SITE_DIR   # browser: pages with math
+
+Every page takes a few seconds in Chromium (two at a time: ``--workers``); the whole
+site (some 270 pages) takes five to ten minutes on two cores.
 
 It prints one line per finding and exits with status 1 when there is one.
 """
@@ -277,26 +281,31 @@ class _Dom(_Prose):
         super().__init__()
         self.errors: list[str] = []
         self.untypeset: list[str] = []
-        self._open: list[list] = []        # per open math container: [source, typeset?]
+        # per open math container: [depth, typeset?, its text, error seen?]
+        self._open: list[list] = []
         self.mathjax_seen = False
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
         if tag == "mjx-merror" or "data-mjx-error" in a:
-            self.errors.append(a.get("data-mjx-error") or tag)
+            # one finding per formula (the error node and its attribute count once)
+            if not (self._open and self._open[-1][3]):
+                self.errors.append(a.get("data-mjx-error") or tag)
+            if self._open:
+                self._open[-1][3] = True
         if tag == "mjx-container":
             self.mathjax_seen = True
             if self._open:
                 self._open[-1][1] = True
         classes = set((a.get("class") or "").split())
         if tag not in VOID and "math" in classes and tag in {"span", "div"}:
-            self._open.append([len(self.stack), False, []])
+            self._open.append([len(self.stack), False, [], False])
         super().handle_starttag(tag, attrs)
 
     def handle_endtag(self, tag):
         super().handle_endtag(tag)
         while self._open and self._open[-1][0] >= len(self.stack):
-            _, typeset, text = self._open.pop()
+            _, typeset, text, _ = self._open.pop()
             if not typeset:
                 self.untypeset.append(" ".join("".join(text).split())[:120])
 
@@ -355,6 +364,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("pages", nargs="*", help="pages to load (default: every page)")
     parser.add_argument("--build", action="store_true", help="build the site into SITE first")
     parser.add_argument("--static-only", action="store_true", help="skip the browser check")
+    parser.add_argument("--mathjax-pages", action="store_true",
+                        help="load only the pages that load MathJax (a quick run; the "
+                             "static check still reads every page)")
     parser.add_argument("--workers", type=int, default=2, help="Chromium processes at once")
     parser.add_argument("--budget", type=int, default=15000,
                         help="virtual milliseconds each page's scripts get (MathJax)")
@@ -365,6 +377,10 @@ def main(argv: list[str] | None = None) -> int:
     found = static_problems(args.site, only)
     n = len(only) if only else len(pages(args.site))
     print(f"static check: {n} pages, {len(found)} findings")
+    if args.mathjax_pages:
+        only = [p for p in (only or pages(args.site))
+                if "mathjax" in (args.site / p).read_text(encoding="utf-8").lower()]
+        n = len(only)
     if not args.static_only:
         if chromium() is None:
             print("browser check skipped: chromium is not on PATH")
