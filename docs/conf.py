@@ -85,6 +85,20 @@ html_theme_options = {
 html_static_path = ["_static"]
 html_css_files = ["adaptive_hinf.css"]
 
+#: Short names in the top bar for the pages of the root toctree (their titles are long:
+#: all of them in one row, Examples and API reference included).  A page missing here
+#: keeps its title; the full title stays the link's tooltip.
+NAV_LABELS = {
+    "The theory in brief": "Theory",
+    "The paper’s reproduction": "Reproduction",
+    "The paper's reproduction": "Reproduction",
+    "Design of K and P": "Design",
+    "Practical use": "Practical use",
+    "Deploying the controller: C code": "Deployment",
+    "Example notebooks": "Examples",
+    "API reference": "API reference",
+}
+
 #: TeX in a notebook's title, for the gallery and the tab: plain text (see _plain)
 _TEX_PLAIN = {
     r"\alpha": "α", r"\beta": "β", r"\gamma": "γ", r"\delta": "δ", r"\sigma": "σ",
@@ -189,7 +203,30 @@ def _check_site(app, exc) -> None:
                           f"(docs/check_rendered.py):\n  {shown}{more}")
 
 
+def _short_nav_labels(app, pagename, templatename, context, doctree) -> None:
+    """Put :data:`NAV_LABELS` in the top bar the pydata theme generates."""
+    import html
+
+    make = context.get("generate_header_nav_html")
+    if make is None or getattr(make, "_short_labels", False):
+        return
+
+    def short(*args, **kwargs):
+        out = str(make(*args, **kwargs))
+        for title, label in NAV_LABELS.items():
+            for text in {title, html.escape(title)}:
+                out = re.sub(r'(<a class="nav-link[^"]*"[^>]*?)>\s*' + re.escape(text) + r"\s*</a>",
+                             lambda m, t=text, lab=label: f'{m.group(1)} title="{t}">{lab}</a>',
+                             out)
+        return out
+
+    short._short_labels = True  # type: ignore[attr-defined]
+    context["generate_header_nav_html"] = short
+
+
 def setup(app):
+    # after the pydata theme has put its navigation functions in the context
+    app.connect("html-page-context", _short_nav_labels, priority=900)
     # after sphinx-mathjax-offline has copied MathJax (priority 500)
     app.connect("build-finished", _check_site, priority=900)
     # before autosummary's own handler (priority 500) writes the stubs
