@@ -88,6 +88,8 @@ CDN = re.compile(r"""(?:src|href)\s*=\s*["']?\s*((?:https?:)?//[^"'\s>]*"""
 MATHJAX_REMOTE = re.compile(r"""(?:src|href)\s*=\s*["']?\s*((?:https?:)?//[^"'\s>]*"""
                             r"""mathjax[^"'\s>]*)""", re.I)
 TAG = re.compile(r"\\tag\b")
+#: a page without any of these (as characters or character references) needs no parsing
+MAYBE_MATH = re.compile(r"[$\\]|&#0*36;|&#x0*24;|&#0*92;|&#x0*5c;|&dollar;|&bsol;", re.I)
 
 
 @dataclass(frozen=True)
@@ -180,8 +182,9 @@ def page_problems(page: str, source: str) -> list[Finding]:
     """The static findings on one page, from its HTML source."""
     found = []
     parser = _Prose()
-    parser.feed(source)
-    parser.close()
+    if MAYBE_MATH.search(source):      # most pages hold no $ and no backslash at all
+        parser.feed(source)
+        parser.close()
     for kind, snippet in raw_math_in_text(parser.text):
         found.append(Finding(page, f"raw math in the text ({kind})", snippet))
     for kind, snippet in raw_math_in_text(parser.attrs):
