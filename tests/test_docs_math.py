@@ -186,10 +186,25 @@ def test_the_gallery_is_a_grid_of_cards(built_site):
         assert f"{nb.stem.split('_', 1)[0]} · " in gallery, nb.name
 
 
+def root_toctree() -> list[str]:
+    """The pages of the root toctree (docs/index.md), in order."""
+    text = (DOCS / "index.md").read_text(encoding="utf-8")
+    block = text[text.index("```{toctree}") + len("```{toctree}"):]
+    block = block[:block.index("```")]
+    return [line.strip() for line in block.splitlines()
+            if line.strip() and not line.strip().startswith(":")]
+
+
 def test_examples_api_and_index_are_in_the_top_bar(built_site):
-    text = (built_site / "theory.html").read_text(encoding="utf-8")
+    """Every page of the root toctree is a link in the top bar (none in a "More" menu),
+    and so is the general index."""
+    text = (built_site / "getting_started.html").read_text(encoding="utf-8")
     header = text[text.index("<header"):text.index("</header>")]
     assert 'href="examples/index.html"' in header and 'href="api/index.html"' in header
+    for doc in root_toctree():
+        if doc != "getting_started":
+            assert f'href="{doc}.html"' in header, doc
+    assert "dropdown-menu" not in header.split("navbar-header-items__end")[0]
     assert 'href="genindex.html"' in header
     assert "adaptive_hinf.css" in text
 
