@@ -225,6 +225,11 @@ def _short_nav_labels(app, pagename, templatename, context, doctree) -> None:
 
 
 def setup(app):
+    # sphinx-mathjax-offline only sets mathjax_path and copies MathJax at the end of the
+    # build; it does not say so, and a parallel build (-j) would warn, i.e. fail with -W
+    offline = app.extensions.get("sphinx-mathjax-offline")
+    if offline is not None:
+        offline.parallel_read_safe = offline.parallel_write_safe = True
     # after the pydata theme has put its navigation functions in the context
     app.connect("html-page-context", _short_nav_labels, priority=900)
     # after sphinx-mathjax-offline has copied MathJax (priority 500)
