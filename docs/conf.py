@@ -199,8 +199,9 @@ def _check_site(app, exc) -> None:
     if found:
         shown = "\n  ".join(str(f) for f in found[:60])
         more = f"\n  ... and {len(found) - 60} more" if len(found) > 60 else ""
-        raise SphinxError(f"{len(found)} pages show raw math or load from a CDN "
-                          f"(docs/check_rendered.py):\n  {shown}{more}")
+        npages = len({f.page for f in found})
+        raise SphinxError(f"{len(found)} findings on {npages} pages: raw math, two \\tag in a "
+                          f"formula or a CDN (docs/check_rendered.py):\n  {shown}{more}")
 
 
 def _short_nav_labels(app, pagename, templatename, context, doctree) -> None:
