@@ -49,7 +49,16 @@ autosummary_imported_members = False
 autodoc_typehints = "none"          # numpydoc lists the types
 numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
-numpydoc_validation_checks: set[str] = set()
+# numpydoc's own validation of every public function and class: Parameters (with
+# types), Returns, See Also and Examples; a finding is a build warning, so -W fails.
+# Not (yet) the methods of classes, nor data (constants, documented by a '#:' comment).
+numpydoc_validation_checks = {"GL08", "PR01", "PR02", "PR03", "PR04", "PR07", "PR10", "RT01",
+                              "RT03", "SA01", "EX01"}
+numpydoc_validation_exclude = {
+    r"\.[A-Z][A-Z0-9_]*$",                      # data: SCENARIOS, RIGOR, C_FLAGS, ...
+    r"\.[A-Z]\w*\.[a-z_]\w*$",                   # methods and properties of classes
+    r"^adaptive_hinf\.FAMILIES$",
+}
 
 # Warnings are errors (-W) and every reference must resolve (-n) ...
 nitpicky = True
@@ -95,6 +104,10 @@ NAV_LABELS = {
     "Design of K and P": "Design",
     "Practical use": "Practical use",
     "Deploying the controller: C code": "Deployment",
+    "The plant library": "Plants",
+    "Robustness sweeps": "Sweeps",
+    "Against the usual alternatives": "Baselines",
+    "Speed and solvers": "Speed",
     "Example notebooks": "Examples",
     "API reference": "API reference",
 }
