@@ -312,7 +312,7 @@ def _sampled_range(sp, expr, box: dict, monotone: set, n_dense: int) -> tuple[fl
     return float(vals.min()), float(vals.max())
 
 
-def _range_of(sp, expr, box: dict, what: str, margin: float
+def _range_of(sp, expr, box: dict, margin: float
               ) -> tuple[float, float, str, str]:
     """``(low, high, method, rigour)``: the range of ``expr`` (of the symbols of
     ``box``) over the box."""
@@ -676,7 +676,7 @@ def derive(model: PlantFamily | ControlAffinePlant, ranges: Mapping | None = Non
                          f"the parameters not known exactly (its parameters are "
                          f"{[p.name for p in family.parameters]})")
     used = {q for q in qbox if q in (f_full.free_symbols | g_full.free_symbols)}
-    qbox = {q: r for q, r in qbox.items() if q in used or q is t}
+    qbox = {q: r for q, r in qbox.items() if q in used}
     quantities = set(qbox) | set(atoms)
     xbox = {x: (float(lo), float(hi)) for x, (lo, hi) in zip(X, box_arr, strict=True)}
     box_all = {**xbox, **qbox}
@@ -715,7 +715,7 @@ def _regressor(sp, collected, atoms: dict, qbox: dict, values: dict, margin: flo
     phi, mids, halves, coefs, rigors = [], [], [], [], []
     for c, h in groups:
         c_full = sp.sympify(c).xreplace(atoms)
-        lo, hi, how, rigor = _range_of(sp, c_full, qbox, str(h), margin)
+        lo, hi, how, rigor = _range_of(sp, c_full, qbox, margin)
         mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         nominal += mid * h
         rigors.append(rigor)
@@ -786,7 +786,7 @@ def _lower_bound(sp, G, X, xbox: dict, box_all: dict, qs: list, grid: int, margi
     if not G.free_symbols & quantities:
         b, how, rigor = G, "g is known: b = g", "exact"
     elif not xpart.free_symbols & quantities:
-        lo, hi, chow, rigor = _range_of(sp, coef, {q: box_all[q] for q in qs}, "g", margin)
+        lo, hi, chow, rigor = _range_of(sp, coef, {q: box_all[q] for q in qs}, margin)
         try:
             hlo, hhi = enclose(xpart, xbox)
         except NoEnclosure:

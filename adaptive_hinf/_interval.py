@@ -13,6 +13,7 @@ factors.  Expressions outside the supported functions raise
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -85,6 +86,7 @@ def _increasing(fn, a: Interval, domain: Interval = (-math.inf, math.inf)) -> In
     return fn(lo), fn(hi)
 
 
+@functools.cache
 def _sympy_tables():
     import sympy as sp
 

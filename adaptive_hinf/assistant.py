@@ -925,7 +925,9 @@ def design_report(scenario: Scenario, response: ct.TimeResponseData | None = Non
     slowest = float(np.min(np.abs(np.real(roots)))) if roots.size else math.inf
     slow = slowest < SLOW_ROOT_RATIO * omega
     X0 = np.asarray(scenario.initial_state[:n], float)
-    s0, E0, _ = initial_sliding_variable(scenario) or (0.0, X0 - yr0[:n], 0.0)
+    found = initial_sliding_variable(scenario)
+    assert found is not None           # design_values refused any other controller
+    s0, E0, _ = found
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         u0 = float(ctrl.output(0.0, [], np.concatenate([X0, yr0, [0.0]]), params=p)[0])
