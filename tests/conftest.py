@@ -26,6 +26,16 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 
+def pytest_collection_modifyitems(config, items):
+    """The suite runs on every core (``-n auto --dist loadgroup`` in pyproject.toml's
+    addopts).  The documentation tests share one built site per worker (a session
+    fixture of tests/test_docs.py, reused by the other ``test_docs*`` modules), so
+    they go to one worker together: the site is built once, not once per worker."""
+    for item in items:
+        if item.path.name.startswith("test_docs"):
+            item.add_marker(pytest.mark.xdist_group("docs"))
+
+
 def pytest_report_header(config):
     """What the run ran with, so that a red run says what moved: the releases of the
     numerical dependencies, the processor and the SIMD kernels numpy dispatches to
