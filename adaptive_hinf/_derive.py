@@ -156,7 +156,20 @@ class DerivedBounds:
 
     @property
     def rigor(self) -> str:
-        """The weakest rigour of the steps."""
+        """The weakest rigour of the steps (one of :data:`~adaptive_hinf.bounds.RIGOR`).
+
+        See Also
+        --------
+        adaptive_hinf.bounds.RIGOR : The rigours, from the strongest to the weakest.
+        adaptive_hinf.bounds.DerivedBounds.table : Each step with its rigour.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> d = ah.bounds.derive(ah.FAMILIES["mass_spring_damper"], box=[(-1, 1), (-1, 1)])
+        >>> d.rigor, d.steps[-1].quantity, d.steps[-1].rigor   # b > 0 by an enclosure
+        ('rigorous', 'b(X) > 0', 'rigorous')
+        """
         return max((s.rigor for s in self.steps), key=RIGOR.index)
 
     def audit(self, plant: ControlAffinePlant | None = None, *, box: ArrayLike | None = None,
@@ -181,13 +194,53 @@ class DerivedBounds:
         -------
         AuditResult
             The audit's result, with ``alpha`` and ``theta`` of the derivation.
+
+        See Also
+        --------
+        adaptive_hinf.bounds.audit : The audit, with its checks and its errors.
+        adaptive_hinf.bounds.AuditResult : What it returns.
+
+        Examples
+        --------
+        The bounds derived for masses in [1, 1.5] kg hold for the model, not for
+        a 2 kg cart:
+
+        >>> import adaptive_hinf as ah
+        >>> d = ah.bounds.derive(ah.FAMILIES["mass_spring_damper"], box=[(-1, 1), (-1, 1)])
+        >>> d.audit(box=[(-2, 2), (-2, 2)], T=5.0, n_states=20, n_times=11).holds
+        True
+        >>> heavy = d.audit(ah.mass_spring_damper(mass=2.0), n_states=20, n_times=11)
+        >>> heavy.holds, heavy.worst_violation.statement
+        (False, 'Assumption 1: g(X,t) >= b(X)')
         """
         return audit(self.plant if plant is None else plant, self.bounds,
                      self.box if box is None else box, T=self.T if T is None else T,
                      alpha=self.alpha, theta=self.theta, **options)
 
     def table(self) -> str:
-        """The steps as a plain-text table (what ``str`` shows)."""
+        """The steps as a plain-text table (what ``str`` shows).
+
+        Returns
+        -------
+        str
+            A header line and one line per step: its quantity, result and
+            rigour (each cut to 44 characters) and how it was obtained.
+
+        See Also
+        --------
+        adaptive_hinf.bounds.DerivationStep : One line of the table.
+        adaptive_hinf.bounds.DerivedBounds.rigor : The weakest rigour in the table.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> d = ah.bounds.derive(ah.FAMILIES["mass_spring_damper"], box=[(-1, 1), (-1, 1)])
+        >>> lines = d.table().splitlines()
+        >>> lines[0].split(), len(lines) == 1 + len(d.steps)
+        (['quantity', 'result', 'rigour', 'how'], True)
+        >>> " ".join(lines[-1].split())
+        'b(X) > 0 >= 0.666667 on the box rigorous interval arithmetic over the box'
+        """
         rows = [("quantity", "result", "rigour", "how")]
         rows += [(s.quantity, s.result, s.rigor, s.method) for s in self.steps]
         w = [min(max(len(r[i]) for r in rows), 44) for i in range(3)]

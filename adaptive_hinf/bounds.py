@@ -495,7 +495,28 @@ class AuditResult:
 
     @property
     def worst_violation(self) -> AuditCheck | None:
-        """The failed required condition with the most negative margin, or None."""
+        """The failed required condition with the most negative margin, or None.
+
+        None when every required condition holds.
+
+        See Also
+        --------
+        adaptive_hinf.bounds.AuditCheck : What it is: a check, with its worst margin and where.
+        adaptive_hinf.bounds.audit : The audit that makes the result.
+
+        Examples
+        --------
+        The bounds of (28) with a radius of Omega too small for theta(t):
+
+        >>> import adaptive_hinf as ah
+        >>> result = ah.bounds.audit(ah.genesio_tesi(), ah.genesio_tesi_bounds(),
+        ...                          [(-1, 1)] * 3, alpha=1.0, n_states=20, n_times=11)
+        >>> worst = result.worst_violation
+        >>> worst.statement
+        'Assumption 2: |f(X,t)| <= L(X) + alpha ||phi(X)|| (theta in Omega)'
+        >>> worst.holds, worst.worst_margin < 0
+        (False, True)
+        """
         failed = [c for c in self.checks.values() if c.required and not c.holds]
         return min(failed, key=lambda c: c.worst_margin) if failed else None
 

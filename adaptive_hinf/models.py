@@ -169,7 +169,32 @@ class TimeLaw:
         return np.broadcast_to(np.asarray(value, dtype=float), arr.shape).copy()
 
     def template(self, names: Mapping[str, str]) -> str:
-        """The expression with each coefficient renamed by ``names``."""
+        """The expression with each coefficient renamed by ``names``.
+
+        Parameters
+        ----------
+        names : mapping of str to str
+            The new name (or text, e.g. a number literal) of each name of the
+            expression to replace, by its current name; the names it does not
+            hold are kept.
+
+        Returns
+        -------
+        str
+            The expression with the names replaced (whole identifiers only).
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.function : Writes a law into a family's
+            template this way.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> law = ah.TimeLaw("mean + amplitude * sin(t)", mean=1.0, amplitude=0.1)
+        >>> law.template({"mean": "m__mean", "amplitude": "0.1"})
+        'm__mean + 0.1 * sin(t)'
+        """
         return _IDENT.sub(lambda m: names.get(m.group(1), m.group(1)), self.expression)
 
     def __reduce__(self):
@@ -350,8 +375,43 @@ class Parameter:
             object.__setattr__(self, "range", (lo, hi))
 
     def check(self, value: Any) -> Any:
-        """``value`` checked: a number (finite; > 0 or >= 0 where asked), a
-        TimeLaw or a callable of t."""
+        """Check a value of the parameter.
+
+        Parameters
+        ----------
+        value : float, TimeLaw or callable
+            A number (in the parameter's unit), a :class:`TimeLaw` or a
+            function of t (s).
+
+        Returns
+        -------
+        float, TimeLaw or callable
+            A number as a float, a law as given, a function as given, or its
+            attribute ``law`` where that is a :class:`TimeLaw`.
+
+        Raises
+        ------
+        ValueError
+            If ``value`` is neither a callable nor a finite number (> 0, or
+            >= 0 with ``allow_zero``, where ``positive``).
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.values : Checks every value given to a family.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> mass = ah.Parameter("mass", 1.0, "kg", positive=True)
+        >>> mass.check(3)
+        3.0
+        >>> mass.check(ah.paper_cart_mass)          # a function that declares its law
+        TimeLaw('mean + amplitude * sin(frequency * t)', mean=1.0, frequency=2.0, amplitude=0.1)
+        >>> mass.check("1 kg")
+        Traceback (most recent call last):
+            ...
+        ValueError: mass must be a real number, got '1 kg' (give a number, ...)
+        """
         if isinstance(value, TimeLaw):
             return value
         if callable(value):       # a function that declares its law is that law
@@ -581,12 +641,64 @@ class PlantFamily:
     # --- values -----------------------------------------------------------------
 
     def defaults(self) -> dict:
-        """The default parameter values, by name."""
+        """The default parameter values, by name.
+
+        Returns
+        -------
+        dict
+            ``name -> default`` (a float, a :class:`TimeLaw` or a function of
+            t), in the order of ``parameters``.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.values : The defaults with some values replaced.
+        adaptive_hinf.PlantFamily.plant : A plant of the family.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ah.FAMILIES["duffing_holmes"].defaults()
+        {'p1': -1.0, 'p2': 0.25, 'q': 0.3, 'omega': 1.0}
+        """
         return {p.name: p.default for p in self.parameters}
 
     def values(self, **given: Any) -> dict:
-        """The defaults updated with ``given``, each checked; an unknown name
-        is refused with the family's parameter names."""
+        """The parameter values: the defaults updated with ``given``, each checked.
+
+        Parameters
+        ----------
+        **given : float, TimeLaw or callable
+            Values replacing the defaults, by parameter name (numbers in the
+            parameters' units, laws, or functions of t).
+
+        Returns
+        -------
+        dict
+            ``name -> value`` for every parameter, in the order of
+            ``parameters``; each given value as :meth:`Parameter.check` returns it.
+
+        Raises
+        ------
+        ValueError
+            If a name is not one of the family's parameters (the message
+            lists them), or a value fails its parameter's check.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.defaults : The values when none is given.
+        adaptive_hinf.Parameter.check : The check of one value.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> fam = ah.FAMILIES["duffing_holmes"]
+        >>> fam.values(q=0.5)
+        {'p1': -1.0, 'p2': 0.25, 'q': 0.5, 'omega': 1.0}
+        >>> fam.values(forcing=0.5)
+        Traceback (most recent call last):
+            ...
+        ValueError: duffing_holmes has no parameter(s) ['forcing']; its parameters are ['p1', ...]
+        """
         known = {p.name: p for p in self.parameters}
         unknown = set(given) - set(known)
         if unknown:
@@ -606,6 +718,50 @@ class PlantFamily:
         TimeLaw's coefficients are arguments (literals with ``literal``) and
         its expression is written into the body, a function of t is an
         argument evaluated by the caller at t.
+
+        Parameters
+        ----------
+        values : mapping of str to float, TimeLaw or callable
+            A value for every parameter, checked (as :meth:`values` returns
+            them).
+        literal : bool, optional
+            Whether the numbers (and the laws' coefficients) are written into
+            the body as literals instead of being arguments; default False.
+
+        Returns
+        -------
+        function : ScalarFunction
+            ``function(X, t, *args) -> (f, g)``, named ``'<family>_fg'``.
+        args : tuple
+            The values of its arguments after ``X, t``, in order: numbers, and
+            the functions of t, which the caller evaluates at t before the call.
+
+        Raises
+        ------
+        KeyError
+            If ``values`` lacks one of the parameters.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.plant : The block, which calls this function.
+        adaptive_hinf.TimeLaw.template : How a law is written into the body.
+
+        Examples
+        --------
+        The mass is a law without coefficients, written into the body; the
+        other values are arguments:
+
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> fam = ah.FAMILIES["mass_spring_damper"]
+        >>> fg, args = fam.function(fam.defaults())
+        >>> fg.params, args
+        (('X', 't', 'damping', 'stiffness', 'hardening'), (2.0, 20.0, 5.0))
+        >>> f, g = fg(np.array([0.1, 0.0]), 0.0, *args)
+        >>> round(float(f), 4), round(float(g), 4)     # -(20 x1 + 5 x1^3) / m, 1 / m
+        (-2.005, 1.0)
+        >>> fam.function(fam.defaults(), literal=True)[0].params
+        ('X', 't')
         """
         params, args, lines = ["X", "t"], [], []
         for p in self.parameters:
@@ -641,7 +797,36 @@ class PlantFamily:
             State names; default ``['x[0]', ..., 'x[n-1]']``.
         **values
             Parameter values (numbers, TimeLaws or functions of t) replacing
-            the defaults.
+            the defaults, as for :meth:`values`.
+
+        Returns
+        -------
+        ControlAffinePlant
+            The block (inputs ``u``, ``d``); its attributes ``parameters``
+            (the values, by name), ``family`` (this family) and ``theta``
+            (:meth:`theta_of` the values).
+
+        Raises
+        ------
+        ValueError
+            If a value is refused by :meth:`values`; ``name`` is not a
+            non-empty string free of ``'.'``; ``states`` are not n distinct
+            such strings; or, at the test states, f or g raises (other than
+            for a state outside the model's domain) or returns no real number.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.values : The values the plant gets.
+        adaptive_hinf.PlantFamily.default_bounds : The family's bounds.
+        adaptive_hinf.control_affine_plant : A plant from f and g alone.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> fam = ah.FAMILIES["cart_pendulum"]
+        >>> plant = fam.plant(name="arm", cart_mass=1.0, pole_mass=0.1)
+        >>> plant.name, plant.family is fam, plant.theta(0.0).round(4)   # 0.1 / 1.1
+        ('arm', True, array([0.0909]))
         """
         from .plants import ControlAffinePlant
 
@@ -649,8 +834,33 @@ class PlantFamily:
         return ControlAffinePlant._from_family(self, vals, name=name, states=states)
 
     def theta_of(self, values: Mapping[str, Any]) -> Callable[[float], np.ndarray] | None:
-        """``theta(t)`` (a picklable callable) for the parameter ``values``,
-        or None when the family declares none."""
+        """The true parameter ``theta(t)`` for the parameter ``values``.
+
+        Parameters
+        ----------
+        values : mapping of str to float, TimeLaw or callable
+            The parameter values (as :meth:`values` returns them); laws and
+            functions are called at t.
+
+        Returns
+        -------
+        callable or None
+            ``theta(t) -> numpy.ndarray`` (t in s), picklable; None when the
+            family declares no ``theta``.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.default_bounds : The bounds ``theta`` refers to.
+        adaptive_hinf.PlantFamily.plant : A plant, whose ``theta`` this is.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> fam = ah.FAMILIES["genesio_tesi"]
+        >>> theta = fam.theta_of(fam.defaults())
+        >>> theta(0.0).round(6)                  # (6 sin t, 2 + 2 cos t, 1.2 - sin t)
+        array([0. , 4. , 1.2])
+        """
         if self.theta is None:
             return None
         return functools.partial(_theta, self.theta, dict(values))
@@ -662,12 +872,45 @@ class PlantFamily:
         ``samples`` times for a law or a function), then the family's own
         ``design_set``.
 
+        Parameters
+        ----------
+        values : mapping of str to float, TimeLaw or callable
+            The parameter values: at least those of the parameters with a
+            ``range`` and those the family's ``design_set`` reads
+            (:meth:`values` gives them all).
+        T : float
+            Horizon (s).
+        **bound_values
+            ``samples`` (int, the number of times on [0, T], default 2001) and
+            the bounds' values the family's ``design_set`` reads (e.g.
+            ``m_max`` of :func:`~adaptive_hinf.cart_pendulum_bounds`).
+
+        Returns
+        -------
+        str
+            The reasons, joined by ``'; '``; ``''`` if the values stay in the set.
+
+        Raises
+        ------
+        KeyError
+            If ``values`` lacks a parameter that has a ``range``.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.default_bounds : The bounds the set belongs to.
+        adaptive_hinf.Parameter : Whose ``range`` is checked.
+
         Examples
         --------
         >>> import adaptive_hinf as ah
         >>> fam = ah.FAMILIES["mass_spring_damper"]
         >>> fam.check_design_set(fam.values(mass=2.0), 20.0)
         'mass = 2 kg leaves [1, 1.5] kg (at t = 0 s)'
+        >>> cart = ah.FAMILIES["cart_pendulum"]
+        >>> cart.check_design_set(cart.defaults(), 20.0)
+        ''
+        >>> cart.check_design_set(cart.defaults(), 20.0, m_max=1.0)
+        'm_c(t) reaches 1.1 kg > m_max = 1 kg (t = 10.2 s); b(X) assumes m_p <= m_c <= m_max'
         """
         samples = int(bound_values.pop("samples", 2001))
         t = np.linspace(0.0, float(T), samples)
@@ -689,8 +932,43 @@ class PlantFamily:
         return "; ".join(why)
 
     def default_bounds(self, **kwargs: Any) -> UncertaintyBounds:
-        """The family's default bounds (its ``bounds`` factory called with
-        ``kwargs``); refused for a family that declares none."""
+        """The family's default bounds: its ``bounds`` factory called with ``kwargs``.
+
+        Parameters
+        ----------
+        **kwargs
+            The factory's keywords (e.g. ``m_max`` of
+            :func:`~adaptive_hinf.cart_pendulum_bounds`).
+
+        Returns
+        -------
+        UncertaintyBounds
+            The bounds that ``theta`` refers to.
+
+        Raises
+        ------
+        ValueError
+            If the family declares no ``bounds``; what the factory raises
+            propagates.
+
+        See Also
+        --------
+        adaptive_hinf.PlantFamily.theta_of : The true parameter the bounds refer to.
+        adaptive_hinf.PlantFamily.check_design_set : Where the bounds hold.
+        adaptive_hinf.bounds.template_bounds : Bounds of a family without a factory.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> bounds = ah.FAMILIES["cart_pendulum"].default_bounds(m_max=1.2)
+        >>> bounds.n_params, bounds.description
+        (1, 'cart-pendulum (27): l=0.3, gravity=9.8, m_max=1.2')
+        >>> ah.PlantFamily("integrator", 1, parameters=[],
+        ...                body="f = 0.0\\ng = 1.0").default_bounds()
+        Traceback (most recent call last):
+            ...
+        ValueError: family 'integrator' declares no default bounds; give UncertaintyBounds ...
+        """
         if self.bounds is None:
             raise ValueError(f"family {self.name!r} declares no default bounds; give "
                              "UncertaintyBounds (or bounds.template_bounds) yourself")

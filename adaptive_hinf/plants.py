@@ -858,22 +858,129 @@ class TransformedPlant(ControlAffinePlant):
         return Z, t
 
     def to_physical(self, X: ArrayLike, t: ArrayLike = 0.0) -> np.ndarray:
-        """Physical coordinates (``physical_states``) of the states ``X``
-        at time ``t``; ``X`` of shape (n,) or (n, N) (then ``t`` a number or N
-        times, e.g. a response's ``states`` and ``time``)."""
+        """Physical coordinates (``physical_states``) of the states ``X`` at time ``t``.
+
+        Parameters
+        ----------
+        X : array_like
+            States of (1), shape (n,) or (n, N) (e.g. a response's ``states``),
+            in the states' units.
+        t : float or array_like, optional
+            Time (s), a number or, with ``X`` of shape (n, N), N times (e.g. a
+            response's ``time``); default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            The physical coordinates, one per ``physical_states`` (a column per
+            column of ``X``).
+
+        Raises
+        ------
+        ValueError
+            If ``X`` is not a finite array of shape (n,) or (n, N), or ``t`` is
+            not finite or neither a number nor N values.
+
+        See Also
+        --------
+        adaptive_hinf.TransformedPlant.from_physical : The inverse map.
+        adaptive_hinf.TransformedPlant.physical_input : The map of the input.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> arm = ah.flexible_joint()
+        >>> X = np.zeros((4, 3))
+        >>> X[1] = 0.1                       # link velocity 0.1 rad/s at three times
+        >>> q = arm.to_physical(X, [0.0, 1.0, 2.0])
+        >>> q.shape, q[1].round(6)           # q1' = X[1]
+        ((4, 3), array([0.1, 0.1, 0.1]))
+        """
         X, t = self._coords(X, t, "X")
         return np.asarray(self._to_phys(X, t), dtype=float)
 
     def from_physical(self, q: ArrayLike, t: ArrayLike = 0.0) -> np.ndarray:
-        """States ``X`` of (1) from the physical coordinates ``q`` at time ``t``
-        (the inverse of :meth:`to_physical`)."""
+        """States ``X`` of (1) from the physical coordinates ``q`` at time ``t``.
+
+        The inverse of :meth:`to_physical`.
+
+        Parameters
+        ----------
+        q : array_like
+            Physical coordinates (``physical_states``), shape (n,) or (n, N).
+        t : float or array_like, optional
+            Time (s), a number or, with ``q`` of shape (n, N), N times; default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            The states X, of the shape of ``q``.
+
+        Raises
+        ------
+        ValueError
+            If ``q`` is not a finite array of shape (n,) or (n, N), or ``t`` is
+            not finite or neither a number nor N values.
+
+        See Also
+        --------
+        adaptive_hinf.TransformedPlant.to_physical : The map it inverts.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> arm = ah.flexible_joint()
+        >>> X = np.array([0.1, 0.2, 0.0, 0.0])
+        >>> np.allclose(arm.from_physical(arm.to_physical(X, 1.5), 1.5), X)
+        True
+        """
         q, t = self._coords(q, t, "q")
         return np.asarray(self._from_phys(q, t), dtype=float)
 
     def physical_input(self, u: ArrayLike, X: ArrayLike | None = None) -> np.ndarray:
-        """The physical input (``physical_input_name``) for the input ``u``
-        of (1) at the states ``X`` (shape (n,) or (n, N), needed when the input
-        transformation depends on the state)."""
+        """The physical input (``physical_input_name``) for the input ``u`` of (1).
+
+        Parameters
+        ----------
+        u : float or array_like
+            Input of (1): a number, or one value per column of ``X``.
+        X : array_like, optional
+            States of (1), shape (n,) or (n, N); needed where the map of the
+            input depends on the state.  Default None.
+
+        Returns
+        -------
+        numpy.ndarray or float
+            The physical input; ``u`` itself (a copy) for a plant whose input
+            is not transformed.
+
+        Raises
+        ------
+        ValueError
+            If ``u`` is not finite, ``X`` is not a finite array of shape (n,)
+            or (n, N), ``X`` is needed and not given, or no physical input
+            gives ``u`` (e.g. a negative squared current of
+            :func:`~adaptive_hinf.magnetic_levitation`).
+
+        See Also
+        --------
+        adaptive_hinf.TransformedPlant.to_physical : The map of the states.
+
+        Examples
+        --------
+        The squared coil current as input, ``i = sqrt(u)`` (A):
+
+        >>> import adaptive_hinf as ah
+        >>> ball = ah.magnetic_levitation(inductance=0.01, compensation=None)
+        >>> ball.physical_input([1.0, 4.0])
+        array([1., 2.])
+        >>> ball.physical_input(-1.0)
+        Traceback (most recent call last):
+            ...
+        ValueError: u = -1.0 asks for i^2 = -1.0 < 0: no current exists for it (a magnet only pulls)
+        """
         u = as_real_array(u, "u")
         if not np.all(np.isfinite(u)):
             raise ValueError("u must be finite")
