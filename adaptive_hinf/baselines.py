@@ -1305,15 +1305,25 @@ class ComparisonResult:
         return len(self.sweep.records)   # type: ignore[attr-defined]
 
     def rows(self) -> list[dict]:
-        """One row per run: ``controller``, ``omega``, ``disturbance``,
-        ``amplitude``, ``variation``, ``pole_mass_scale``, ``seed``, the
-        metrics of ``metrics.json`` (:data:`adaptive_hinf.sweep.METRICS`),
-        ``success``, ``reason`` (why a run failed, '' if it did not),
-        ``u_max`` (the saturation of the control, ``inf`` for none),
-        ``actuator_lag`` (the actuator's corner frequency, ``inf`` for an ideal
-        one),
-        ``outside_design_set`` and ``design_set_violation`` (how the run's
-        plant or disturbance leaves the set the designs assume, '' if not).
+        """The runs as a table: one row per run, in run order.
+
+        Returns
+        -------
+        list of dict
+            Per run: ``controller``, ``omega``, ``disturbance``,
+            ``amplitude``, ``variation``, ``pole_mass_scale``, ``seed``, the
+            metrics of ``metrics.json`` (:data:`adaptive_hinf.sweep.METRICS`),
+            ``success``, ``reason`` (why a run failed, '' if it did not),
+            ``u_max`` (the saturation of the control, ``inf`` for none),
+            ``actuator_lag`` (the actuator's corner frequency in rad/s,
+            ``inf`` for an ideal one), ``outside_design_set`` and
+            ``design_set_violation`` (how the run's plant or disturbance
+            leaves the set the designs assume, '' if not).
+
+        See Also
+        --------
+        ComparisonResult.to_pandas : These rows as a data frame.
+        adaptive_hinf.sweep.SweepResult.rows : The sweep's own records, flattened.
 
         Examples
         --------
@@ -1344,7 +1354,22 @@ class ComparisonResult:
         return out
 
     def to_pandas(self) -> pandas.DataFrame:
-        """:meth:`rows` as a :class:`pandas.DataFrame` (the ``sweep`` extra).
+        """The runs as a :class:`pandas.DataFrame` (the ``sweep`` extra).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per run, the columns of :meth:`rows`, indexed from 0.
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed.
+
+        See Also
+        --------
+        ComparisonResult.rows : The same rows as a list of dicts.
+        adaptive_hinf.sweep.SweepResult.to_pandas : The sweep's records as a data frame.
 
         Examples
         --------

@@ -299,7 +299,27 @@ class Certificate:
 
     @property
     def fraction_violated(self) -> float:
-        """Fraction of the samples at which the inequality fails."""
+        """Fraction of the samples at which the inequality fails.
+
+        The samples at which ``margin < -tolerance``, in [0, 1]; for a
+        condition that does not depend on time (no samples), 0 when it holds
+        and 1 when it does not.
+
+        See Also
+        --------
+        adaptive_hinf.certificates.check : Evaluates the certificates.
+        CertificateReport.summary : This fraction for every certificate.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("genesio_tesi")
+        >>> r = ah.simulate(s.system, np.linspace(0, 10, 101), s.initial_state)
+        >>> cert = ah.certificates.check(s, r)["(25)"]
+        >>> cert.holds, round(cert.fraction_violated, 2)
+        (False, 0.31)
+        """
         if self.margin.size == 0:
             return 0.0 if self.holds else 1.0
         return float(np.mean(self.margin < -self.tolerance))
@@ -397,8 +417,7 @@ class CertificateReport(dict):
         true theta(t) or alpha given, not required: without it alpha is the
         smallest for which Assumption 2 holds along the run).
     outside : str
-        (property) Empty when every required hypothesis holds; otherwise
-        their reasons: every inequality is then marked ``outside``.
+        (property) Why the loop is outside the theorem; empty when it is not.
     samples : int
         Number of samples of the response.
     signals : dict
@@ -441,13 +460,64 @@ class CertificateReport(dict):
 
     @property
     def outside(self) -> str:
+        """Why the loop is outside the theorem: the required hypotheses it does not meet.
+
+        Empty when every required hypothesis of ``hypotheses`` holds;
+        otherwise ``'label: reason'`` of each that does not, joined by
+        ``'; '`` (every inequality is then marked ``outside`` too).
+
+        See Also
+        --------
+        CertificateReport.summary : Each certificate's own ``outside``.
+        adaptive_hinf.certificates.check : Judges the hypotheses.
+
+        Examples
+        --------
+        An adaptation law with leakage is not the printed law (10):
+
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+        >>> leak = ah.closed_loop(**dict(s.blocks,
+        ...                              adaptation=ah.adaptation_law(0.5, leakage=0.1)))
+        >>> r = ah.simulate(leak, np.linspace(0, 0.5, 51),
+        ...                 ah.initial_state(leak, {"plant": [0.05, 0.0]}))
+        >>> ah.certificates.check(leak, r, rho=1.0).outside.split(":")[0]
+        'adaptation law'
+        >>> ah.certificates.check(s, r).outside        # the paper's loop meets them all
+        ''
+        """
         return "; ".join(f"{h.label}: {h.reason}" for h in getattr(self, "hypotheses", {})
                          .values() if h.required and not h.holds)
 
     def summary(self) -> list[dict]:
-        """One row per inequality (preconditions first): label, holds,
-        worst margin, where, fraction of samples violated, and why it is
-        outside the theorem (empty when it is not)."""
+        """The report as a table: one row per certificate, preconditions first.
+
+        Returns
+        -------
+        list of dict
+            One ``dict`` per certificate, the ``preconditions`` then the
+            inequalities: ``'kind'`` (``'precondition'`` or
+            ``'inequality'``), ``'label'``, ``'holds'``, ``'worst_margin'``,
+            ``'where_s'`` (the time of the worst margin, s, or None),
+            ``'fraction_violated'`` and ``'outside'`` (why it is outside the
+            theorem; empty when it is not).
+
+        See Also
+        --------
+        Certificate.fraction_violated : The fraction in each row.
+        CertificateReport.outside : Why the whole loop is outside the theorem.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+        >>> r = ah.simulate(s.system, np.linspace(0, 0.5, 51), s.initial_state)
+        >>> rows = ah.certificates.check(s, r).summary()
+        >>> [(row["kind"], row["label"], row["holds"]) for row in rows[2:4]]
+        [('precondition', '(6)', True), ('inequality', '(16)', True)]
+        """
         rows = []
         for group, certs in (("precondition", self.preconditions), ("inequality", self)):
             for c in certs.values():

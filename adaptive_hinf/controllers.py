@@ -236,7 +236,39 @@ class TrackingController(ct.NonlinearIOSystem):
                          name=name, params=params)
 
     def smoothing(self, t: float, params: dict | None = None) -> tuple[float, float]:
-        """The smoothing terms ``delta_i max(e^{-sigma_i t}, floor)``, i = 1, 2, at t."""
+        """The smoothing terms ``delta_i max(e^{-sigma_i t}, floor)``, i = 1, 2, at t.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        params : dict, optional
+            python-control parameter values (``'<name>.delta1'``, ...,
+            ``'<name>.smoothing_floor'``) overriding the block's own, as in a
+            simulation's ``params``; default None: the block's own.
+
+        Returns
+        -------
+        tuple of float
+            ``(delta1 max(e^{-sigma1 t}, floor), delta2 max(e^{-sigma2 t},
+            floor))``, the smoothing of the terms of (7) at t.
+
+        See Also
+        --------
+        TrackingController.diagnose : Says when these have nearly vanished.
+        adaptive_hinf.hinf_controller : Sets delta_i, sigma_i and the floor.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ctrl = ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2],
+        ...                           P=[[20, 2], [2, 6]], r=0.09)
+        >>> ctrl.smoothing(0.0)
+        (0.5, 0.5)
+        >>> d1, d2 = ctrl.smoothing(10.0, {"controller.delta1": 1.0})   # e^(-0.1 t)
+        >>> round(d1, 4), round(d2, 4)
+        (0.3679, 0.1839)
+        """
         p = dict(self.params, **(params or {}))
         k = self._keys
         fl = p[k["smoothing_floor"]]
@@ -244,7 +276,43 @@ class TrackingController(ct.NonlinearIOSystem):
                      for i in (1, 2))
 
     def diagnose(self, t: float, params: dict | None = None) -> str | None:
-        """Why a solver may have stopped at t, if this block can tell."""
+        """Why a solver may have stopped at t, if this block can tell.
+
+        The simulations add what it says to the message of the
+        :class:`~adaptive_hinf.SimulationError` of a solver that stopped or
+        used up its budget at t.
+
+        Parameters
+        ----------
+        t : float
+            The time the solver stopped at (s).
+        params : dict, optional
+            python-control parameter values overriding the block's own, as in
+            :meth:`TrackingController.smoothing`; default None: the block's
+            own.
+
+        Returns
+        -------
+        str or None
+            The cause and its remedy when the smoothing terms have fallen
+            below a thousandth of delta1 or delta2 (the law (7) then nearly
+            discontinuous); None otherwise.
+
+        See Also
+        --------
+        TrackingController.smoothing : The smoothing terms at t.
+        adaptive_hinf.simulate : The simulation whose errors it explains.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ctrl = ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2],
+        ...                           P=[[20, 2], [2, 6]], r=0.09)
+        >>> ctrl.diagnose(100.0) is None      # kept above the floor
+        True
+        >>> ctrl.diagnose(100.0, {"controller.smoothing_floor": 0.0}).split(" (")[0]
+        'the smoothing terms of controller have nearly vanished'
+        """
         p = dict(self.params, **(params or {}))
         d1, d2 = self.smoothing(t, p)
         if min(d1 / p[self._keys["delta1"]], d2 / p[self._keys["delta2"]]) < 1e-3:

@@ -721,10 +721,8 @@ class InequalityCheck:
     Attributes
     ----------
     margin : float
-        (property) The worst eigenvalue of the whole system ``LHS(P) <= 0,
-        -P < 0``, i.e. ``max(max_eigenvalue, -min_eigenvalue_P)``, as LMI
-        Lab's ``feasp`` reports ``tmin``: negative means strictly feasible,
-        zero feasible without margin, positive infeasible for this P.
+        (property) The worst eigenvalue of the whole system, as ``feasp``'s
+        ``tmin``.
 
     See Also
     --------
@@ -752,6 +750,29 @@ class InequalityCheck:
 
     @property
     def margin(self) -> float:
+        """The worst eigenvalue of the whole system ``LHS(P) <= 0, -P < 0``.
+
+        That is ``max(max_eigenvalue, -min_eigenvalue_P)``, as LMI Lab's
+        ``feasp`` reports ``tmin``: negative means strictly feasible, zero
+        feasible without margin, positive infeasible for this P.
+
+        See Also
+        --------
+        adaptive_hinf.design.check_riccati_inequality : The check of (6), Theorem 1.
+        adaptive_hinf.design.check_lyapunov_inequality : The check of Theorem 2.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> A = ah.design.closed_loop_matrix([2, 2])
+        >>> ok = ah.design.check_lyapunov_inequality(np.array([[3.0, 0.5], [0.5, 0.5]]), A)
+        >>> round(ok.margin, 4), round(ok.max_eigenvalue, 4)
+        (-0.382, -0.382)
+        >>> bad = ah.design.check_lyapunov_inequality(-np.eye(2), A)  # P < 0
+        >>> bad.holds, round(bad.margin, 4)
+        (False, 4.2361)
+        """
         return float(max(self.max_eigenvalue, -self.min_eigenvalue_P))
 
     def __repr__(self) -> str:

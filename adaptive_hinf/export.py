@@ -720,16 +720,106 @@ class CController:
         self.reset()
 
     def reset(self) -> None:
-        """``NAME_init`` with the default parameters."""
+        """Restart the controller: ``NAME_init`` with the default parameters.
+
+        Sets its states to their initial values and its status to 0; loading
+        the library does the same.
+
+        See Also
+        --------
+        CController.step : One sample of the controller.
+        CController.status : Whether the law could be evaluated.
+
+        Examples
+        --------
+        Compiling needs a C compiler (:func:`c_compiler`), so those lines are
+        not run as doctests:
+
+        >>> import tempfile
+        >>> import adaptive_hinf as ah
+        >>> paths = ah.export.c_controller("cart_pendulum_case1_rho1", 1e-3, tempfile.mkdtemp())
+        >>> ctl = ah.export.build(paths)                  # doctest: +SKIP
+        >>> u0 = ctl.step(0.0, [0.05, 0.0], [0.0, 0.12 * 1.047, 0.0])     # doctest: +SKIP
+        >>> ctl.reset()                                   # doctest: +SKIP
+        >>> ctl.step(0.0, [0.05, 0.0], [0.0, 0.12 * 1.047, 0.0]) == u0   # doctest: +SKIP
+        True
+        """
         self._init(self._state, self._params)
 
     @property
     def status(self) -> int:
-        """``s.status``: 0 running, 1 b(X) <= 0, 2 a non-finite value."""
+        """The status ``s.status``: 0 running, 1 b(X) <= 0, 2 a non-finite value.
+
+        Once it is not 0, :meth:`step` returns NaN until :meth:`reset`.
+
+        See Also
+        --------
+        CController.step : Sets it when the law cannot be evaluated.
+        CController.reset : Sets it back to 0.
+
+        Examples
+        --------
+        Compiling needs a C compiler (:func:`c_compiler`), so those lines are
+        not run as doctests:
+
+        >>> import tempfile
+        >>> import adaptive_hinf as ah
+        >>> paths = ah.export.c_controller("cart_pendulum_case1_rho1", 1e-3, tempfile.mkdtemp())
+        >>> ctl = ah.export.build(paths)                  # doctest: +SKIP
+        >>> ctl.status                                    # doctest: +SKIP
+        0
+        """
         return int(self._status(self._state))
 
     def step(self, t: float, y: ArrayLike, yr: ArrayLike) -> float:
-        """``NAME_step(&s, &NAME_default_params, t, y, yr)``."""
+        """One sample: ``NAME_step(&s, &NAME_default_params, t, y, yr)``.
+
+        Advances the controller's states to the next sample.
+
+        Parameters
+        ----------
+        t : float
+            The sample time (s): 0, dt, 2 dt, ...
+        y : array_like
+            The ``ny`` measurements at t: the plant's n states, or the m
+            measurements of a loop with an observer (in the plant's units).
+        yr : array_like
+            The ``nr`` = n + 1 values of the reference and its n derivatives
+            at t.
+
+        Returns
+        -------
+        float
+            The command u to hold until t + dt (the plant's input unit); NaN
+            when the law cannot be evaluated (:attr:`status` then says why).
+
+        Raises
+        ------
+        ValueError
+            If `y` does not hold ``ny`` values or `yr` ``nr``.
+
+        See Also
+        --------
+        CController.reset : Restarts the controller.
+        CController.status : Whether the law could be evaluated.
+        adaptive_hinf.export.run_against_plant : Runs it against the sampled plant.
+
+        Examples
+        --------
+        Compiling needs a C compiler (:func:`c_compiler`), so those lines are
+        not run as doctests:
+
+        >>> import tempfile
+        >>> import adaptive_hinf as ah
+        >>> paths = ah.export.c_controller("cart_pendulum_case1_rho1", 1e-3, tempfile.mkdtemp())
+        >>> ctl = ah.export.build(paths)                  # doctest: +SKIP
+        >>> round(ctl.step(0.0, [0.05, 0.0], [0.0, 0.12 * 1.047, 0.0]), 6)    # doctest: +SKIP
+        0.840213
+        >>> ctl.step(1e-3, [0.05], [0.0, 0.0, 0.0])       # doctest: +SKIP
+        Traceback (most recent call last):
+        ...
+        ValueError: ahctl_step reads 2 measurement(s) y and 3 reference values yr, got 1 and 3
+        """
         yv = np.asarray(y, dtype=float).reshape(-1)
         rv = np.asarray(yr, dtype=float).reshape(-1)
         if yv.size != self.ny or rv.size != self.nr:

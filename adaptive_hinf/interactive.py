@@ -181,7 +181,32 @@ class Tuner:
         return "compiled" if numba_available() else None
 
     def values(self) -> dict:
-        """The design values at the sliders."""
+        """The design values at the sliders.
+
+        Returns
+        -------
+        dict
+            ``'poles'`` (list of complex: the starting poles times the
+            ``'pole_scale'`` slider), ``'Q'`` (list of float: the diagonal of
+            Q), ``'rho'`` (float, or None for Theorem 2), ``'gamma'`` (float),
+            ``'delta'`` and ``'sigma'`` (tuples of two floats).
+
+        See Also
+        --------
+        Tuner.build : The scenario at these values.
+        Tuner.design : The design at these values.
+
+        Examples
+        --------
+        The tuner draws into a notebook, so its use is shown, not run here:
+
+        >>> import adaptive_hinf as ah
+        >>> t = ah.interactive.tuner(ah.gallery.scenario("mass_spring_damper"))  # doctest: +SKIP
+        >>> t.sliders["gamma"].value = 4.0                                      # doctest: +SKIP
+        >>> v = t.values()                                                      # doctest: +SKIP
+        >>> v["gamma"], v["rho"], v["Q"]                                        # doctest: +SKIP
+        (4.0, 0.5, [10.0, 10.0])
+        """
         v, s = self._base, self.sliders
         return {"poles": [complex(p) * s["pole_scale"].value for p in v["poles"]],
                 "Q": [s[f"q{i}"].value for i in range(v["n"])],
@@ -191,7 +216,39 @@ class Tuner:
                 "sigma": (s["sigma1"].value, s["sigma2"].value)}
 
     def build(self) -> Scenario:
-        """The scenario at the sliders' values (:func:`~adaptive_hinf.assistant.design_from`)."""
+        """The scenario at the sliders' values, built afresh.
+
+        Each change of a slider calls it (and simulates the result).
+
+        Returns
+        -------
+        Scenario
+            Of :func:`~adaptive_hinf.assistant.design_from` at
+            :meth:`values`, with the source's plant, bounds, reference,
+            disturbance, initial state, horizon and name.
+
+        Raises
+        ------
+        ValueError
+            As :func:`~adaptive_hinf.assistant.design_from`, for values it
+            refuses (e.g. a rho for which (6) has no solution).
+
+        See Also
+        --------
+        Tuner.values : The values it builds from.
+        Tuner.design : The design shown, as an ``AutoDesign``.
+
+        Examples
+        --------
+        The tuner draws into a notebook, so its use is shown, not run here:
+
+        >>> import adaptive_hinf as ah
+        >>> t = ah.interactive.tuner(ah.gallery.scenario("mass_spring_damper"))  # doctest: +SKIP
+        >>> t.sliders["gamma"].value = 4.0                                      # doctest: +SKIP
+        >>> s = t.build()                                                       # doctest: +SKIP
+        >>> s.name, s.design["gamma"]                                           # doctest: +SKIP
+        ('mass_spring_damper', 4.0)
+        """
         v, b = self._base, self._pieces
         base = v["scenario"]
         vals = self.values()
@@ -264,8 +321,33 @@ class Tuner:
         return self.chosen
 
     def design(self) -> AutoDesign:
-        """The design at the sliders' values, as :func:`~adaptive_hinf.design.autodesign`
-        returns one (the button keeps it in ``chosen``)."""
+        """The design shown, as :func:`~adaptive_hinf.design.autodesign` returns one.
+
+        The design of the last change that could be built and simulated (that
+        at the sliders' values when ``message`` is empty); the button does
+        the same.
+
+        Returns
+        -------
+        adaptive_hinf.assistant.AutoDesign
+            The design, with its report; also kept in ``chosen``.
+
+        See Also
+        --------
+        Tuner.build : The scenario at the sliders' values.
+        Tuner.values : The values at the sliders.
+
+        Examples
+        --------
+        The tuner draws into a notebook, so its use is shown, not run here:
+
+        >>> import adaptive_hinf as ah
+        >>> t = ah.interactive.tuner(ah.gallery.scenario("mass_spring_damper"))  # doctest: +SKIP
+        >>> t.sliders["gamma"].value = 4.0                                      # doctest: +SKIP
+        >>> d = t.design()                                                      # doctest: +SKIP
+        >>> d.gamma, d is t.chosen                                              # doctest: +SKIP
+        (4.0, True)
+        """
         return self._keep()
 
     def _ipython_display_(self) -> None:

@@ -171,8 +171,28 @@ class Scenario:
                           "says more)", DesignHintWarning, stacklevel=3)
 
     def parameter_names(self) -> list[str]:
-        """What :meth:`varied` (and a study of a scenario without a recipe) can
-        change: the loop's python-control parameters and ``'initial_state'``."""
+        """The names :meth:`varied` can change.
+
+        Also those a study of a scenario without a recipe can draw or grid
+        (:func:`adaptive_hinf.sweep.monte_carlo`).
+
+        Returns
+        -------
+        list of str
+            The loop's python-control parameters (``'<block>.<name>'``), then
+            ``'initial_state'``.
+
+        See Also
+        --------
+        Scenario.varied : The same loop with other values of these.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> names = ah.paper.scenario("genesio_tesi").parameter_names()
+        >>> "adaptation.gamma" in names, names[-1]
+        (True, 'initial_state')
+        """
         return list(self.system.params) + ["initial_state"]
 
     def varied(self, **values: Any) -> Scenario:
@@ -189,6 +209,19 @@ class Scenario:
         -------
         Scenario
             Sharing the blocks; its ``params`` hold the new values.
+
+        Raises
+        ------
+        ValueError
+            If a name is not one of :meth:`parameter_names`, a value is not
+            finite, or ``initial_state`` does not hold the plant's n finite
+            states.
+
+        See Also
+        --------
+        Scenario.parameter_names : The names it takes.
+        Scenario.rebuild : A new scenario from the recipe (the design
+            recomputed).
 
         Examples
         --------
@@ -218,8 +251,30 @@ class Scenario:
         return dataclasses.replace(self, initial_state=x0, params=params)
 
     def rebuild(self, **changes: Any) -> Scenario:
-        """A new scenario from ``recipe``, with ``changes`` to its keyword
-        arguments.
+        """A new scenario from ``recipe``, with changes to its keyword arguments.
+
+        Parameters
+        ----------
+        **changes
+            Keyword arguments of the recipe's factory (e.g. ``rho``,
+            ``gamma``, ``initial_state`` for
+            :func:`cart_pendulum_scenario`), replacing those of the recipe.
+
+        Returns
+        -------
+        Scenario
+            Built afresh by the factory (its design recomputed).
+
+        Raises
+        ------
+        ValueError
+            If the scenario has no recipe (it was built from blocks; use
+            :meth:`varied`), and as the factory raises.
+
+        See Also
+        --------
+        Scenario.varied : The same loop with other parameter values, no
+            rebuild.
 
         Examples
         --------
@@ -263,6 +318,11 @@ class Scenario:
             If ``X0`` does not hold the plant's n states (and as
             :func:`adaptive_hinf.simulate`).
 
+        See Also
+        --------
+        Scenario.metrics : The summary numbers of the response.
+        adaptive_hinf.simulate : The simulation it runs.
+
         Examples
         --------
         >>> import adaptive_hinf as ah
@@ -294,7 +354,20 @@ class Scenario:
         Returns
         -------
         dict
-            See :func:`adaptive_hinf.tracking_metrics`.
+            ``{name: float}``: see :func:`adaptive_hinf.tracking_metrics`.
+
+        See Also
+        --------
+        Scenario.simulate : The response these are computed from.
+        adaptive_hinf.tracking_metrics : The metrics, on any components.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+        >>> m = s.metrics(s.simulate(T=0.5))
+        >>> m["T"], m["max_abs_u"] > 0
+        (0.5, True)
         """
         return tracking_metrics(response, self.error_components)
 

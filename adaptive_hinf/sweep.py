@@ -673,8 +673,21 @@ class SweepResult:
                 "design set)")
 
     def counts(self) -> dict:
-        """Runs, succeeded, failed (feasible but the run failed), infeasible,
-        outside the design set.
+        """How many runs succeeded, failed, were infeasible or left the design set.
+
+        Returns
+        -------
+        dict
+            ``{'runs', 'succeeded', 'failed', 'infeasible',
+            'outside_design_set'}``, each an int: all runs; those that
+            succeeded; those feasible whose run failed; those whose scenario
+            could not be built (``'feasible'`` False); those whose draw left
+            the design set.
+
+        See Also
+        --------
+        SweepResult.summary : The quantiles of the metrics, with these counts.
+        SweepResult.column : One field of every record.
 
         Examples
         --------
@@ -694,6 +707,28 @@ class SweepResult:
     def column(self, name: str) -> np.ndarray:
         """One field of every record as an array (floats; NaN where missing).
 
+        Parameters
+        ----------
+        name : str
+            A key of the records: ``'run'``, one of ``parameters``, a metric
+            of :data:`METRICS`, ``'success'``, ...
+
+        Returns
+        -------
+        numpy.ndarray
+            One value per run, in run order: floats (None becomes NaN), or
+            objects when the values are not numbers (e.g. vectors, text).
+
+        Raises
+        ------
+        ValueError
+            If `name` is not a field of the records (or there are none).
+
+        See Also
+        --------
+        SweepResult.rows : Every field of every record, vectors flattened.
+        SweepResult.summary : The quantiles of the metric columns.
+
         Examples
         --------
         >>> import adaptive_hinf as ah
@@ -712,9 +747,21 @@ class SweepResult:
             return np.asarray(vals, dtype=object)
 
     def rows(self) -> list[dict]:
-        """The records as flat rows: a vector value ``x`` becomes the columns
-        ``x[0]``, ``x[1]``, ...; a non-real one (e.g. complex poles) stays one
-        column, as text.
+        """The records as flat rows, one column per number.
+
+        A vector value ``x`` becomes the columns ``x[0]``, ``x[1]``, ...; a
+        non-real one (e.g. complex poles) stays one column, as text.
+
+        Returns
+        -------
+        list of dict
+            One row per run, in run order: ``{column: value}``.
+
+        See Also
+        --------
+        SweepResult.to_pandas : These rows as a data frame.
+        SweepResult.to_csv : These rows written to a CSV file.
+        SweepResult.column : One field of every record, as an array.
 
         Examples
         --------
@@ -740,10 +787,24 @@ class SweepResult:
         return rows
 
     def to_pandas(self) -> pandas.DataFrame:
-        """The records as a :class:`pandas.DataFrame`, one row per run (see
-        :meth:`rows`), indexed by run.
+        """The records as a :class:`pandas.DataFrame`, one row per run.
 
         Needs pandas (the ``sweep`` extra: ``pip install "adaptive-hinf[sweep]"``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            The rows of :meth:`rows`, indexed by ``'run'``.
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed.
+
+        See Also
+        --------
+        SweepResult.rows : The same rows as a list of dicts.
+        SweepResult.to_csv : The rows written to a CSV file, without pandas.
 
         Examples
         --------
@@ -761,7 +822,28 @@ class SweepResult:
         return pd.DataFrame(self.rows()).set_index("run")
 
     def to_csv(self, path: str | os.PathLike) -> Path:
-        """Write :meth:`rows` to a CSV file (no pandas needed); returns the path.
+        """Write :meth:`rows` to a CSV file (no pandas needed).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write (replaced if it exists); one column per field
+            of :meth:`rows`, a header line first.
+
+        Returns
+        -------
+        pathlib.Path
+            `path`.
+
+        Raises
+        ------
+        ValueError
+            If `path` is not a file path.
+
+        See Also
+        --------
+        SweepResult.rows : The rows written.
+        SweepResult.to_pandas : The rows as a data frame.
 
         Examples
         --------
@@ -799,6 +881,16 @@ class SweepResult:
         dict
             ``{metric: {quantile: value}}`` for the :data:`METRICS`, and
             ``'counts'``: :meth:`counts`.
+
+        Raises
+        ------
+        ValueError
+            If `quantiles` is not a non-empty sequence of numbers in [0, 1].
+
+        See Also
+        --------
+        SweepResult.counts : The counts of runs by outcome.
+        SweepResult.column : One metric of every run, as an array.
 
         Examples
         --------
