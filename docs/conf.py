@@ -87,8 +87,13 @@ html_theme_options = {
     "navigation_depth": 2,
     "show_toc_level": 2,
     # every page of the root toctree in the top bar (Examples and API reference
-    # included), none hidden in a "More" menu
+    # included), none hidden in a "More" menu, and in one row from 1280 px up: the
+    # links start right after the project's name (not at the article's left edge),
+    # search is an icon (Ctrl+K still opens it), and _static/adaptive_hinf.css sets
+    # the links' size and spacing (docs/check_rendered.py measures the rows)
     "header_links_before_dropdown": 12,
+    "navbar_align": "left",
+    "navbar_persistent": ["search-button"],
     "navbar_end": ["genindex-link", "theme-switcher", "navbar-icon-links"],
 }
 html_static_path = ["_static"]
@@ -112,12 +117,19 @@ NAV_LABELS = {
     "API reference": "API reference",
 }
 
-#: TeX in a notebook's title, for the gallery and the tab: plain text (see _plain)
+#: TeX in a notebook's title or summary, for the gallery and the tab: plain text (see _plain)
 _TEX_PLAIN = {
     r"\alpha": "α", r"\beta": "β", r"\gamma": "γ", r"\delta": "δ", r"\sigma": "σ",
     r"\rho": "ρ", r"\theta": "θ", r"\phi": "φ", r"\eta": "η", r"\lambda": "λ",
-    r"\Lambda": "Λ", r"\infty": "∞", r"\le": "≤", r"\ge": "≥", r"\cdot": "·",
+    r"\Lambda": "Λ", r"\omega": "ω", r"\mu": "μ", r"\pi": "π", r"\Omega": "Ω",
+    r"\infty": "∞", r"\le": "≤", r"\ge": "≥", r"\cdot": "·", r"\in": "∈", r"\to": "→",
 }
+#: TeX that only shapes a formula: dropped from the plain text (``\mathrm{d}t`` is ``dt``)
+_TEX_DROP = re.compile(r"\\(?:mathrm|mathbf|mathcal|text|operatorname|left|right|big|Big|"
+                       r"bigg|Bigg|tfrac|dfrac|dot|ddot|hat|tilde|bar|vec)(?![A-Za-z])|[{}]")
+#: abbreviations a sentence does not end at (``Sect. 4.1``, ``Figs. 3-5``)
+_ABBREVIATIONS = ("Sect", "Sects", "Fig", "Figs", "Eq", "Eqs", "Ref", "Refs", "Thm", "No",
+                  "e.g", "i.e", "cf", "vs", "resp", "approx")
 
 
 def _last_png(notebook: dict) -> bytes | None:
@@ -149,9 +161,68 @@ def _title(notebook: dict, fallback: str) -> str:
     return fallback
 
 
+def _plain_markdown(text: str) -> str:
+    r"""Markdown prose as plain text: a display formula becomes its ``\tag`` (or goes),
+    inline math its plain form (:func:`_plain` and :data:`_TEX_DROP`), emphasis, code
+    marks and links their text."""
+    def display(m):
+        tag = re.search(r"\\tag\{([^}]*)\}", m.group(0))
+        return f" ({tag.group(1)})" if tag else " "
+
+    def inline(m):
+        tex = re.sub(r"\\[,;:! ]|\\q?quad(?![A-Za-z])", " ", m.group(1).replace(r"\|", "‖"))
+        plain = _TEX_DROP.sub("", _plain(tex))
+        return re.sub(r"[_^](?=[^\x00-\x7f])", "", plain)     # H_∞ is H∞
+
+    text = re.sub(r"\$\$.*?\$\$", display, text, flags=re.S)
+    text = re.sub(r"\\begin\{(\w+\*?)\}.*?\\end\{\1\}", display, text, flags=re.S)
+    text = re.sub(r"(?<!\\)\$(.+?)(?<!\\)\$", inline, text, flags=re.S)
+    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", text)           # [text](url)
+    text = re.sub(r"\*+|`+", "", text)
+    text = " ".join(text.split())
+    return re.sub(r" ([,.;:)])", r"\1", text)
+
+
+def _summary(notebook: dict) -> str:
+    """What a notebook shows, in a line for its gallery card: the first sentence of the
+    prose under its title (two when the first is short), as plain text.  The prose stops
+    at the first list or heading; a sentence that leads into a list ends with a full
+    stop instead of its colon."""
+    prose = None
+    for cell in notebook.get("cells", []):
+        if cell.get("cell_type") != "markdown":
+            continue
+        lines = "".join(cell.get("source", [])).splitlines()
+        if prose is None:
+            if not any(line.startswith("# ") for line in lines):
+                continue
+            lines = lines[next(i for i, line in enumerate(lines) if line.startswith("# ")) + 1:]
+            prose = []
+        for line in lines:
+            if re.match(r"\s*(?:[-*+]|\d+[.)])\s|#", line):
+                break
+            prose.append(line)
+        else:
+            if not " ".join(prose).strip():
+                continue
+        break
+    if not prose:
+        return ""
+    text = _plain_markdown("\n".join(prose))
+    abbreviation = "|".join(re.escape(a) for a in _ABBREVIATIONS)
+    ends = [m.end() for m in re.finditer(r"[.!?:](?=\s+[A-Z(\"“‘]|\s*$)", text)
+            if not re.search(rf"(?:^|[\s(])(?:{abbreviation})$", text[:m.start()])]
+    if not ends:
+        return text
+    cut = ends[0] if ends[0] >= 60 or len(ends) == 1 else ends[1]
+    line = text[:cut].strip()
+    return line[:-1] + "." if line.endswith(":") else line
+
+
 def _prepare_notebooks() -> None:
-    """Copy ``notebooks/*.ipynb`` into ``docs/examples/`` and write the gallery
-    page with a thumbnail of each (the last figure the notebook stored)."""
+    """Copy ``notebooks/*.ipynb`` into ``docs/examples/`` and write the gallery page:
+    a card for each, with a thumbnail (the last figure the notebook stored), its title
+    and a line saying what it shows (:func:`_summary`)."""
     src = ROOT / "notebooks"
     dest = HERE / "examples"
     if dest.exists():
@@ -166,14 +237,14 @@ def _prepare_notebooks() -> None:
         if png is not None:
             thumb = f"thumbnails/{path.stem}.png"
             (dest / thumb).write_bytes(png)
-        entries.append((path.stem, _title(notebook, path.stem), thumb))
+        entries.append((path.stem, _title(notebook, path.stem), _summary(notebook), thumb))
     lines = ["Example notebooks", "=================", "",
              "Each notebook is executed by the test suite; the pages below show the",
              "outputs stored with it.  The source of each is in ``notebooks/``.", "",
              ".. toctree::", "   :hidden:", ""]
-    lines += [f"   {stem}" for stem, _, _ in entries]
+    lines += [f"   {stem}" for stem, *_ in entries]
     lines += ["", ".. container:: ah-gallery", ""]
-    for stem, title, thumb in entries:
+    for stem, title, summary, thumb in entries:
         number = stem.split("_", 1)[0]
         lines += ["   .. container:: ah-card", ""]
         if thumb:
@@ -183,7 +254,118 @@ def _prepare_notebooks() -> None:
             lines += ["      .. container:: ah-card-nothumb", "", "         (no figure)", ""]
         lines += ["      .. container:: ah-card-title", "",
                   f"         :doc:`{number} · {title} <{stem}>`", ""]
+        if summary:
+            lines += ["      .. container:: ah-card-text", "",
+                      "         " + re.sub(r"([\\`*_|])", r"\\\1", summary), ""]
     (dest / "index.rst").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def _api_pages(index: Path) -> list[tuple[str, str, str | None, list[tuple[str, list[str]]]]]:
+    """The pages of the API reference's toctree (``docs/api/index.rst``), each as
+    (document, title, module it documents, its autosummary tables), a table as (the
+    current module, the names it lists)."""
+    text = index.read_text(encoding="utf-8")
+    block = text[text.index(".. toctree::"):].splitlines()[1:]
+    docs = []
+    for line in block:
+        if line.strip() and not line.startswith(" "):
+            break
+        if line.strip() and not line.strip().startswith(":"):
+            docs.append(line.strip())
+    result = []
+    for doc in docs:
+        lines = (index.parent / f"{doc}.rst").read_text(encoding="utf-8").splitlines()
+        title = next(a.strip() for a, b in zip(lines, lines[1:], strict=False)
+                     if a.strip() and re.fullmatch(r"=+", b.strip()))
+        automodule = current = None
+        tables: list[tuple[str, list[str]]] = []
+        for i, line in enumerate(lines):
+            if m := re.match(r"\.\. (auto)?(?:current)?module:: (\S+)", line):
+                current = m.group(2)
+                if m.group(1) and automodule is None:
+                    automodule = current
+            if line.startswith(".. autosummary::"):
+                names = []
+                for entry in lines[i + 1:]:
+                    if entry.strip() and not entry.startswith(" "):
+                        break
+                    if entry.strip() and not entry.strip().startswith(":"):
+                        names.append(entry.strip())
+                tables.append((current, names))
+        result.append((doc, title, automodule, tables))
+    return result
+
+
+def _api_names_directive():
+    """The ``api-names`` directive of ``docs/api/index.rst``: for each page of that
+    document's toctree, a link to it, the first line of its module's docstring and a
+    table of every name the page documents with the first line of its docstring (an
+    autosummary table without stubs: the pages themselves generate those).  The names
+    are the ones the pages list, read from them (each name is written once), in the
+    same current module (so that the summaries' references resolve as they do there),
+    and shown as they are reached from the package (``design.hurwitz_gain``)."""
+    import importlib
+    import inspect
+
+    from docutils import nodes
+    from sphinx import addnodes
+    from sphinx.util.docutils import SphinxDirective
+
+    class ApiNames(SphinxDirective):
+        has_content = False
+
+        def run(self):
+            index = Path(self.env.doc2path(self.env.docname))
+            out = []
+            for doc, title, module, tables in _api_pages(index):
+                self.env.note_dependency(str(index.parent / f"{doc}.rst"))
+                out += [f".. rubric:: :doc:`{title} <{doc}>`", "   :class: ah-api-module", ""]
+                if module:
+                    first = (inspect.getdoc(importlib.import_module(module)) or "").split("\n\n")[0]
+                    if first:
+                        out += [" ".join(first.split()), ""]
+                for current, names in tables:
+                    out += [f".. currentmodule:: {current}", "", ".. autosummary::",
+                            "   :nosignatures:", ""] + [f"   {name}" for name in names] + [""]
+            result = self.parse_text_to_nodes("\n".join(out))
+            for tree in result:
+                for row in tree.findall(nodes.row):
+                    for xref in row.children[0].findall(addnodes.pending_xref):
+                        shown = xref["reftarget"].removeprefix("adaptive_hinf.")
+                        for literal in xref.findall(nodes.literal):
+                            del literal[:]
+                            literal += nodes.Text(shown)
+            return result
+
+    return ApiNames
+
+
+def _data_comment(app, what, name, obj, options, lines) -> None:
+    """The ``#:`` comment of a constant listed where it is imported (``ah.FAMILIES``,
+    documented in ``adaptive_hinf/models.py``): autodoc reads comments in the module it
+    is given only, so the page and the summary of such a name were empty.  Looked up in
+    the submodule that holds the same object."""
+    if what != "data" or not name.startswith("adaptive_hinf."):
+        return
+    import importlib
+    import pkgutil
+
+    from sphinx.errors import PycodeError
+    from sphinx.pycode import ModuleAnalyzer
+
+    parent, short = name.rsplit(".", 1)
+    try:
+        if ModuleAnalyzer.for_module(parent).find_attr_docs().get(("", short)):
+            return                          # autodoc found it where it is listed
+    except PycodeError:                     # not a module (a class attribute): leave it
+        return
+    for info in pkgutil.iter_modules(adaptive_hinf.__path__, "adaptive_hinf."):
+        module = importlib.import_module(info.name)
+        if getattr(module, short, None) is obj:
+            comment = ModuleAnalyzer.for_module(info.name).find_attr_docs().get(("", short))
+            if comment:
+                lines[:] = list(comment)
+                return
 
 
 def _fresh_api_stubs() -> None:
@@ -244,6 +426,9 @@ def setup(app):
     offline = app.extensions.get("sphinx-mathjax-offline")
     if offline is not None:
         offline.parallel_read_safe = offline.parallel_write_safe = True
+    app.add_directive("api-names", _api_names_directive())
+    # before numpydoc (priority 500) reads the docstring
+    app.connect("autodoc-process-docstring", _data_comment, priority=400)
     # after the pydata theme has put its navigation functions in the context
     app.connect("html-page-context", _short_nav_labels, priority=900)
     # after sphinx-mathjax-offline has copied MathJax (priority 500)

@@ -11,14 +11,17 @@ the end of every build.  Here:
 
 The site is built once per session.  When ``tests/test_docs.py`` ran first in the same
 session (as in a plain ``pytest`` run: it sorts first) its build is reused; otherwise this
-module builds the site itself (about two minutes on two cores).  The environment
+module builds the site itself (four to eight minutes on two cores).  The environment
 variable ``ADAPTIVE_HINF_DOCS_SITE`` may name a site built beforehand instead.  The
-browser check adds about 5 s a page.
+browser check adds one to three seconds a page.
 """
 
 from __future__ import annotations
 
+import html
+import json
 import os
+import re
 import sys
 import textwrap
 from pathlib import Path
@@ -146,10 +149,10 @@ def test_a_stray_dollar_fails_the_build(tmp_path):
 
 # --- the whole site --------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def built_site(tmp_path_factory):
-    """The built site: $ADAPTIVE_HINF_DOCS_SITE, or the one tests/test_docs.py built in
-    this session, or a fresh build."""
+def site_for_tests(tmp_path_factory) -> Path:
+    """The built site the tests read: $ADAPTIVE_HINF_DOCS_SITE, or one built earlier in
+    this session (by tests/test_docs.py, or by the first module that needed one), or a
+    fresh build.  tests/test_docs_navigation.py uses it too: one build per session."""
     given = os.environ.get("ADAPTIVE_HINF_DOCS_SITE")
     if given:
         return Path(given)
@@ -160,6 +163,12 @@ def built_site(tmp_path_factory):
     status = build_main(["-W", "--keep-going", "-n", "-q", "-b", "html", str(DOCS), str(out)])
     assert status == 0, "sphinx-build -W -n reported warnings (see the captured output)"
     return out
+
+
+@pytest.fixture(scope="module")
+def built_site(tmp_path_factory):
+    """The built site (:func:`site_for_tests`)."""
+    return site_for_tests(tmp_path_factory)
 
 
 def test_no_page_shows_raw_math_or_loads_from_a_cdn(built_site):
@@ -178,12 +187,27 @@ def test_mathjax_is_shipped_with_the_site(built_site):
 
 
 def test_the_gallery_is_a_grid_of_cards(built_site):
+    """A card per notebook: its thumbnail, its number and title, and one line of plain
+    text taken from the notebook's own prose."""
     gallery = (built_site / "examples" / "index.html").read_text(encoding="utf-8")
     notebooks = sorted((ROOT / "notebooks").glob("*.ipynb"))
     assert 'class="ah-gallery' in gallery
-    assert gallery.count('class="ah-card docutils container"') == len(notebooks)
-    for nb in notebooks:
-        assert f"{nb.stem.split('_', 1)[0]} · " in gallery, nb.name
+    cards = gallery.split('class="ah-card docutils container"')[1:]
+    assert len(cards) == len(notebooks)
+    for nb, card in zip(notebooks, cards, strict=True):
+        assert f"{nb.stem.split('_', 1)[0]} · " in card, nb.name
+        assert f'src="../_images/{nb.stem}.png"' in card, f"{nb.name}: no thumbnail"
+        m = re.search(r'class="ah-card-text docutils container">\s*<p>(.*?)</p>', card, re.S)
+        assert m, f"{nb.name}: no line saying what it shows"
+        line = html.unescape(re.sub(r"<[^>]+>", "", m.group(1))).strip()
+        assert 20 <= len(line) <= 400 and line[-1] in ".!?", (nb.name, line)
+        assert "$" not in line and "\\" not in line, (nb.name, line)
+        # the notebook's words, not a description written elsewhere
+        cells = json.loads(nb.read_text(encoding="utf-8"))["cells"]
+        prose = " ".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
+        prose = re.sub(r"[`*]", "", prose)          # the line drops code and emphasis marks
+        words = re.findall(r"[A-Za-z]{4,}", line)[:6]
+        assert words and all(w in prose for w in words), (nb.name, words)
 
 
 def root_toctree() -> list[str]:
@@ -214,6 +238,7 @@ def test_examples_api_and_index_are_in_the_top_bar(built_site):
                            "are not loaded in a browser")
 def test_formulas_are_typeset_in_a_browser(built_site):
     """Headless Chromium, MathJax from the site itself: no error node, no formula left
-    as TeX, no TeX in the text, on the pages whose formulas broke before."""
-    found = cr.browser_problems(built_site, BROWSER_PAGES, workers=2, budget_ms=5000)
+    as TeX, no TeX in the text, every font loaded, and nothing cut off (the layout
+    check), on the pages whose formulas broke before."""
+    found = cr.browser_problems(built_site, BROWSER_PAGES, workers=2)
     assert not found, "\n".join(map(str, found))
