@@ -275,7 +275,7 @@ def template_bounds(name: str, n_params: int, body: str, *, description: str = "
 
 def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
                          m_max: float = 1.1) -> UncertaintyBounds:
-    """Bounds (27) and ``b(X)`` of Sect. 4.1 for :func:`~adaptive_hinf.cart_pendulum`.
+    """Bounds (27) and ``b(X)`` of Section 4.1 for :func:`~adaptive_hinf.cart_pendulum`.
 
     ::
 
@@ -340,7 +340,7 @@ def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
 
 
 def genesio_tesi_bounds() -> UncertaintyBounds:
-    """Bounds of Sect. 4.2 for :func:`~adaptive_hinf.genesio_tesi`:
+    """Bounds of Section 4.2 for :func:`~adaptive_hinf.genesio_tesi`:
     ``L(X) = x1^2``, ``phi(X) = [-x1, -x2, -x3]``, ``b(X) = 1``.
 
     With ``theta(t) = [a(t), b(t), c(t)]`` (the plant's ``theta``),

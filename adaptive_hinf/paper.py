@@ -1,4 +1,4 @@
-"""The paper's scenarios (Sect. 4), fully configured.
+"""The paper's scenarios (Section 4), fully configured.
 
 * :func:`cart_pendulum_scenario`: Theorem 1 on the cart-pendulum (Sect. 4.1,
   Figs. 1-2), Case 1 ``d = 2 sin 5t`` or Case 2 ``d = 2 e^{-0.5t} sin 5t``,
@@ -604,7 +604,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
                            disturbance_amplitude: float = 2.0,
                            disturbance_frequency: float = 5.0,
                            initial_state: ArrayLike = (0.05, 0.0)) -> Scenario:
-    """Theorem 1 on the cart-pendulum of Sect. 4.1.
+    """Theorem 1 on the cart-pendulum of Section 4.1.
 
     Plant (26) with ``l = 0.3`` m, ``g = 9.8`` m/s^2 and the time-varying
     masses of Sect. 4.1; reference ``yr = 0.12 sin(pi t/3)``; ``K = [2, 2]``,
@@ -786,7 +786,7 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
                           disturbance_frequency: float = 2.0,
                           initial_state: ArrayLike = (-2.0, 2.0, -2.0),
                           drive_initial_state: ArrayLike = (0.0, -1.0, 1.0)) -> Scenario:
-    """Theorem 2 synchronising Genesio-Tesi systems, Sect. 4.2.
+    """Theorem 2 synchronising Genesio-Tesi systems, Section 4.2.
 
     Drive (28) with ``a = 6, b = 2.92, c = 1.2`` from ``[0, -1, 1]``; response
     (29) with ``theta(t) = [6 sin t, 2(1 + cos t), 1.2 - sin t]`` and

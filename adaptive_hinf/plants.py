@@ -429,7 +429,7 @@ def paper_cart_mass(t: float) -> float: ...
 @overload
 def paper_cart_mass(t: ArrayLike) -> np.ndarray: ...
 def paper_cart_mass(t: Any) -> float | np.ndarray:
-    """Cart mass of Sect. 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg).
+    """Cart mass of Section 4.1, ``m_c(t) = 1 + 0.1 sin 2t`` (kg).
 
     The function of :data:`~adaptive_hinf.plants.PAPER_CART_MASS` (its attribute ``law``), so that
     a plant given it writes the law into its template.
@@ -473,7 +473,7 @@ def paper_pole_mass(t: float) -> float: ...
 @overload
 def paper_pole_mass(t: ArrayLike) -> np.ndarray: ...
 def paper_pole_mass(t: Any) -> float | np.ndarray:
-    """Pole mass of Sect. 4.1,
+    """Pole mass of Section 4.1,
     ``m_p(t) = 0.15 + (t^2 + 2t + 0.1)/(t^3 + 1.5t^2 + 3t + 1)`` (kg), for t >= 0
     (the denominator vanishes near t = -0.361); the function of
     :data:`~adaptive_hinf.plants.PAPER_POLE_MASS` (its attribute ``law``).
@@ -644,7 +644,7 @@ PAPER_GENESIO_TESI_LAWS = (sinusoid_law(0.0, 6.0, 1.0, 0.0),
 
 
 def paper_genesio_tesi_theta(t: ArrayLike) -> np.ndarray:
-    """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Sect. 4.2.
+    """theta(t) = [a(t), b(t), c(t)] = [6 sin t, 2(1 + cos t), 1.2 - sin t] of Section 4.2.
 
     The same values as the laws
     :data:`~adaptive_hinf.plants.PAPER_GENESIO_TESI_LAWS`, the default
