@@ -43,6 +43,11 @@ __all__ = ["plot_tracking", "plot_synchronization", "plot_synchronization_errors
            "plot_control", "plot_error_envelope", "plot_metric_histograms", "plot_grid_heatmap"]
 
 _PAPER_STYLES = (":", "-", "--", "-.")
+#: Width (inches) of the figures made here, at most: at matplotlib's default 100 dpi a
+#: figure this wide is shown unshrunk in a page column of some 700 px (the
+#: documentation's), so its smallest text, ``x-small`` (6.9 pt), shows at 9.6 px.
+_WIDTH = 7.0
+_HISTOGRAMS_PER_ROW = 2
 
 
 def _given_axes(axes, count: int, what: str):
@@ -187,7 +192,7 @@ def plot_tracking(responses: Responses, *, output_unit: str | None = None,
     if linestyles is None:
         linestyles = ("-",) if len(runs) == 1 else _PAPER_STYLES
     if ax is None:
-        fig, (ax_y, ax_u, ax_e) = plt.subplots(3, 1, sharex=True, figsize=(7, 7.5),
+        fig, (ax_y, ax_u, ax_e) = plt.subplots(3, 1, sharex=True, figsize=(_WIDTH, 7.5),
                                                layout="constrained")
     else:
         ax_y, ax_u, ax_e = given = _given_axes(ax, 3, "ax")
@@ -284,7 +289,7 @@ def plot_synchronization(response: ct.TimeResponseData, *, title: str | None = N
         raise ValueError("response has no reference outputs yr[0..n]: not a closed loop "
                          "of this toolbox")
     if ax is None:
-        fig, new_axes = plt.subplots(n, 1, sharex=True, figsize=(7, 2.3 * n + 0.6),
+        fig, new_axes = plt.subplots(n, 1, sharex=True, figsize=(_WIDTH, 2.3 * n + 0.6),
                                      layout="constrained")
         drawn = list(np.atleast_1d(new_axes))
     else:
@@ -356,7 +361,7 @@ def plot_synchronization_errors(response: ct.TimeResponseData, *, title: str | N
     t = np.asarray(response.time)
     given = ax
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7, 3.2), layout="constrained")
+        fig, ax = plt.subplots(figsize=(_WIDTH, 3.2), layout="constrained")
     else:
         fig = _given_ax(ax).figure
     styles = ("-",) if len(e) == 1 else (":", "-.", "-", "--")
@@ -425,7 +430,7 @@ def plot_control(response: ct.TimeResponseData, *, input_unit: str | None = None
         input_unit = getattr(response, "input_unit", None) or ""
     given = ax
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7, 3.2), layout="constrained")
+        fig, ax = plt.subplots(figsize=(_WIDTH, 3.2), layout="constrained")
     else:
         fig = _given_ax(ax).figure
     ax.plot(np.asarray(response.time), _signal(response, "u"), "-")
@@ -535,7 +540,7 @@ def plot_error_envelope(result: SweepResult, *,
         unit = _common(units) if component is None else (
             units[component] if component < len(units) else "")
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3.2), layout="constrained")
+        _, ax = plt.subplots(figsize=(_WIDTH, 3.2), layout="constrained")
     t = result.time
     if mag.shape[0]:
         line, = ax.plot(t, np.median(mag, axis=0), "-", color=color,
@@ -593,8 +598,9 @@ def plot_metric_histograms(result: SweepResult,
         plant's units (``result.error_units`` for the errors, when the
         components share one; ``result.input_unit`` for ``max_abs_u``).
         ``''`` shows none.
-    ax : matplotlib.axes.Axes or sequence of them, optional
-        One axes per metric (default: a new figure with a row of them).
+    ax : matplotlib.axes.Axes or sequence or array of them, optional
+        One axes per metric, in the order of ``metrics`` (an array row by row);
+        default: a new figure, two a row.
 
     Returns
     -------
@@ -635,11 +641,16 @@ def plot_metric_histograms(result: SweepResult,
     units = {"max_abs_error_last_5s": common, "rms_error": common,
              "max_abs_u": result.input_unit or "", **dict(units or {})}
     if ax is None:
-        _, axes = plt.subplots(1, len(metrics), figsize=(3.2 * len(metrics), 3),
-                               layout="constrained", squeeze=False)
-        axes = axes[0]
+        cols = min(len(metrics), _HISTOGRAMS_PER_ROW)
+        rows = -(-len(metrics) // cols)
+        fig, grid = plt.subplots(rows, cols, figsize=(_WIDTH / _HISTOGRAMS_PER_ROW * cols,
+                                                      2.8 * rows),
+                                 layout="constrained", squeeze=False)
+        for spare in grid.flat[len(metrics):]:
+            fig.delaxes(spare)
+        axes = grid.ravel()[:len(metrics)]
     else:
-        axes = np.atleast_1d(np.asarray(ax, dtype=object))
+        axes = np.ravel(np.asarray(ax, dtype=object))
         if axes.size != len(metrics):
             raise ValueError(f"ax must hold one axes per metric ({len(metrics)}), got "
                              f"{axes.size}")
@@ -672,7 +683,7 @@ def plot_metric_histograms(result: SweepResult,
                     fontsize="small")
         a.grid(True, alpha=0.3)
     if ok.any() and out[ok].any():
-        axes[0].legend(fontsize="x-small")
+        axes[0].legend(fontsize="small")
     return axes
 
 
@@ -776,7 +787,7 @@ def plot_grid_heatmap(result: SweepResult, metric: str, x: str, y: str, *,
         unit = {"max_abs_error_last_5s": common, "rms_error": common,
                 "max_abs_u": result.input_unit or ""}.get(metric, "")
     if ax is None:
-        _, ax = plt.subplots(figsize=(1.1 * len(xs) + 2.5, 0.6 * len(ys) + 1.8),
+        _, ax = plt.subplots(figsize=(min(1.1 * len(xs) + 2.5, _WIDTH), 0.6 * len(ys) + 1.8),
                              layout="constrained")
     finite = Z[np.isfinite(Z)]
     use_log = log and finite.size and np.all(finite > 0)
