@@ -1,4 +1,4 @@
-"""Paper-style figures of closed-loop responses (Figs. 1-5 of the paper).
+"""Paper-style figures of closed-loop responses (Figures 1-5 of the paper).
 
 Conventions shared by every function of this module:
 
@@ -120,7 +120,7 @@ def plot_tracking(responses: Responses, *, output_unit: str | None = None,
                   input_unit: str | None = None, linestyles: Sequence[str] | None = None,
                   title: str | None = None, ax: Sequence[Axes] | np.ndarray | None = None,
                   axes: Sequence[Axes] | np.ndarray | None = None) -> Figure | list[Axes]:
-    """Output against reference, control input and tracking error (Figs. 1-2).
+    """Output against reference, control input and tracking error (Figures 1-2).
 
     Parameters
     ----------
@@ -233,7 +233,7 @@ def plot_synchronization(response: ct.TimeResponseData, *, title: str | None = N
                          ax: Sequence[Axes] | np.ndarray | None = None,
                          axes: Sequence[Axes] | np.ndarray | None = None
                          ) -> Figure | list[Axes]:
-    """Drive (dotted) against response (solid) states, one axis each (Fig. 3).
+    """Drive (dotted) against response (solid) states, one axis each (Figure 3).
 
     The drive is the reference ``yr[i]`` (the drive system's state ``x_i``),
     the response the plant's state ``y_i``; each axis is labelled with the
@@ -317,7 +317,7 @@ def plot_synchronization_errors(response: ct.TimeResponseData, *, title: str | N
                                 ax: Axes) -> Axes: ...
 def plot_synchronization_errors(response: ct.TimeResponseData, *, title: str | None = None,
                                 ax: Axes | None = None) -> Figure | Axes:
-    """Synchronisation errors ``y_i - x_i`` on one axis (Fig. 4).
+    """Synchronisation errors ``y_i - x_i`` on one axis (Figure 4).
 
     The components take the paper's line styles (dotted, dash-dot, solid,
     dashed); a single component is drawn solid.  The axis shows the plant's
@@ -385,7 +385,7 @@ def plot_control(response: ct.TimeResponseData, *, input_unit: str | None = ...,
                  title: str | None = ..., ax: Axes) -> Axes: ...
 def plot_control(response: ct.TimeResponseData, *, input_unit: str | None = None,
                  title: str | None = None, ax: Axes | None = None) -> Figure | Axes:
-    """Control input u(t) (Fig. 5), one solid line.
+    """Control input u(t) (Figure 5), one solid line.
 
     Parameters
     ----------

@@ -51,12 +51,12 @@ numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
 # numpydoc's own validation of every public function and class: Parameters (with
 # types), Returns, See Also and Examples; a finding is a build warning, so -W fails.
-# Not (yet) the methods of classes, nor data (constants, documented by a '#:' comment).
+# Methods and properties of classes included; not data (constants, documented by a '#:'
+# comment).
 numpydoc_validation_checks = {"GL08", "PR01", "PR02", "PR03", "PR04", "PR07", "PR10", "RT01",
                               "RT03", "SA01", "EX01"}
 numpydoc_validation_exclude = {
     r"\.[A-Z][A-Z0-9_]*$",                      # data: SCENARIOS, RIGOR, C_FLAGS, ...
-    r"\.[A-Z]\w*\.[a-z_]\w*$",                   # methods and properties of classes
     r"^adaptive_hinf\.FAMILIES$",
 }
 
@@ -219,6 +219,22 @@ def _summary(notebook: dict) -> str:
     return line[:-1] + "." if line.endswith(":") else line
 
 
+#: the MIME type of a live Jupyter widget (a progress bar, a slider) in a stored output
+_WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
+
+def _without_widgets(notebook: dict) -> dict:
+    """The notebook without its live widgets' outputs and state: on a static page a
+    widget cannot run (its script would come from a CDN, which the build refuses), and
+    its text fallback is the widget's first frame (a progress bar at 0 %)."""
+    notebook.get("metadata", {}).pop("widgets", None)
+    for cell in notebook.get("cells", []):
+        if "outputs" in cell:
+            cell["outputs"] = [out for out in cell["outputs"]
+                               if _WIDGET_VIEW not in out.get("data", {})]
+    return notebook
+
+
 def _prepare_notebooks() -> None:
     """Copy ``notebooks/*.ipynb`` into ``docs/examples/`` and write the gallery page:
     a card for each, with a thumbnail (the last figure the notebook stored), its title
@@ -230,8 +246,9 @@ def _prepare_notebooks() -> None:
     (dest / "thumbnails").mkdir(parents=True)
     entries = []
     for path in sorted(src.glob("*.ipynb")):
-        shutil.copy2(path, dest / path.name)
         notebook = json.loads(path.read_text(encoding="utf-8"))
+        (dest / path.name).write_text(json.dumps(_without_widgets(notebook), indent=1,
+                                                 ensure_ascii=False) + "\n", encoding="utf-8")
         png = _last_png(notebook)
         thumb = None
         if png is not None:
