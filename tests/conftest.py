@@ -26,14 +26,24 @@ if os.environ.get("CI"):
     settings.load_profile("ci")
 
 
+def _xdist_group(name: str) -> str | None:
+    """The worker group of a test module: tests that share a build which writes into
+    the source tree run on one worker together, so that it is built once and no two
+    builds write into the same place at once (``docs/examples``, ``build/``)."""
+    if name.startswith("test_docs"):
+        return "docs"       # one built site, a session fixture of tests/test_docs.py
+    if name == "test_package.py":
+        return "package"    # one wheel and sdist, built in the source tree
+    return None
+
+
 def pytest_collection_modifyitems(config, items):
     """The suite runs on every core (``-n auto --dist loadgroup`` in pyproject.toml's
-    addopts).  The documentation tests share one built site per worker (a session
-    fixture of tests/test_docs.py, reused by the other ``test_docs*`` modules), so
-    they go to one worker together: the site is built once, not once per worker."""
+    addopts); see :func:`_xdist_group` for the tests kept on one worker."""
     for item in items:
-        if item.path.name.startswith("test_docs"):
-            item.add_marker(pytest.mark.xdist_group("docs"))
+        group = _xdist_group(item.path.name)
+        if group:
+            item.add_marker(pytest.mark.xdist_group(group))
 
 
 def pytest_report_header(config):
