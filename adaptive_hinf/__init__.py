@@ -8,9 +8,8 @@ H-infinity controller of Theorem 1, the adaptive controller of Theorem 2,
 their adaptation laws, gain design, and the paper's two examples.
 """
 
-# adaptive_hinf.assistant is loaded by the design module (at its end: it builds on it),
-# so it is not imported here, where it would come first
 from . import (
+    assistant,
     baselines,
     certificates,
     design,
@@ -160,4 +159,11 @@ def citation() -> str:
     return _CITATION
 
 
-from . import _pickling  # noqa: E402, F401 - registers the pickle reducers of the classes above
+from . import _pickling  # noqa: E402
+
+# the assistant builds on the design functions; its two entry points are offered
+# under ah.design too, where a designer looks for them (design.py does not import it)
+design.autodesign = assistant.autodesign            # type: ignore[attr-defined]
+design.design_report = assistant.design_report      # type: ignore[attr-defined]
+
+_pickling.register_all()   # the pickle reducers of the system classes above

@@ -33,6 +33,8 @@ from types import CodeType
 
 import numpy as np
 
+from ._pickling import require_picklable
+
 __all__ = ["BlockCode", "BlockFunctions", "FixedConstants", "MATH", "ScalarFunction",
            "block_functions", "inline_calls", "make_block", "rename"]
 
@@ -286,8 +288,6 @@ class FixedConstants:
         return dict(self.constants)
 
     def __reduce__(self):
-        from ._pickling import require_picklable
-
         for key, what in self.functions.items():
             require_picklable(self.constants[key], what, self.block)
         return type(self), (self.constants, self.block, self.functions)

@@ -20,9 +20,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._interval import NoEnclosure, enclose, sign_over
-from ._naming import as_real_array, check_finite, check_positive
+from ._naming import as_real_array, check_finite, check_integer, check_positive
 from .bounds import RIGOR, AuditResult, UncertaintyBounds, audit
-from .models import PlantFamily, TimeLaw, _statements, value_at
+from .models import PlantFamily, TimeLaw, template_statements, value_at
 
 if TYPE_CHECKING:
     from .plants import ControlAffinePlant
@@ -285,7 +285,7 @@ def _model_expressions(sp, family: PlantFamily, known: dict, uncertain: dict, X,
     states = set(X)
     quantities = set(uncertain.values()) | {t}
     atoms: dict = {}
-    for line in _statements(family.body):
+    for line in template_statements(family.body):
         target, rhs = (s.strip() for s in line.split("=", 1))
         try:
             value = eval(rhs, {"__builtins__": {}}, ns)
@@ -699,8 +699,7 @@ def derive(model: PlantFamily | ControlAffinePlant, ranges: Mapping | None = Non
     if form not in ("auto", "regressor", "envelope"):
         raise ValueError(f"derive: form must be 'auto', 'regressor' or 'envelope', got "
                          f"{form!r}")
-    if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 2:
-        raise ValueError(f"derive: grid must be an integer >= 2, got {grid!r}")
+    check_integer(grid, "derive: grid", 2)
     margin = check_positive(margin, "margin", allow_zero=True)
     given = _check_ranges(ranges, family)
 

@@ -40,6 +40,24 @@ def param_keys(name: str, params: Iterable[str]) -> dict[str, str]:
     return {p: param_key(name, p) for p in params}
 
 
+#: The largest order n of a plant, a reference or a design (a guard against a
+#: typo such as 10**6 that would allocate n x n matrices).
+MAX_ORDER = 1000
+
+
+def check_integer(value, what: str, minimum: int | None = None,
+                  maximum: int | None = None) -> int:
+    """``value`` as an ``int``: an integer (not a bool) within
+    ``[minimum, maximum]``; a ValueError naming ``what`` otherwise."""
+    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer))
+            or (minimum is not None and value < minimum)):
+        bound = "" if minimum is None else f" >= {minimum}"
+        raise ValueError(f"{what} must be an integer{bound}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{what} must be at most {maximum}, got {value!r}")
+    return int(value)
+
+
 def check_finite(value, what: str) -> float:
     """Return ``value`` as a finite float, or raise ``ValueError`` naming ``what``.
 
@@ -217,3 +235,40 @@ def is_domain_error(exc: BaseException) -> bool:
     return isinstance(exc, DOMAIN_ERRORS) and not (
         isinstance(exc, ValueError) and not isinstance(exc, SimulationError)
         and any(w in str(exc) for w in SHAPE_WORDS))
+
+
+def probe_plant(f, g, n: int) -> None:
+    """Call ``f(X, t)`` and ``g(X, t)`` at test states of length n and t = 0 and
+    refuse a mistake of signature (an error that is not a domain error at that
+    state) or a result that is not a real scalar, naming the function."""
+    of_x = f"(X the state vector of length n = {n}, t the time in s)"
+    for fname, fn in (("f", f), ("g", g)):
+        for X in probe_states(n):
+            try:
+                with np.errstate(all="ignore"):
+                    value = fn(X.copy(), 0.0)
+            except Exception as exc:   # noqa: BLE001 - judged below
+                if is_domain_error(exc):
+                    continue           # singular at this state: try the next one
+                raise ValueError(
+                    f"{fname}(X, t) raised {type(exc).__name__}: {exc} at X = {X.tolist()}, "
+                    f"t = 0.0 {of_x}; write it as {fname}(X, t) with the state first "
+                    f"(is it {fname}(t, X)?) for a plant of order {n}") from exc
+            if not (np.ndim(value) == 0 and np.asarray(value).dtype.kind in "iuf"):
+                raise ValueError(f"{fname}(X, t) must return a real scalar (a float) {of_x}, "
+                                 f"got {type(value).__name__} {value!r}"[:300])
+            break
+
+
+def check_state_names(states, n: int) -> list[str]:
+    """``states`` as a list of n distinct signal names (no '.')."""
+    if isinstance(states, str) or not isinstance(states, (list, tuple)):
+        raise ValueError(f"states must be a list of {n} signal names, got {states!r}")
+    states = list(states)
+    if len(states) != n:
+        raise ValueError(f"states must name {n} signals, got {len(states)}")
+    if not all(isinstance(s, str) and s and "." not in s for s in states):
+        raise ValueError(f"states must be non-empty strings without '.', got {states!r}")
+    if len(set(states)) != n:
+        raise ValueError(f"states must be distinct, got {states!r}")
+    return states

@@ -18,9 +18,9 @@ The reducer registered here with :mod:`copyreg` saves a system's
 module that computes the same thing the same way (so that an unpickled loop
 simulates to the same trajectory, to the bit) and that pickle can save.  It
 is registered for python-control's system classes and the toolbox's
-(``ControlAffinePlant``, ``TrackingController``, ...), found when this module
-is imported (by ``adaptive_hinf/__init__.py``, after the others); a class
-defined later is registered by :func:`register`.  Copies made by
+(``ControlAffinePlant``, ``TrackingController``, ...), found by
+:func:`register_all`, which ``adaptive_hinf/__init__.py`` calls once every
+module is imported; a class defined later is registered by :func:`register`.  Copies made by
 :func:`copy.deepcopy` (``system.copy()``) go through it too, and get
 functions of the copy instead of the original's.
 
@@ -41,7 +41,7 @@ from collections.abc import Callable, Iterator
 import control as ct
 import numpy as np
 
-__all__ = ["register", "require_picklable"]
+__all__ = ["register", "register_all", "require_picklable"]
 
 _REMEDY = ("define it with def at module level (or give sympy expressions) so that pickle "
            "can save it by name")
@@ -244,12 +244,9 @@ def _system_classes() -> Iterator[type]:
             yield cls
 
 
-def _register_all() -> None:
-    # the toolbox's classes, defined before they are looked for
-    from . import baselines, controllers, plants  # noqa: F401
-
+def register_all() -> None:
+    """Register every system class of python-control and of the toolbox
+    defined so far; called by ``adaptive_hinf/__init__.py`` once every
+    module is imported (this module imports none of them)."""
     for cls in _system_classes():
         register(cls)
-
-
-_register_all()

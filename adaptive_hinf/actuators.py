@@ -14,6 +14,7 @@ from ._codegen import BlockCode, FixedConstants, make_block
 from ._naming import (
     as_real_array,
     check_finite,
+    check_integer,
     check_name,
     check_positive,
     param_keys,
@@ -22,11 +23,6 @@ from ._naming import (
 
 __all__ = ["saturation", "noisy_sensor", "sinusoidal_noise", "rate_limiter"]
 
-
-def _check_count(value, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
-    return int(value)
 
 
 def _saturation_constants(klo: str, khi: str, params: dict) -> dict:
@@ -150,8 +146,8 @@ def sinusoidal_noise(amplitude: ArrayLike, n: int, *, terms: int = 30,
     >>> round(float(np.sqrt(np.mean(np.array([v(ti)[0] for ti in t]) ** 2))), 3)
     0.01
     """
-    n = _check_count(n, "n")
-    terms = _check_count(terms, "terms")
+    n = check_integer(n, "n", 1)
+    terms = check_integer(terms, "terms", 1)
     amp = as_real_array(amplitude, "amplitude")
     if amp.ndim > 1 or amp.size not in (1, n):
         raise ValueError(f"amplitude must be one value or {n} values, got {amplitude!r}")
@@ -162,8 +158,7 @@ def sinusoidal_noise(amplitude: ArrayLike, n: int, *, terms: int = 30,
     if b.shape != (2,) or not (0 < b[0] < b[1] < np.inf):
         raise ValueError(f"band must be (low, high) with 0 < low < high < inf, got {band!r}")
     lo, hi = float(b[0]), float(b[1])
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    check_integer(seed, "seed", 0)
     rng = np.random.default_rng(seed)
     w = rng.uniform(lo, hi, (n, terms))
     ph = rng.uniform(0, 2 * np.pi, (n, terms))
@@ -214,7 +209,7 @@ def noisy_sensor(n: int, noise: Callable[[float], np.ndarray], *, name: str = "s
     >>> sensor.output(0.0, [], [1.0, 2.0])
     array([1.1, 1.9])
     """
-    n = _check_count(n, "n")
+    n = check_integer(n, "n", 1)
     check_name(name)
     if not callable(noise):
         raise ValueError("noise must be a callable noise(t) -> n values")

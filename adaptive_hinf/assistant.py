@@ -41,7 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import trapezoid
 
-from ._naming import DesignHintWarning, as_real_array, check_positive
+from ._naming import DesignHintWarning, as_real_array, check_integer, check_positive
 from .adaptation import adaptation_law
 from .bounds import DerivedBounds, UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
@@ -724,9 +724,7 @@ def autodesign(plant: Any, bounds: UncertaintyBounds, reference: ct.NonlinearIOS
     u_max, target, T, X0 = _check_inputs(plant, bounds, reference, disturbance, u_max,
                                          target, T, theorem, x0)
     dt = None if dt is None else check_positive(dt, "dt (sample period)")
-    if isinstance(monte_carlo_runs, bool) or not isinstance(monte_carlo_runs, (int, np.integer)) \
-            or monte_carlo_runs < 0:
-        raise ValueError(f"monte_carlo_runs must be an integer >= 0, got {monte_carlo_runs!r}")
+    check_integer(monte_carlo_runs, "monte_carlo_runs", 0)
     if disturbance is None:
         disturbance = zero_disturbance()
     omega = reference_bandwidth(reference, T)

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._codegen import ScalarFunction
-from ._naming import as_real_array, check_finite, check_positive
+from ._naming import as_real_array, check_finite, check_integer, check_positive
 
 if TYPE_CHECKING:
     from .plants import ControlAffinePlant
@@ -110,8 +110,7 @@ class UncertaintyBounds:
             if not callable(getattr(self, fname)):
                 raise ValueError(f"UncertaintyBounds.{fname} must be callable")
         p = self.n_params
-        if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
-            raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+        check_integer(p, "n_params", 1)
         if not isinstance(self.description, str):
             raise ValueError(f"description must be a string, got {self.description!r}")
         if self.evaluate is None:
@@ -173,8 +172,7 @@ def _expressions_to_template(self) -> None:
 
     phi = list(self.phi) if isinstance(self.phi, (list, tuple)) else [self.phi]
     p = self.n_params
-    if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
-        raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+    check_integer(p, "n_params", 1)
     if len(phi) != p:
         raise ValueError(f"phi has {len(phi)} expressions but n_params = {p}")
     items = [self.L, *phi, self.b]
@@ -258,8 +256,7 @@ def template_bounds(name: str, n_params: int, body: str, *, description: str = "
     ((0.0, 9.0, 2.0), array([3.]))
     """
     p = n_params
-    if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
-        raise ValueError(f"n_params must be an integer >= 1, got {p!r}")
+    check_integer(p, "n_params", 1)
     phis = tuple(f"phi{i}" for i in range(p))
     if squared_norm == "sum":
         pp = "pp = " + " + ".join(f"{v} * {v}" for v in phis)
@@ -564,11 +561,9 @@ def _audit_inputs(plant, bounds, box, T, alpha, theta, n_states, n_times, seed):
         alpha = check_positive(alpha, "alpha", allow_zero=True)
     if theta is not None and not callable(theta):
         raise ValueError("theta must be a callable theta(t) -> array")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    check_integer(seed, "seed", 0)
     for v, nm in ((n_states, "n_states"), (n_times, "n_times")):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{nm} must be an integer >= 1, got {v!r}")
+        check_integer(v, nm, 1)
     return box, n, T, alpha
 
 

@@ -38,16 +38,15 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from ._naming import as_real_array, check_positive
+from ._naming import MAX_ORDER, as_real_array, check_integer, check_positive
 
 __all__ = ["companion", "closed_loop_matrix", "hurwitz_gain", "solve_lyapunov",
            "solve_riccati_inequality", "check_riccati_inequality",
            "check_lyapunov_inequality", "check_symmetric_positive_definite",
            "InequalityCheck", "hinf_norm", "lmi_synthesis", "smallest_attenuation",
-           "sliding_surface_roots", "autodesign", "design_report"]
+           "sliding_surface_roots"]
 
 
-_MAX_ORDER = 1000
 
 
 def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -85,10 +84,7 @@ def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
     >>> B.ravel()
     array([0., 1.])
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"order n must be an integer >= 1, got {n!r}")
-    if n > _MAX_ORDER:
-        raise ValueError(f"order n must be at most {_MAX_ORDER}, got {n!r}")
+    check_integer(n, "order n", 1, MAX_ORDER)
     Lam = np.eye(n, k=1)
     B = np.zeros((n, 1))
     B[-1, 0] = 1.0
@@ -1259,5 +1255,3 @@ def sliding_surface_roots(P: ArrayLike) -> np.ndarray:
     roots = roots[order]
     return roots.real if np.all(roots.imag == 0) else roots
 
-
-from .assistant import autodesign, design_report  # noqa: E402 - built on this module

@@ -44,10 +44,30 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import control as ct
 import numpy as np
 
-from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction, compiled_text
-from ._naming import SimulationError, check_finite, check_positive
+from ._codegen import (
+    MATH,
+    MATH_CONSTANTS,
+    MATH_FUNCTIONS,
+    BlockCode,
+    FixedConstants,
+    ScalarFunction,
+    block_functions,
+    compiled_text,
+)
+from ._naming import (
+    MAX_ORDER,
+    SimulationError,
+    check_finite,
+    check_integer,
+    check_name,
+    check_positive,
+    check_state_names,
+    probe_plant,
+    state_names,
+)
 
 if TYPE_CHECKING:
     from .bounds import UncertaintyBounds
@@ -425,7 +445,7 @@ class Parameter:
             raise ValueError(f"{exc} (give a number, a TimeLaw or a function of t)") from None
 
 
-def _statements(body: str) -> list[str]:
+def template_statements(body: str) -> list[str]:
     """The statements of a template body (a line, or lines inside open brackets)."""
     out, buf, depth = [], [], 0
     for line in body.splitlines():
@@ -604,8 +624,7 @@ class PlantFamily:
         if not isinstance(self.name, str) or not self.name.isidentifier():
             raise ValueError(f"family name must be an identifier, got {self.name!r}")
         n = self.order
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise ValueError(f"order must be an integer >= 1, got {n!r}")
+        check_integer(n, "order", 1)
         params = tuple(self.parameters)
         if not all(isinstance(p, Parameter) for p in params):
             raise ValueError("parameters must be Parameter objects")
@@ -615,7 +634,7 @@ class PlantFamily:
         object.__setattr__(self, "parameters", params)
         body = "\n".join(ln.strip() for ln in self.body.splitlines() if ln.strip())
         assigned = set()
-        for line in _statements(body):
+        for line in template_statements(body):
             target = line.split("=", 1)[0].strip() if "=" in line else ""
             if not target.isidentifier():
                 raise ValueError(f"family {self.name!r}: every line of the body must "
@@ -1032,3 +1051,165 @@ def register_family(family: PlantFamily) -> PlantFamily:
         raise ValueError(f"family must be a PlantFamily, got {type(family).__name__}")
     FAMILIES[family.name] = family
     return family
+
+
+ScalarFn = Callable[[np.ndarray, float], float]
+PairFn = Callable[[np.ndarray, float], tuple[float, float]]
+
+
+class ControlAffinePlant(ct.NonlinearIOSystem):
+    """A control-affine plant ``x_n' = f(X,t) + g(X,t) u + d`` (1).
+
+    Made by :func:`control_affine_plant`, by
+    :meth:`adaptive_hinf.PlantFamily.plant` and the named plants of this module.
+    Besides everything a :class:`control.NonlinearIOSystem` offers, it keeps
+    its model for audits and tests.
+
+    Parameters
+    ----------
+    f, g : callable
+        ``f(X, t) -> float`` and ``g(X, t) -> float``, X the state (an array
+        of n floats, in the states' units) and t the time [s].  Not probed
+        here (:func:`control_affine_plant` probes them).
+    n : int
+        Order of the plant, an integer in 1..1000.
+    name : str
+        Block name.
+    states : list of str
+        The n state (and output) names, distinct, non-empty, without ``'.'``.
+    fg : callable, optional
+        ``fg(X, t) -> (f, g)``, both at once (sharing their common terms),
+        used by the block's right-hand side in place of ``f`` and ``g``;
+        default None.
+
+    Attributes
+    ----------
+    f, g : callable
+        ``f(X, t)`` and ``g(X, t)``, each returning a float.
+    order : int
+        The order n of the plant (its number of states).
+    parameters : dict
+        The parameter values the block was built with, by name: numbers,
+        :class:`~adaptive_hinf.TimeLaw` objects or functions of t
+        (``cart_mass``, ``pole_mass``, ``length``, ``gravity`` of
+        :func:`cart_pendulum`; ``a``, ``b``, ``c`` of :func:`genesio_tesi`);
+        empty when the plant was given as ``f``, ``g``.
+    family : PlantFamily or None
+        The family the plant was built from (None for ``f``, ``g`` given).
+    theta : callable or None
+        ``theta(t)``, the true parameter that the family's default bounds
+        refer to (None when unknown).
+
+    Raises
+    ------
+    ValueError
+        If ``f`` or ``g`` is not callable, ``fg`` is neither None nor callable,
+        ``n`` is not an integer in 1..1000, ``name`` is not a non-empty string free
+        of ``'.'``, or ``states`` is not a list of n distinct non-empty names
+        without ``'.'``.
+
+    See Also
+    --------
+    adaptive_hinf.control_affine_plant : The factory that checks f and g first.
+    adaptive_hinf.PlantFamily.plant : A plant from a family's template.
+    adaptive_hinf.TransformedPlant : A plant reached by a change of coordinates.
+    adaptive_hinf.bounds.audit : Checks bounds against the plant's f and g.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.ControlAffinePlant(lambda X, t: -X[0], lambda X, t: 2.0, 2,
+    ...                               name="spring", states=["x[0]", "x[1]"])
+    >>> plant.order, plant.input_labels
+    (2, ['u', 'd'])
+    >>> plant.dynamics(0.0, [1.0, 0.5], [3.0, 0.1])     # [x2, -x1 + 2 u + d]
+    array([0.5, 5.1])
+    """
+
+    family: Any = None
+    theta: Callable[[float], np.ndarray] | None = None
+
+    def __init__(self, f: ScalarFn, g: ScalarFn, n: int, *, name: str,
+                 states: list[str], fg: PairFn | None = None) -> None:
+        if not callable(f) or not callable(g):
+            raise ValueError("f and g must be callables f(X, t) and g(X, t)")
+        if fg is not None and not callable(fg):
+            raise ValueError("fg must be None or a callable fg(X, t) -> (f, g)")
+        n = check_integer(n, "plant order n", 1, MAX_ORDER)
+        check_name(name)
+        states = check_state_names(states, n)
+        self.f = f
+        self.g = g
+        self.order = n
+        self.parameters: dict[str, Any] = {}
+        if fg is None:
+            last = f"dx{n - 1} = k_f(X, t) + k_g(X, t) * u0 + u1"
+        else:   # f and g evaluated together, sharing their common terms
+            last = f"_f, _g = k_fg(X, t)\ndx{n - 1} = _f + _g * u0 + u1"
+        users = {"k_f": "the plant's f(X, t)", "k_g": "the plant's g(X, t)"}
+        if fg is not None:
+            users["k_fg"] = "the plant's fg(X, t)"
+        self._build(n, name, states, "\n".join(
+            [f"dx{i} = x{i + 1}" for i in range(n - 1)] + [last]),
+            {"k_f": f, "k_g": g, "k_fg": fg}, functions=users)
+
+    def _build(self, n: int, name: str, states: list[str], update: str, constants: dict,
+               stops: tuple = (), functions: dict[str, str] | None = None) -> None:
+        setup = FixedConstants(constants, block=name, functions=functions)
+        self._code = BlockCode(
+            ninputs=2, noutputs=n, nstates=n, setup=setup,
+            output="\n".join(f"y{i} = x{i}" for i in range(n)), update=update,
+            feedthrough=False, state_outputs=True, stops=stops)
+        updfcn, outfcn = block_functions(self._code, name)
+        ct.NonlinearIOSystem.__init__(self, updfcn, outfcn, inputs=["u", "d"],
+                                      outputs=states, states=states, name=name)
+
+    @classmethod
+    def _from_family(cls, family, values: dict, *, name: str,
+                     states: Sequence[str] | None = None, **extra: Any):
+        """A plant of ``family`` with the checked parameter ``values``: its
+        update template calls the family's template function with the
+        numbers and the laws' coefficients as block constants and the
+        functions of t evaluated at t."""
+        n = family.order
+        check_name(name)
+        states = state_names(n) if states is None else check_state_names(states, n)
+        fg, args = family.function(values)
+        constants: dict[str, Any] = {"k_fg": fg}
+        call, pre, users = [], [], {}
+        for pname, value in zip(fg.params[2:], args, strict=True):
+            constants[f"k_{pname}"] = value
+            if callable(value):
+                users[f"k_{pname}"] = f"the parameter {pname} (a function of t)"
+                pre.append(f"_p_{pname} = k_{pname}(t)")
+                call.append(f"_p_{pname}")
+            else:
+                call.append(f"k_{pname}")
+        stop_lines, stops = [], []
+        for i, (cond, message) in enumerate(family.stops):
+            constants[f"k_stop{i}"] = _Stop(message)
+            stops.append(f"k_stop{i}")
+            cond = re.sub(r"\bX\[(\d+)\]", r"x\1", cond)
+            stop_lines += [f"if {cond}:", f"    k_stop{i}(t, X)"]
+        update = "\n".join([f"dx{i} = x{i + 1}" for i in range(n - 1)] + stop_lines + pre
+                           + [f"_f, _g = k_fg(X, t{''.join(', ' + c for c in call)})",
+                              f"dx{n - 1} = _f + _g * u0 + u1"])
+        plant = cls.__new__(cls)
+        f: Any
+        g: Any
+        if any(callable(a) for a in args):
+            f = _Evaluated(fg, args, 0, family.stops)
+            g = _Evaluated(fg, args, 1, family.stops)
+        else:      # templates with the values written in: other blocks inline them
+            lit, _ = family.function(values, literal=True)
+            f = _Guarded(f"{family.name}_f", ("X", "t"), ("f",), lit.body, family.stops)
+            g = _Guarded(f"{family.name}_g", ("X", "t"), ("g",), lit.body, family.stops)
+        probe_plant(f, g, n)        # a mistake in the body is named here, not in a run
+        plant.f, plant.g, plant.order = f, g, n
+        plant.parameters = dict(values)
+        plant.family = family
+        plant.theta = family.theta_of(values)
+        for key, value in extra.items():
+            setattr(plant, key, value)
+        plant._build(n, name, states, update, constants, tuple(stops), functions=users)
+        return plant

@@ -24,7 +24,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._codegen import BlockCode, make_block
-from ._naming import as_real_array, check_finite, check_name, check_positive, param_keys
+from ._naming import (
+    as_real_array,
+    check_finite,
+    check_integer,
+    check_name,
+    check_positive,
+    param_keys,
+)
 
 __all__ = ["high_gain_observer", "luenberger_observer", "DEFAULT_EPSILON"]
 
@@ -33,12 +40,6 @@ __all__ = ["high_gain_observer", "luenberger_observer", "DEFAULT_EPSILON"]
 #: the function's docstring).
 DEFAULT_EPSILON = 5e-4
 
-
-def _check_order(n) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n (the order of the chain of integrators) must be an integer "
-                         f">= 1, got {n!r}")
-    return int(n)
 
 
 def _check_limits(limits, n: int, required: bool) -> np.ndarray | None:
@@ -219,7 +220,7 @@ def high_gain_observer(n: int, epsilon: float = DEFAULT_EPSILON, *, limits: Arra
     >>> obs.output(0.0, [0.5, 50.0], [0.0, 0.0])      # the estimate of x2 saturated
     array([0.5, 5. ])
     """
-    n = _check_order(n)
+    n = check_integer(n, "n (the order of the chain of integrators)", 1)
     check_name(name)
     eps = check_positive(epsilon, "epsilon")
     lim = _check_limits(limits, n, required=True)
@@ -295,7 +296,7 @@ def luenberger_observer(n: int, poles: ArrayLike, *, limits: ArrayLike | None = 
     >>> obs.gains                     # s^2 + 50 s + 600 = (s + 20)(s + 30)
     array([ 50., 600.])
     """
-    n = _check_order(n)
+    n = check_integer(n, "n (the order of the chain of integrators)", 1)
     check_name(name)
     p = np.atleast_1d(np.asarray(poles, dtype=complex)) if not isinstance(poles, str) \
         else None

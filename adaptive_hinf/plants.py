@@ -14,22 +14,22 @@ from __future__ import annotations
 
 import functools
 import math
-import re
 from collections.abc import Callable, Sequence
 from typing import Any, overload
 
-import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, FixedConstants, ScalarFunction, block_functions
+from ._codegen import ScalarFunction
 from ._naming import (
+    MAX_ORDER,
     as_real_array,
     check_finite,
+    check_integer,
     check_name,
     check_positive,
-    is_domain_error,
-    probe_states,
+    check_state_names,
+    probe_plant,
     state_names,
 )
 from .bounds import (
@@ -43,12 +43,11 @@ from .bounds import (
     van_der_pol_bounds,
 )
 from .models import (
+    ControlAffinePlant,
     Parameter,
     PlantFamily,
+    ScalarFn,
     TimeLaw,
-    _Evaluated,
-    _Guarded,
-    _Stop,
     register_family,
     sinusoid_law,
     value_at,
@@ -59,166 +58,7 @@ __all__ = ["ControlAffinePlant", "control_affine_plant", "cart_pendulum",
            "paper_genesio_tesi_theta", "PAPER_CART_MASS", "PAPER_POLE_MASS",
            "PAPER_GENESIO_TESI_LAWS", "CART_PENDULUM", "GENESIO_TESI"]
 
-ScalarFn = Callable[[np.ndarray, float], float]
 PairFn = Callable[[np.ndarray, float], tuple[float, float]]
-
-
-class ControlAffinePlant(ct.NonlinearIOSystem):
-    """A control-affine plant ``x_n' = f(X,t) + g(X,t) u + d`` (1).
-
-    Made by :func:`control_affine_plant`, by
-    :meth:`adaptive_hinf.PlantFamily.plant` and the named plants of this module.
-    Besides everything a :class:`control.NonlinearIOSystem` offers, it keeps
-    its model for audits and tests.
-
-    Parameters
-    ----------
-    f, g : callable
-        ``f(X, t) -> float`` and ``g(X, t) -> float``, X the state (an array
-        of n floats, in the states' units) and t the time [s].  Not probed
-        here (:func:`control_affine_plant` probes them).
-    n : int
-        Order of the plant, an integer in 1..1000.
-    name : str
-        Block name.
-    states : list of str
-        The n state (and output) names, distinct, non-empty, without ``'.'``.
-    fg : callable, optional
-        ``fg(X, t) -> (f, g)``, both at once (sharing their common terms),
-        used by the block's right-hand side in place of ``f`` and ``g``;
-        default None.
-
-    Attributes
-    ----------
-    f, g : callable
-        ``f(X, t)`` and ``g(X, t)``, each returning a float.
-    order : int
-        The order n of the plant (its number of states).
-    parameters : dict
-        The parameter values the block was built with, by name: numbers,
-        :class:`~adaptive_hinf.TimeLaw` objects or functions of t
-        (``cart_mass``, ``pole_mass``, ``length``, ``gravity`` of
-        :func:`cart_pendulum`; ``a``, ``b``, ``c`` of :func:`genesio_tesi`);
-        empty when the plant was given as ``f``, ``g``.
-    family : PlantFamily or None
-        The family the plant was built from (None for ``f``, ``g`` given).
-    theta : callable or None
-        ``theta(t)``, the true parameter that the family's default bounds
-        refer to (None when unknown).
-
-    Raises
-    ------
-    ValueError
-        If ``f`` or ``g`` is not callable, ``fg`` is neither None nor callable,
-        ``n`` is not an integer in 1..1000, ``name`` is not a non-empty string free
-        of ``'.'``, or ``states`` is not a list of n distinct non-empty names
-        without ``'.'``.
-
-    See Also
-    --------
-    adaptive_hinf.control_affine_plant : The factory that checks f and g first.
-    adaptive_hinf.PlantFamily.plant : A plant from a family's template.
-    adaptive_hinf.TransformedPlant : A plant reached by a change of coordinates.
-    adaptive_hinf.bounds.audit : Checks bounds against the plant's f and g.
-
-    Examples
-    --------
-    >>> import adaptive_hinf as ah
-    >>> plant = ah.ControlAffinePlant(lambda X, t: -X[0], lambda X, t: 2.0, 2,
-    ...                               name="spring", states=["x[0]", "x[1]"])
-    >>> plant.order, plant.input_labels
-    (2, ['u', 'd'])
-    >>> plant.dynamics(0.0, [1.0, 0.5], [3.0, 0.1])     # [x2, -x1 + 2 u + d]
-    array([0.5, 5.1])
-    """
-
-    family: Any = None
-    theta: Callable[[float], np.ndarray] | None = None
-
-    def __init__(self, f: ScalarFn, g: ScalarFn, n: int, *, name: str,
-                 states: list[str], fg: PairFn | None = None) -> None:
-        if not callable(f) or not callable(g):
-            raise ValueError("f and g must be callables f(X, t) and g(X, t)")
-        if fg is not None and not callable(fg):
-            raise ValueError("fg must be None or a callable fg(X, t) -> (f, g)")
-        n = _check_order(n)
-        check_name(name)
-        states = _check_states(states, n)
-        self.f = f
-        self.g = g
-        self.order = n
-        self.parameters: dict[str, Any] = {}
-        if fg is None:
-            last = f"dx{n - 1} = k_f(X, t) + k_g(X, t) * u0 + u1"
-        else:   # f and g evaluated together, sharing their common terms
-            last = f"_f, _g = k_fg(X, t)\ndx{n - 1} = _f + _g * u0 + u1"
-        users = {"k_f": "the plant's f(X, t)", "k_g": "the plant's g(X, t)"}
-        if fg is not None:
-            users["k_fg"] = "the plant's fg(X, t)"
-        self._build(n, name, states, "\n".join(
-            [f"dx{i} = x{i + 1}" for i in range(n - 1)] + [last]),
-            {"k_f": f, "k_g": g, "k_fg": fg}, functions=users)
-
-    def _build(self, n: int, name: str, states: list[str], update: str, constants: dict,
-               stops: tuple = (), functions: dict[str, str] | None = None) -> None:
-        setup = FixedConstants(constants, block=name, functions=functions)
-        self._code = BlockCode(
-            ninputs=2, noutputs=n, nstates=n, setup=setup,
-            output="\n".join(f"y{i} = x{i}" for i in range(n)), update=update,
-            feedthrough=False, state_outputs=True, stops=stops)
-        updfcn, outfcn = block_functions(self._code, name)
-        ct.NonlinearIOSystem.__init__(self, updfcn, outfcn, inputs=["u", "d"],
-                                      outputs=states, states=states, name=name)
-
-    @classmethod
-    def _from_family(cls, family, values: dict, *, name: str,
-                     states: Sequence[str] | None = None, **extra: Any):
-        """A plant of ``family`` with the checked parameter ``values``: its
-        update template calls the family's template function with the
-        numbers and the laws' coefficients as block constants and the
-        functions of t evaluated at t."""
-        n = family.order
-        check_name(name)
-        states = state_names(n) if states is None else _check_states(states, n)
-        fg, args = family.function(values)
-        constants: dict[str, Any] = {"k_fg": fg}
-        call, pre, users = [], [], {}
-        for pname, value in zip(fg.params[2:], args, strict=True):
-            constants[f"k_{pname}"] = value
-            if callable(value):
-                users[f"k_{pname}"] = f"the parameter {pname} (a function of t)"
-                pre.append(f"_p_{pname} = k_{pname}(t)")
-                call.append(f"_p_{pname}")
-            else:
-                call.append(f"k_{pname}")
-        stop_lines, stops = [], []
-        for i, (cond, message) in enumerate(family.stops):
-            constants[f"k_stop{i}"] = _Stop(message)
-            stops.append(f"k_stop{i}")
-            cond = re.sub(r"\bX\[(\d+)\]", r"x\1", cond)
-            stop_lines += [f"if {cond}:", f"    k_stop{i}(t, X)"]
-        update = "\n".join([f"dx{i} = x{i + 1}" for i in range(n - 1)] + stop_lines + pre
-                           + [f"_f, _g = k_fg(X, t{''.join(', ' + c for c in call)})",
-                              f"dx{n - 1} = _f + _g * u0 + u1"])
-        plant = cls.__new__(cls)
-        f: Any
-        g: Any
-        if any(callable(a) for a in args):
-            f = _Evaluated(fg, args, 0, family.stops)
-            g = _Evaluated(fg, args, 1, family.stops)
-        else:      # templates with the values written in: other blocks inline them
-            lit, _ = family.function(values, literal=True)
-            f = _Guarded(f"{family.name}_f", ("X", "t"), ("f",), lit.body, family.stops)
-            g = _Guarded(f"{family.name}_g", ("X", "t"), ("g",), lit.body, family.stops)
-        _probe_plant(f, g, n)        # a mistake in the body is named here, not in a run
-        plant.f, plant.g, plant.order = f, g, n
-        plant.parameters = dict(values)
-        plant.family = family
-        plant.theta = family.theta_of(values)
-        for key, value in extra.items():
-            setattr(plant, key, value)
-        plant._build(n, name, states, update, constants, tuple(stops), functions=users)
-        return plant
 
 
 def control_affine_plant(f: ScalarFn | Any, g: ScalarFn | Any, n: int, *,
@@ -297,41 +137,18 @@ def control_affine_plant(f: ScalarFn | Any, g: ScalarFn | Any, n: int, *,
     """
     from ._symbolic import is_expression
 
-    n = _check_order(n)
-    states = state_names(n) if states is None else _check_states(states, n)
+    n = check_integer(n, "plant order n", 1, MAX_ORDER)
+    states = state_names(n) if states is None else check_state_names(states, n)
     if is_expression(f) or is_expression(g):
         return _symbolic_plant(f, g, n, name, states, theta)
     if not callable(f) or not callable(g):
         raise ValueError("f and g must be callables f(X, t) and g(X, t), or sympy "
                          "expressions of ah.state_symbols(n)")
-    _probe_plant(f, g, n)
+    probe_plant(f, g, n)
     plant = ControlAffinePlant(f, g, n, name=name, states=states)
     if theta is not None:
         plant.theta = _theta_function(theta)
     return plant
-
-
-def _probe_plant(f, g, n: int) -> None:
-    """Call ``f(X, t)`` and ``g(X, t)`` at test states of length n and t = 0 and
-    refuse a mistake of signature (an error that is not a domain error at that
-    state) or a result that is not a real scalar, naming the function."""
-    of_x = f"(X the state vector of length n = {n}, t the time in s)"
-    for fname, fn in (("f", f), ("g", g)):
-        for X in probe_states(n):
-            try:
-                with np.errstate(all="ignore"):
-                    value = fn(X.copy(), 0.0)
-            except Exception as exc:   # noqa: BLE001 - judged below
-                if is_domain_error(exc):
-                    continue           # singular at this state: try the next one
-                raise ValueError(
-                    f"{fname}(X, t) raised {type(exc).__name__}: {exc} at X = {X.tolist()}, "
-                    f"t = 0.0 {of_x}; write it as {fname}(X, t) with the state first "
-                    f"(is it {fname}(t, X)?) for a plant of order {n}") from exc
-            if not (np.ndim(value) == 0 and np.asarray(value).dtype.kind in "iuf"):
-                raise ValueError(f"{fname}(X, t) must return a real scalar (a float) {of_x}, "
-                                 f"got {type(value).__name__} {value!r}"[:300])
-            break
 
 
 class _LawVector:
@@ -373,28 +190,7 @@ def _symbolic_plant(f, g, n, name, states, theta):
     return plant
 
 
-_MAX_ORDER = 1000
 
-
-def _check_order(n) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"plant order n must be an integer >= 1, got {n!r}")
-    if n > _MAX_ORDER:
-        raise ValueError(f"plant order n must be at most {_MAX_ORDER}, got {n!r}")
-    return int(n)
-
-
-def _check_states(states, n: int) -> list[str]:
-    if isinstance(states, str) or not isinstance(states, (list, tuple)):
-        raise ValueError(f"states must be a list of {n} signal names, got {states!r}")
-    states = list(states)
-    if len(states) != n:
-        raise ValueError(f"states must name {n} signals, got {len(states)}")
-    if not all(isinstance(s, str) and s and "." not in s for s in states):
-        raise ValueError(f"states must be non-empty strings without '.', got {states!r}")
-    if len(set(states)) != n:
-        raise ValueError(f"states must be distinct, got {states!r}")
-    return states
 
 
 def _check_time(t):

@@ -17,8 +17,10 @@ from numpy.typing import ArrayLike
 
 from ._codegen import BlockCode, FixedConstants, ScalarFunction, make_block
 from ._naming import (
+    MAX_ORDER,
     as_real_array,
     check_finite,
+    check_integer,
     check_name,
     check_positive,
     param_keys,
@@ -34,15 +36,7 @@ def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
     return make_block(code, name, inputs=[], **kwargs)
 
 
-_MAX_ORDER = 1000
 
-
-def _check_order(n) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"reference order n must be an integer >= 1, got {n!r}")
-    if n > _MAX_ORDER:
-        raise ValueError(f"reference order n must be at most {_MAX_ORDER}, got {n!r}")
-    return int(n)
 
 
 def _sinusoid_constants(kA: str, kw: str, kp: str, n: int, params: dict,
@@ -111,7 +105,7 @@ def sinusoid_reference(amplitude: float, frequency: float, n: int, *,
     >>> ref.output(1.5, [], []).round(4)     # yr, yr', yr'' at t = 1.5 s
     array([ 0.12  ,  0.    , -0.1316])
     """
-    n = _check_order(n)
+    n = check_integer(n, "reference order n", 1, MAX_ORDER)
     A = check_finite(amplitude, "amplitude")
     w = check_positive(frequency, "frequency")
     ph = check_finite(phase, "phase")
@@ -173,7 +167,7 @@ def function_reference(fun: Callable[[float], ArrayLike], n: int, *,
     >>> ref.output(1.0, [], [])
     array([1., 2., 2.])
     """
-    n = _check_order(n)
+    n = check_integer(n, "reference order n", 1, MAX_ORDER)
     if not callable(fun):
         raise ValueError("fun must be a callable fun(t) -> sequence of n + 1 values")
     check_name(name)
@@ -236,7 +230,7 @@ def drive_reference(f: Callable[[np.ndarray, float], float], n: int, *,
     >>> harmonic.output(0.0, [1.0, 0.0], [])
     array([ 1.,  0., -1.])
     """
-    n = _check_order(n)
+    n = check_integer(n, "reference order n", 1, MAX_ORDER)
     if not callable(f):
         raise ValueError("f must be a callable f(X, t)")
     check_name(name)
