@@ -11,6 +11,7 @@ their adaptation laws, gain design, and the paper's two examples.
 from . import (
     assistant,
     baselines,
+    bounds,
     certificates,
     design,
     export,
@@ -159,7 +160,14 @@ def citation() -> str:
     return _CITATION
 
 
-from . import _pickling  # noqa: E402
+from . import _derive, _pickling  # noqa: E402
+
+# bounds derived from a model build on the bounds module (RIGOR, the audit), and are
+# offered in it (bounds.py does not import them)
+for _name in ("derive", "DerivedBounds", "DerivationStep"):
+    setattr(bounds, _name, getattr(_derive, _name))
+bounds.__all__ += ["derive", "DerivedBounds", "DerivationStep"]
+del _name
 
 # the assistant builds on the design functions; its two entry points are offered
 # under ah.design too, where a designer looks for them (design.py does not import it)

@@ -25,7 +25,7 @@ from .bounds import RIGOR, AuditResult, UncertaintyBounds, audit
 from .models import PlantFamily, TimeLaw, template_statements, value_at
 
 if TYPE_CHECKING:
-    from .plants import ControlAffinePlant
+    from .models import ControlAffinePlant
 
 __all__ = ["DerivationStep", "DerivedBounds", "derive"]
 

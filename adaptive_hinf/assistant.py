@@ -41,9 +41,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import trapezoid
 
+from ._derive import DerivedBounds
 from ._naming import DesignHintWarning, as_real_array, check_integer, check_positive
 from .adaptation import adaptation_law
-from .bounds import DerivedBounds, UncertaintyBounds
+from .bounds import UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
 from .controllers import TrackingController, adaptive_controller, hinf_controller
 from .design import (
@@ -57,6 +58,7 @@ from .design import (
     solve_riccati_inequality,
 )
 from .export import sample_period_limit
+from .models import ControlAffinePlant
 from .paper import SMALL_S_RATIO, Scenario, initial_reference, initial_sliding_variable
 from .signals import zero_disturbance
 from .sweep import Uniform, monte_carlo
@@ -597,8 +599,6 @@ def _check_theorem(theorem) -> None:
 
 
 def _check_inputs(plant, bounds, reference, disturbance, u_max, target, T, theorem, x0):
-    from .plants import ControlAffinePlant
-
     if not isinstance(plant, ControlAffinePlant):
         raise ValueError(f"plant must be a ControlAffinePlant (e.g. ah.control_affine_plant "
                          f"or a plant family's .plant()), got {type(plant).__name__}")

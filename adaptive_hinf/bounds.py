@@ -22,7 +22,7 @@ from ._codegen import ScalarFunction
 from ._naming import as_real_array, check_finite, check_integer, check_positive
 
 if TYPE_CHECKING:
-    from .plants import ControlAffinePlant
+    from .models import ControlAffinePlant
 
 __all__ = ["UncertaintyBounds", "cart_pendulum_bounds", "genesio_tesi_bounds"]
 
@@ -1259,6 +1259,4 @@ __all__ += ["template_bounds", "mass_spring_damper_bounds", "van_der_pol_bounds"
 #: ``'sampled'`` (widened by a margin, not proven).
 RIGOR = ("exact", "rigorous", "given", "sampled")
 
-from ._derive import DerivationStep, DerivedBounds, derive  # noqa: E402
-
-__all__ += ["derive", "DerivedBounds", "DerivationStep", "RIGOR"]
+__all__ += ["RIGOR"]

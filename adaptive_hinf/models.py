@@ -71,7 +71,6 @@ from ._naming import (
 
 if TYPE_CHECKING:
     from .bounds import UncertaintyBounds
-    from .plants import ControlAffinePlant
 
 __all__ = ["TimeLaw", "Parameter", "PlantFamily", "sinusoid_law", "FAMILIES",
            "register_family"]
@@ -847,8 +846,6 @@ class PlantFamily:
         >>> plant.name, plant.family is fam, plant.theta(0.0).round(4)   # 0.1 / 1.1
         ('arm', True, array([0.0909]))
         """
-        from .plants import ControlAffinePlant
-
         vals = self.values(**values)
         return ControlAffinePlant._from_family(self, vals, name=name, states=states)
 
