@@ -24,6 +24,7 @@ from . import (
 )
 from ._naming import DesignHintWarning, SimulationError
 from ._symbolic import state_symbols
+from ._version import __version__
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
 from .adaptation import adaptation_law
 
@@ -78,26 +79,6 @@ from .signals import (
     zero_disturbance,
 )
 from .simulate import simulate, tracking_error, tracking_metrics
-
-
-def _find_version() -> str:
-    """The version, kept in one place: the package's metadata (``pyproject.toml``
-    of the installed distribution), or ``pyproject.toml`` of a source tree."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("adaptive-hinf")
-    except PackageNotFoundError:
-        import re
-        from pathlib import Path
-
-        pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
-        found = re.search(r'^version\s*=\s*"([^"]+)"', pyproject.read_text(encoding="utf-8"),
-                          re.M) if pyproject.is_file() else None
-        return found.group(1) if found else "0+unknown"
-
-
-__version__ = _find_version()
 
 __all__ = [
     "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",

@@ -31,6 +31,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import CodeType
 
+import control as ct
 import numpy as np
 
 from ._pickling import require_picklable
@@ -308,8 +309,6 @@ def make_block(code: BlockCode, name: str, **kwargs):
     """A :class:`control.NonlinearIOSystem` whose functions come from ``code``
     (``kwargs``: python-control's ``inputs``, ``outputs``, ``states``,
     ``params``, ``dt``), carrying ``code`` for :func:`adaptive_hinf._fused.fuse`."""
-    import control as ct
-
     updfcn, outfcn = block_functions(code, name)
     sys = ct.nlsys(updfcn, outfcn, name=name, **kwargs)
     sys._code = code

@@ -32,10 +32,13 @@ from __future__ import annotations
 
 import ast
 import copy
+import ctypes
 import functools
 import math
 import os
 import re
+import shutil
+import subprocess
 import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -46,9 +49,11 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import gallery, paper
 from ._ctrans import CTarget, Untranslatable, c_statements
 from ._fused import fuse
-from .sampled import controller_side, fastest_rate, split_actuator
+from ._version import __version__
+from .sampled import controller_side, fastest_rate, sampled_closed_loop, split_actuator
 
 if TYPE_CHECKING:
     from .paper import Scenario
@@ -249,8 +254,6 @@ def as_scenario(scenario: Scenario | str) -> Scenario:
     >>> ah.export.as_scenario("van_der_pol").name
     'van_der_pol'
     """
-    from . import gallery, paper
-
     if isinstance(scenario, str):
         if scenario in paper.SCENARIOS:
             return paper.scenario(scenario)
@@ -403,8 +406,6 @@ def _plain_value(value) -> str | None:
 
 
 def _header_comment(scenario, dt: float, target: CTarget, parts: _Parts, name: str) -> str:
-    from . import __version__
-
     design = [f"{key} = {text}" for key, value in scenario.design.items()
               if (text := _plain_value(value)) is not None]
     lines = [f"{name}: the sampled-data controller of scenario {scenario.name!r}",
@@ -611,8 +612,6 @@ def c_compiler() -> str | None:
     >>> cc is None or isinstance(cc, str)
     True
     """
-    import shutil
-
     for candidate in (os.environ.get("CC"), "cc", "gcc", "clang"):
         if candidate and shutil.which(candidate):
             return candidate
@@ -692,8 +691,6 @@ class CController:
     """
 
     def __init__(self, library: Path, name: str, ny: int, nr: int) -> None:
-        import ctypes
-
         self.library = Path(library)
         self.name = name
         self.ny, self.nr = ny, nr
@@ -875,8 +872,6 @@ def build(paths: Sequence[str | os.PathLike], out: str | os.PathLike | None = No
     >>> ctl.library.name                              # doctest: +SKIP
     'libahctl.so'
     """
-    import subprocess
-
     header, source = (Path(p) for p in paths)
     name = source.stem
     cc = c_compiler()
@@ -964,8 +959,6 @@ def sampled_loop(scenario: Scenario | str, dt: float, **kwargs: Any
     >>> loop.dt, x0.tolist()
     (0.001, [0.05, 0.0, 0.0])
     """
-    from .sampled import sampled_closed_loop
-
     scenario = as_scenario(scenario)
     blocks = {k: _with_params(v, scenario.params) for k, v in scenario.blocks.items()}
     loop = sampled_closed_loop(**blocks, dt=dt, **kwargs)

@@ -26,6 +26,7 @@ from ._fused import fuse
 from ._naming import SimulationError, check_positive
 from .closed_loop import actuator_chain, closed_loop
 from .controllers import TrackingController
+from .signals import zero_disturbance
 
 __all__ = ["sampled_closed_loop", "sampled_controller", "sampled_adaptation_law",
            "sampled_plant", "sampled_observer", "controller_side", "ControllerSide",
@@ -765,8 +766,6 @@ def sampled_closed_loop(plant: ct.NonlinearIOSystem, reference: ct.NonlinearIOSy
     >>> loop.dt, loop.state_labels
     (0.01, ['sampled_plant_plant_x[0]', 'sampled_plant_plant_x[1]', 'adaptation_alpha_hat'])
     """
-    from .signals import zero_disturbance
-
     if disturbance is None:
         disturbance = zero_disturbance()
     dt = _check_dt(dt)

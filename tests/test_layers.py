@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[1] / "adaptive_hinf"
 
 #: module -> layer (a subpackage counts as one module under its own name)
 LAYERS = {
-    0: ("_naming", "_errors", "_codegen", "_pickling", "_interval", "_lmi", "_stiff", "config"),
+    0: ("_naming", "_errors", "_codegen", "_pickling", "_interval", "_lmi", "_stiff", "_version",
+        "config"),
     1: ("models", "_symbolic", "bounds", "_derive", "design", "_fused", "_compiled", "_ctrans"),
     2: ("plants", "references", "signals", "actuators", "observers", "adaptation", "controllers",
         "baselines"),
