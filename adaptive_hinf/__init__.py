@@ -20,6 +20,7 @@ from . import (
     observers,
     paper,
     plotting,
+    scenario,
     sweep,
 )
 from ._naming import DesignHintWarning, SimulationError
@@ -81,8 +82,8 @@ from .signals import (
 from .simulate import simulate, tracking_error, tracking_metrics
 
 __all__ = [
-    "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",
-    "assistant", "interactive",
+    "__version__", "citation", "certificates", "design", "paper", "scenario", "plotting",
+    "sweep", "export", "assistant", "interactive",
     "SimulationError", "DesignHintWarning", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
     "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",

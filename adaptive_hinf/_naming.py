@@ -197,7 +197,7 @@ class DesignHintWarning(UserWarning):
     See Also
     --------
     adaptive_hinf.design.design_report : The report that explains the hint.
-    adaptive_hinf.paper.SMALL_S_RATIO : The threshold on ``abs(s(0)) / delta1``.
+    adaptive_hinf.scenario.SMALL_S_RATIO : The threshold on ``abs(s(0)) / delta1``.
 
     Examples
     --------

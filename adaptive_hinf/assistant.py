@@ -59,7 +59,7 @@ from .design import (
 )
 from .export import sample_period_limit
 from .models import ControlAffinePlant
-from .paper import SMALL_S_RATIO, Scenario, initial_reference, initial_sliding_variable
+from .scenario import SMALL_S_RATIO, Scenario, initial_reference, initial_sliding_variable
 from .signals import zero_disturbance
 from .sweep import Uniform, monte_carlo
 
@@ -826,7 +826,7 @@ def design_values(scenario: Scenario) -> dict:
     (1, 1.0, 1.0, (0.5, 0.5))
     """
     if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario must be a paper.Scenario, got {type(scenario).__name__}")
+        raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     ctrl = scenario.blocks.get("controller")
     if not isinstance(ctrl, TrackingController):
         raise ValueError("scenario's controller must come from hinf_controller or "

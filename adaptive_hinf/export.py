@@ -43,7 +43,7 @@ import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -54,9 +54,7 @@ from ._ctrans import CTarget, Untranslatable, c_statements
 from ._fused import fuse
 from ._version import __version__
 from .sampled import controller_side, fastest_rate, sampled_closed_loop, split_actuator
-
-if TYPE_CHECKING:
-    from .paper import Scenario
+from .scenario import Scenario
 
 __all__ = ["c_controller", "sample_period_limit", "build", "CController", "c_compiler",
            "sampled_loop", "run_against_plant", "as_scenario", "FLOAT_TYPES",
@@ -123,7 +121,7 @@ def sample_period_limit(scenario: Scenario, *, observer: ct.NonlinearIOSystem | 
 
     Parameters
     ----------
-    scenario : paper.Scenario
+    scenario : Scenario
         The loop; its block ``controller`` is read (``K``, ``P`` and the
         parameter ``'<name>.r'`` where it has them), and its ``observer``, if
         any.
@@ -223,17 +221,17 @@ def _what_function(value) -> str:
 
 
 def as_scenario(scenario: Scenario | str) -> Scenario:
-    """A :class:`~adaptive_hinf.paper.Scenario` as given, or built from its name
+    """A :class:`~adaptive_hinf.scenario.Scenario` as given, or built from its name
     (:data:`adaptive_hinf.paper.SCENARIOS`, :data:`adaptive_hinf.gallery.SCENARIOS`).
 
     Parameters
     ----------
-    scenario : paper.Scenario or str
+    scenario : Scenario or str
         A scenario, or the name of one of the paper's or the gallery's.
 
     Returns
     -------
-    paper.Scenario
+    Scenario
         The scenario itself, or a new one built by
         :func:`adaptive_hinf.paper.scenario` or :func:`adaptive_hinf.gallery.scenario`.
 
@@ -261,8 +259,8 @@ def as_scenario(scenario: Scenario | str) -> Scenario:
             return gallery.scenario(scenario)
         raise ExportError(f"unknown scenario {scenario!r}; choose from "
                           f"{list(paper.SCENARIOS) + list(gallery.SCENARIOS)}")
-    if not isinstance(scenario, paper.Scenario):
-        raise ExportError(f"scenario must be a paper.Scenario or the name of one, got "
+    if not isinstance(scenario, Scenario):
+        raise ExportError(f"scenario must be a Scenario or the name of one, got "
                           f"{type(scenario).__name__}")
     return scenario
 
@@ -500,7 +498,7 @@ def c_controller(scenario: Scenario | str, dt: float, out_dir: str | os.PathLike
 
     Parameters
     ----------
-    scenario : paper.Scenario or str
+    scenario : Scenario or str
         The loop (its blocks: ``controller``, ``adaptation``, and optionally
         ``observer`` and ``actuator``), or the name of a scenario of
         :data:`adaptive_hinf.paper.SCENARIOS` or
@@ -921,7 +919,7 @@ def sampled_loop(scenario: Scenario | str, dt: float, **kwargs: Any
 
     Parameters
     ----------
-    scenario : paper.Scenario or str
+    scenario : Scenario or str
         The loop, or the name of a scenario (:func:`as_scenario`); its blocks
         (with an actuator, a sensor and an observer, if any) are passed on.
     dt : float
@@ -983,7 +981,7 @@ def run_against_plant(scenario: Scenario | str, controller: CController, dt: flo
 
     Parameters
     ----------
-    scenario : paper.Scenario or str
+    scenario : Scenario or str
         The loop the controller was generated for, or its name.
     controller : CController
         The compiled controller (:func:`build`); it is reset first.

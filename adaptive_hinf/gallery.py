@@ -4,7 +4,7 @@ The paper says (Sects. 1 and 4) that a mass-spring-damper, van der Pol's
 oscillator, the Duffing-Holmes system, a magnetic levitation system, a
 single-link flexible-joint arm and chaotic gyros fit the model (1) and that
 its controllers apply to them.  Each function of this module builds one such
-task as a :class:`~adaptive_hinf.paper.Scenario`, so that ``.simulate()``,
+task as a :class:`~adaptive_hinf.scenario.Scenario`, so that ``.simulate()``,
 ``.metrics()``, :func:`adaptive_hinf.certificates.check` and studies work on
 it as on the paper's own:
 
@@ -65,7 +65,6 @@ from .design import (
     solve_riccati_inequality,
 )
 from .models import FAMILIES, TimeLaw
-from .paper import Scenario, _ScenarioTable
 from .plants import (
     chaotic_gyro,
     duffing_holmes,
@@ -77,6 +76,7 @@ from .plants import (
     van_der_pol,
 )
 from .references import drive_reference, sinusoid_reference
+from .scenario import Scenario, ScenarioTable
 from .signals import sinusoid_disturbance, zero_disturbance
 
 __all__ = ["SCENARIOS", "scenario", "mass_spring_damper_task", "van_der_pol_task",
@@ -761,7 +761,7 @@ def chaotic_gyro_task(
 
 #: The gallery's tasks, by name: ``SCENARIOS[name](**design)`` builds one (as
 #: :func:`scenario` does).
-SCENARIOS = _ScenarioTable({
+SCENARIOS = ScenarioTable({
     "mass_spring_damper": mass_spring_damper_task,
     "van_der_pol": van_der_pol_task,
     "duffing_holmes": duffing_holmes_task,
@@ -787,7 +787,7 @@ def scenario(name: str, **design: Any) -> Scenario:
 
     Returns
     -------
-    adaptive_hinf.paper.Scenario
+    adaptive_hinf.scenario.Scenario
         The task, its ``recipe`` naming the factory and the values.
 
     Raises

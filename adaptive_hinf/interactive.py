@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .assistant import AutoDesign, as_design, design_from, design_report, design_values
-from .paper import Scenario
+from .scenario import Scenario
 from .simulate import tracking_error
 
 __all__ = ["tuner", "Tuner"]

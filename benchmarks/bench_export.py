@@ -156,7 +156,7 @@ def output_feedback_scenario(epsilon=ah.observers.DEFAULT_EPSILON):
               "actuator": [ah.saturation(3.5), ct.tf([50.0], [1.0, 50.0], name="lag")]}
     loop = ah.closed_loop(**blocks)
     x0 = ah.initial_state(loop, {"plant": [0.05, 0.0], "observer": [0.05, 0.0]})
-    return ah.paper.Scenario("output_feedback", loop, x0, 2.0, (0,), blocks)
+    return ah.scenario.Scenario("output_feedback", loop, x0, 2.0, (0,), blocks)
 
 
 def loops(quick, only):

@@ -10,7 +10,7 @@ amplitude, and whether building the loop raised an ``ah.DesignHintWarning``::
     python benchmarks/design_hints.py
 
 The table is why the hints are what they are: |s(0)| below
-``ah.paper.SMALL_S_RATIO * delta1`` picks out the one loop of the list whose
+``ah.scenario.SMALL_S_RATIO * delta1`` picks out the one loop of the list whose
 smoothing does the robust terms' work, while no threshold on the root's ratio
 separates the loops that track from those that do not.
 """

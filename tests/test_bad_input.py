@@ -1358,7 +1358,7 @@ def test_grid_refuses_unknown_names_and_bad_values():
     refused(lambda: ah.sweep.grid(_CART, [("gamma", [1.0])], progress=False), "values")
     refused(lambda: ah.sweep.grid(None, {"gamma": [1.0]}, progress=False), "scenario")
     refused(lambda: ah.sweep.grid("nope", {"gamma": [1.0]}, progress=False), "scenario")
-    no_recipe = ah.paper.Scenario("x", None, np.zeros(1), 1.0, (0,), {})
+    no_recipe = ah.scenario.Scenario("x", None, np.zeros(1), 1.0, (0,), {})
     refused(lambda: ah.sweep.grid(no_recipe, {"gamma": [1.0]}, progress=False), "recipe")
 
 

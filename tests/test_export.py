@@ -45,7 +45,7 @@ def _scenario_output_feedback(epsilon=ah.observers.DEFAULT_EPSILON):
               "actuator": [ah.saturation(3.5), ct.tf([50.0], [1.0, 50.0], name="lag")]}
     loop = ah.closed_loop(**blocks)
     x0 = ah.initial_state(loop, {"plant": [0.05, 0.0], "observer": [0.05, 0.0]})
-    return ah.paper.Scenario("output_feedback", loop, x0, 2.0, (0,), blocks)
+    return ah.scenario.Scenario("output_feedback", loop, x0, 2.0, (0,), blocks)
 
 
 def _scenario_own_plant():
@@ -64,7 +64,7 @@ def _scenario_own_plant():
               "adaptation": ah.adaptation_law(0.5)}
     loop = ah.closed_loop(**blocks)
     x0 = ah.initial_state(loop, {"plant": [0.3, 0.0]})
-    return ah.paper.Scenario("own_arm", loop, x0, 2.0, (0,), blocks)
+    return ah.scenario.Scenario("own_arm", loop, x0, 2.0, (0,), blocks)
 
 
 def _run(scenario, dt, T, tmp_path, float_type="double"):
@@ -156,7 +156,7 @@ def test_bounds_given_as_python_functions_are_refused_naming_them(tmp_path):
                                   base.blocks["controller"].P)
     blocks = {**base.blocks, "controller": ctrl}
     loop = ah.closed_loop(**blocks)
-    s = ah.paper.Scenario("python_bounds", loop, base.initial_state, 2.0, (0,), blocks)
+    s = ah.scenario.Scenario("python_bounds", loop, base.initial_state, 2.0, (0,), blocks)
     with pytest.raises(ExportError, match=r"block 'controller'.*Python functions .*L.*phi.*b"):
         ah.export.c_controller(s, 1e-3, tmp_path)
 
@@ -261,7 +261,7 @@ def test_an_unknown_scenario_is_refused(tmp_path):
 
 def test_a_loop_without_a_sampled_controller_is_refused(tmp_path):
     base = ah.paper.scenario("cart_pendulum_case1_rho1")
-    s = ah.paper.Scenario("open_loop", base.system, base.initial_state, 1.0, (0,),
+    s = ah.scenario.Scenario("open_loop", base.system, base.initial_state, 1.0, (0,),
                           {k: v for k, v in base.blocks.items() if k != "adaptation"})
     with pytest.raises(ExportError, match="no adaptation block: there is no sampled "
                                           "controller"):
@@ -346,7 +346,7 @@ def test_a_foreign_observer_is_refused_by_name(tmp_path):
                        outputs=["xhat[0]", "xhat[1]"], states=2, name="my_observer")
     blocks = {**s.blocks, "observer": foreign}
     loop = ah.closed_loop(**blocks)
-    own = ah.paper.Scenario("foreign", loop, np.zeros(loop.nstates), 1.0, (0,), blocks)
+    own = ah.scenario.Scenario("foreign", loop, np.zeros(loop.nstates), 1.0, (0,), blocks)
     with pytest.raises(ExportError, match=r"observer 'my_observer' is not a block of the "
                                           r"toolbox"):
         ah.export.c_controller(own, 1e-4, tmp_path)
@@ -372,6 +372,6 @@ def test_a_luenberger_observer_exports_too(tmp_path):
     blocks = {**base.blocks, "observer": obs}
     loop = ah.closed_loop(**blocks)
     x0 = ah.initial_state(loop, {"plant": [0.05, 0.0], "observer": [0.05, 0.0]})
-    s = ah.paper.Scenario("luenberger", loop, x0, 1.0, (0,), blocks)
+    s = ah.scenario.Scenario("luenberger", loop, x0, 1.0, (0,), blocks)
     c, sim, _ = _run(s, 1e-3, 1.0, tmp_path)
     assert _relative(c, sim) <= RELATIVE

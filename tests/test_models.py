@@ -300,7 +300,7 @@ def _output_feedback(kind):
               "actuator": [ah.saturation(3.5), ct.tf([50.0], [1.0, 50.0], name="lag")]}
     loop = ah.closed_loop(**blocks)
     x0 = ah.initial_state(loop, {"plant": [0.05, 0.0], "observer": [0.05, 0.0]})
-    return ah.paper.Scenario(f"output_feedback_{kind}", loop, x0, 2.0, (0,),
+    return ah.scenario.Scenario(f"output_feedback_{kind}", loop, x0, 2.0, (0,),
                              {k: v for k, v in blocks.items() if k not in ("sensor",)})
 
 
@@ -341,7 +341,7 @@ def _own_scenario():
               "controller": ah.adaptive_controller(bounds, K, _lyapunov(K)),
               "adaptation": ah.adaptation_law(0.5)}
     loop = ah.closed_loop(**blocks)
-    return ah.paper.Scenario(name="own_arm", system=loop,
+    return ah.scenario.Scenario(name="own_arm", system=loop,
                              initial_state=ah.initial_state(loop, {"plant": [0.3, 0.0]}),
                              T=2.0, error_components=(0,), blocks=blocks)
 

@@ -240,4 +240,4 @@ def test_scenarios_rebuild_from_their_recipe():
         np.testing.assert_array_equal(again.design["P"], s.design["P"])
     assert ah.paper.cart_pendulum_scenario(1, 1.0).rebuild(rho=0.3).design["r"] == 0.09
     with pytest.raises(ValueError, match="no recipe"):
-        ah.paper.Scenario("x", None, np.zeros(1), 1.0, (0,), {}).rebuild()
+        ah.scenario.Scenario("x", None, np.zeros(1), 1.0, (0,), {}).rebuild()

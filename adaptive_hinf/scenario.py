@@ -1,0 +1,490 @@
+"""The scenario: a fully configured closed-loop experiment, the layer below the
+experiments.
+
+A :class:`Scenario` holds a loop wired by :func:`adaptive_hinf.closed_loop`,
+its initial state, horizon and blocks by role, its design values and the
+recipe that rebuilds it.  The paper's reproduction
+(:mod:`adaptive_hinf.paper`), the gallery (:mod:`adaptive_hinf.gallery`), the
+comparison, the sweeps and the design assistant all build and study
+scenarios; none of them is needed to make one from blocks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import warnings
+from collections.abc import Callable, Iterator, MutableMapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import control as ct
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._naming import DesignHintWarning, as_real_array, check_finite
+from .controllers import TrackingController
+from .simulate import DEFAULT_NPOINTS, simulate, tracking_metrics
+
+__all__ = ["Scenario", "ScenarioTable", "SMALL_S_RATIO", "initial_reference",
+           "initial_sliding_variable"]
+
+#: ``|s(0)|`` below ``SMALL_S_RATIO * delta1`` (with a nonzero initial error) is
+#: a design hint: the robust terms act on ``s`` in their smoothed, linear
+#: regime.  Measured on the paper's and the gallery's loops: the
+#: mass-spring-damper with Q = I has ``|s(0)|/delta1 = 0.038`` and a late error
+#: of 86 % of the amplitude (with the tuned Q = 10 I, 0.38 and 1.3 %); every
+#: other loop is above 0.13 (the chaotic gyro, 0.13, tracks to 1e-5).  A
+#: :class:`~adaptive_hinf.DesignHintWarning` when a scenario is built, a note
+#: of ``design.design_report`` when its late error is large.
+SMALL_S_RATIO = 0.1
+
+
+
+@dataclass
+class Scenario:
+    """A fully configured closed-loop experiment.
+
+    Built by the factories (:func:`cart_pendulum_scenario`,
+    :func:`genesio_tesi_scenario`, the tasks of :mod:`adaptive_hinf.gallery`),
+    or directly from blocks wired with :func:`adaptive_hinf.closed_loop`.
+    Each parameter is kept as the attribute of the same name.
+
+    Parameters
+    ----------
+    name : str
+        Identifier, e.g. ``'cart_pendulum_case1_rho0.3'``.
+    system : control.InterconnectedSystem
+        The closed loop (no inputs).
+    initial_state : numpy.ndarray
+        Its full state vector at t = 0 (the plant's states first, in the
+        plant's units).
+    T : float
+        Default horizon (s).
+    error_components : tuple of int
+        Components of E the metrics are computed on.
+    blocks : dict
+        The five blocks by role (``'plant'``, ``'reference'``,
+        ``'disturbance'``, ``'controller'``, ``'adaptation'``; an
+        ``'actuator'`` if any).
+    design : dict, optional
+        The design values (K, P, Q, rho, r, gamma, ...), for the record;
+        default empty.
+    description : str, optional
+        One line saying what the scenario is; default ``''``.
+    recipe : tuple of (str, dict), optional
+        What rebuilds the scenario: the factory as ``'module:function'`` and
+        its keyword arguments, plain picklable values (see :meth:`Scenario.rebuild`).
+        Studies send the recipe, not the blocks, to worker processes.  A
+        scenario built from blocks has none (the default ``('', {})``):
+        studies then send the scenario itself (it pickles) and vary its
+        blocks' parameters and its plant's initial state (:meth:`Scenario.varied`).
+    params : dict, optional
+        python-control parameter values (``'<block>.<name>'``) that override
+        the blocks' own in :meth:`Scenario.simulate` (default empty: the
+        blocks' own).
+
+    Warns
+    -----
+    adaptive_hinf.DesignHintWarning
+        When the loop is one of Theorem 1 or 2 with a nonzero initial error
+        and ``|s(0)|`` below :data:`SMALL_S_RATIO` times ``delta1``.
+
+    See Also
+    --------
+    adaptive_hinf.paper.scenario : builds one of the paper's scenarios by name.
+    adaptive_hinf.gallery.scenario : builds one of the gallery's tasks by name.
+    adaptive_hinf.closed_loop : wires the blocks into ``system``.
+    adaptive_hinf.sweep.monte_carlo : studies of a scenario.
+
+    Examples
+    --------
+    The same experiment with python-control alone:
+
+    >>> import control as ct, numpy as np
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.cart_pendulum_scenario(case=1, rho=1.0)
+    >>> r = ct.input_output_response(s.system, np.linspace(0, 1, 11), 0,
+    ...                              s.initial_state, solve_ivp_method="LSODA")
+    >>> r.states.shape
+    (3, 11)
+    """
+
+    name: str
+    system: ct.InterconnectedSystem
+    initial_state: np.ndarray
+    T: float
+    error_components: tuple
+    blocks: dict
+    design: dict = field(default_factory=dict)
+    description: str = ""
+    recipe: tuple = ("", {})
+    params: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        found = initial_sliding_variable(self)
+        if found is None:
+            return
+        s0, E0, delta1 = found
+        if E0.any() and abs(s0) < SMALL_S_RATIO * delta1:
+            warnings.warn(f"scenario {self.name!r}: |s(0)| = {abs(s0):.3g} is below "
+                          f"{SMALL_S_RATIO:g} x delta1 = {delta1:g}: the robust terms act "
+                          "on this error only through their smoothing; a larger Q (a larger "
+                          "P) or a smaller delta1 strengthens them (design.design_report "
+                          "says more)", DesignHintWarning, stacklevel=3)
+
+    def parameter_names(self) -> list[str]:
+        """The names :meth:`varied` can change.
+
+        Also those a study of a scenario without a recipe can draw or grid
+        (:func:`adaptive_hinf.sweep.monte_carlo`).
+
+        Returns
+        -------
+        list of str
+            The loop's python-control parameters (``'<block>.<name>'``), then
+            ``'initial_state'``.
+
+        See Also
+        --------
+        Scenario.varied : The same loop with other values of these.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> names = ah.paper.scenario("genesio_tesi").parameter_names()
+        >>> "adaptation.gamma" in names, names[-1]
+        (True, 'initial_state')
+        """
+        return list(self.system.params) + ["initial_state"]
+
+    def varied(self, **values: Any) -> Scenario:
+        """The same loop with other parameter values and plant initial state.
+
+        Parameters
+        ----------
+        **values
+            python-control parameters of the loop by their names (e.g.
+            ``**{'adaptation.gamma': 2.0}``: see :meth:`parameter_names`), and
+            ``initial_state``, the plant's initial state.
+
+        Returns
+        -------
+        Scenario
+            Sharing the blocks; its ``params`` hold the new values.
+
+        Raises
+        ------
+        ValueError
+            If a name is not one of :meth:`parameter_names`, a value is not
+            finite, or ``initial_state`` does not hold the plant's n finite
+            states.
+
+        See Also
+        --------
+        Scenario.parameter_names : The names it takes.
+        Scenario.rebuild : A new scenario from the recipe (the design
+            recomputed).
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+        >>> v = s.varied(**{"adaptation.gamma": 2.0}, initial_state=[0.1, 0.0])
+        >>> v.params, v.initial_state[:2]
+        ({'adaptation.gamma': 2.0}, array([0.1, 0. ]))
+        """
+        known = set(self.system.params)
+        unknown = [k for k in values if k not in known and k != "initial_state"]
+        if unknown:
+            raise ValueError(f"scenario {self.name!r} has no parameter(s) {unknown}; "
+                             f"it has {self.parameter_names()}")
+        params = {**self.params}
+        for key, value in values.items():
+            if key != "initial_state":
+                params[key] = check_finite(value, key)
+        x0 = self.initial_state.copy()
+        if "initial_state" in values:
+            n = self.blocks["plant"].nstates
+            X0 = as_real_array(values["initial_state"], "initial_state").reshape(-1)
+            if X0.shape != (n,) or not np.all(np.isfinite(X0)):
+                raise ValueError(f"initial_state must be the plant's {n} finite states, "
+                                 f"got {values['initial_state']!r}")
+            x0[:n] = X0
+        return dataclasses.replace(self, initial_state=x0, params=params)
+
+    def rebuild(self, **changes: Any) -> Scenario:
+        """A new scenario from ``recipe``, with changes to its keyword arguments.
+
+        Parameters
+        ----------
+        **changes
+            Keyword arguments of the recipe's factory (e.g. ``rho``,
+            ``gamma``, ``initial_state`` for
+            :func:`cart_pendulum_scenario`), replacing those of the recipe.
+
+        Returns
+        -------
+        Scenario
+            Built afresh by the factory (its design recomputed).
+
+        Raises
+        ------
+        ValueError
+            If the scenario has no recipe (it was built from blocks; use
+            :meth:`varied`), and as the factory raises.
+
+        See Also
+        --------
+        Scenario.varied : The same loop with other parameter values, no
+            rebuild.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.cart_pendulum_scenario(case=1, rho=1.0)
+        >>> s.rebuild(rho=0.3).name
+        'cart_pendulum_case1_rho0.3'
+        """
+        factory, kwargs = self.recipe
+        if not factory:
+            raise ValueError(f"scenario {self.name!r} has no recipe to rebuild it from")
+        import importlib
+
+        module, _, func = factory.partition(":")
+        return getattr(importlib.import_module(module), func)(**{**kwargs, **changes})
+
+    def simulate(self, T: float | None = None, X0: ArrayLike | None = None,
+                 **solver_options: Any) -> ct.TimeResponseData:
+        """Simulate on [0, T] (default ``self.T``) at 2001 uniform samples.
+
+        Parameters
+        ----------
+        T : float, optional
+            Horizon (s); default ``self.T``.
+        X0 : array_like, optional
+            Replaces the plant's initial state (the rest of the loop starts as in
+            ``initial_state``).
+        **solver_options
+            Passed to :func:`adaptive_hinf.simulate` (``method``, ``rtol``,
+            ``atol``, ``integrator``, ``max_evaluations``, ...); ``params``
+            defaults to ``self.params``.
+
+        Returns
+        -------
+        control.TimeResponseData
+            As :func:`adaptive_hinf.simulate` returns it.
+
+        Raises
+        ------
+        ValueError
+            If ``X0`` does not hold the plant's n states (and as
+            :func:`adaptive_hinf.simulate`).
+
+        See Also
+        --------
+        Scenario.metrics : The summary numbers of the response.
+        adaptive_hinf.simulate : The simulation it runs.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> r = ah.paper.scenario("cart_pendulum_case1_rho1").simulate(T=0.5, X0=[0.1, 0.0])
+        >>> float(r.time[-1]), float(r.states[0, 0])
+        (0.5, 0.1)
+        """
+        T = self.T if T is None else T
+        x0 = self.initial_state.copy()
+        if X0 is not None:
+            n = self.blocks["plant"].nstates
+            X0 = np.atleast_1d(np.asarray(X0, dtype=float))
+            if X0.shape != (n,):
+                raise ValueError(f"X0 must hold the plant's {n} states, got {X0.size}")
+            x0[:n] = X0
+        if self.params:
+            solver_options = {"params": dict(self.params), **solver_options}
+        return simulate(self.system, np.linspace(0.0, T, DEFAULT_NPOINTS), x0,
+                        **solver_options)
+
+    def metrics(self, response: ct.TimeResponseData) -> dict:
+        """Metrics of a response on the scenario's ``error_components``.
+
+        Parameters
+        ----------
+        response : control.TimeResponseData
+            A response of this scenario's loop (:meth:`simulate`).
+
+        Returns
+        -------
+        dict
+            ``{name: float}``: see :func:`adaptive_hinf.tracking_metrics`.
+
+        See Also
+        --------
+        Scenario.simulate : The response these are computed from.
+        adaptive_hinf.tracking_metrics : The metrics, on any components.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("cart_pendulum_case1_rho1")
+        >>> m = s.metrics(s.simulate(T=0.5))
+        >>> m["T"], m["max_abs_u"] > 0
+        (0.5, True)
+        """
+        return tracking_metrics(response, self.error_components)
+
+
+
+def initial_reference(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """The reference block's initial state and its outputs at t = 0.
+
+    Parameters
+    ----------
+    scenario : adaptive_hinf.scenario.Scenario
+        A scenario whose ``blocks`` hold a ``'reference'`` block.
+
+    Returns
+    -------
+    xr0 : numpy.ndarray
+        The reference block's state in ``scenario.initial_state`` (empty for
+        a reference without states).
+    yr0 : numpy.ndarray
+        Its outputs there, ``[yr, yr', ..., yr^(n)]`` at t = 0 (n + 1 values,
+        in the plant's state units).
+
+    See Also
+    --------
+    adaptive_hinf.scenario.initial_sliding_variable : ``s(0)`` from these outputs.
+    adaptive_hinf.initial_state : how the full initial state is assembled.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> xr0, yr0 = ah.scenario.initial_reference(ah.paper.scenario("genesio_tesi"))
+    >>> xr0.tolist(), yr0.round(3).tolist()
+    ([0.0, -1.0, 1.0], [0.0, -1.0, 1.0, 1.72])
+    """
+    ref = scenario.blocks["reference"]
+    labels = list(scenario.system.state_labels)
+    xr0 = np.array([scenario.initial_state[labels.index(f"{ref.name}_{lab}")]
+                    for lab in ref.state_labels]) if ref.nstates else np.zeros(0)
+    return xr0, np.asarray(ref.output(0.0, xr0, []), dtype=float)
+
+
+def initial_sliding_variable(scenario: Scenario) -> tuple[float, np.ndarray, float] | None:
+    """``(s(0), E(0), delta1)`` of a loop of Theorem 1 or 2.
+
+    The sliding variable ``B^T P E`` and the tracking error at t = 0 (the
+    plant's state against the reference's outputs at its initial state), and
+    the smoothing ``delta1`` (the scenario's parameters applied).
+
+    Parameters
+    ----------
+    scenario : adaptive_hinf.scenario.Scenario
+        Any scenario; only a loop whose controller is a
+        :class:`adaptive_hinf.TrackingController` has a sliding variable.
+
+    Returns
+    -------
+    tuple of (float, numpy.ndarray, float) or None
+        ``s(0)``, ``E(0)`` (n values, in the plant's state units) and
+        ``delta1``; None for a loop with another controller or no reference.
+
+    See Also
+    --------
+    adaptive_hinf.scenario.initial_reference : the reference outputs used here.
+    adaptive_hinf.scenario.SMALL_S_RATIO : the design hint built on ``s(0)``.
+    adaptive_hinf.design.design_report : reports the same quantities.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s0, E0, delta1 = ah.scenario.initial_sliding_variable(
+    ...     ah.paper.scenario("cart_pendulum_case1_rho1"))
+    >>> round(s0, 4), E0.round(4).tolist(), delta1    # 2 e1 + 6 e2 with P of Sect. 4.1
+    (-0.654, [0.05, -0.1257], 0.5)
+    """
+    ctrl, ref = scenario.blocks.get("controller"), scenario.blocks.get("reference")
+    if not isinstance(ctrl, TrackingController) or ref is None:
+        return None
+    n = ctrl.order
+    _, yr0 = initial_reference(scenario)
+    E0 = np.asarray(scenario.initial_state[:n], dtype=float) - yr0[:n]
+    key = ctrl._keys["delta1"]
+    delta1 = float(scenario.params.get(key, ctrl.params[key]))
+    return float(ctrl.P[-1] @ E0), E0, delta1
+
+
+
+
+class ScenarioTable(MutableMapping):
+    """A table ``{name: factory}`` of scenarios, whose repr says what each builds.
+
+    A mapping as a dict is (``table[name]()`` builds the scenario; iteration,
+    ``in``, ``len``, assignment), whose one-line repr reads as a dict of the
+    calls each entry makes, e.g. ``{'genesio_tesi':
+    genesio_tesi_scenario('lyapunov'), ...}``, instead of the factories' own
+    reprs (``functools.partial(<function ...>)``); the API pages show it.  It pickles when its
+    factories do (module-level functions and ``functools.partial`` of them).
+
+    Parameters
+    ----------
+    factories : dict, optional
+        ``{name: factory}``, each factory a callable returning a
+        :class:`Scenario`.
+    calls : dict, optional
+        ``{name: text}``: what the repr shows for an entry (default: the
+        factory's name, with a partial's arguments).
+
+    See Also
+    --------
+    adaptive_hinf.paper.SCENARIOS : the paper's table.
+    adaptive_hinf.gallery.SCENARIOS : the gallery's table.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> t = ah.scenario.ScenarioTable({"mine": ah.gallery.van_der_pol_task})
+    >>> t
+    {'mine': van_der_pol_task(...)}
+    >>> t["mine"](rho=1.0).name, list(t), "mine" in t
+    ('van_der_pol', ['mine'], True)
+    """
+
+    def __init__(self, factories: dict | None = None, calls: dict | None = None) -> None:
+        self._factories: dict[str, Callable[..., Scenario]] = {}
+        self._calls: dict[str, str] = {}
+        for name, factory in (factories or {}).items():
+            self[name] = factory
+        self._calls.update({k: v for k, v in (calls or {}).items() if k in self._factories})
+
+    def __getitem__(self, name: str) -> Callable[..., Scenario]:
+        return self._factories[name]
+
+    def __setitem__(self, name: str, factory: Callable[..., Scenario]) -> None:
+        self._factories[name] = factory
+        self._calls[name] = _call_text(factory)
+
+    def __delitem__(self, name: str) -> None:
+        del self._factories[name]
+        del self._calls[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._factories)
+
+    def __len__(self) -> int:
+        return len(self._factories)
+
+    def __repr__(self) -> str:
+        body = ", ".join(f"{name!r}: {self._calls[name]}" for name in self._factories)
+        return f"{{{body}}}"
+
+
+def _call_text(factory) -> str:
+    """``name(args)`` for a partial, ``name(...)`` for a function of keywords."""
+    if isinstance(factory, functools.partial):
+        args = [repr(a) for a in factory.args]
+        args += [f"{k}={v!r}" for k, v in factory.keywords.items()]
+        return f"{getattr(factory.func, '__name__', 'factory')}({', '.join(args)})"
+    return f"{getattr(factory, '__name__', type(factory).__name__)}(...)"
