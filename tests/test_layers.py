@@ -2,34 +2,37 @@
 import, no import of another module's private name, no import inside a
 function except of an optional extra.
 
-The layers, lowest first (a module may import from its own layer and the
-ones below; within a layer the imports form no cycle).  The docs page "How
-the toolbox is built" (docs/architecture.md) explains them.
+The layers, lowest first, are the table of the docs page "How the toolbox is
+built" (docs/architecture.md), read from it: a module may import from its own
+layer and the ones below, and within a layer the imports form no cycle.
 """
 
 from __future__ import annotations
 
 import ast
 import functools
+import re
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "adaptive_hinf"
 
-#: module -> layer (a subpackage counts as one module under its own name)
-LAYERS = {
-    0: ("_naming", "_errors", "_codegen", "_pickling", "_interval", "_lmi", "_stiff", "_version",
-        "config"),
-    1: ("models", "_symbolic", "bounds", "_derive", "design", "_fused", "_compiled", "_ctrans"),
-    2: ("plants", "references", "signals", "actuators", "observers", "adaptation", "controllers",
-        "baselines"),
-    3: ("closed_loop", "simulate", "sampled"),
-    4: ("scenario",),
-    5: ("certificates", "plotting"),
-    6: ("paper", "gallery", "comparison", "sweep", "assistant", "export", "interactive",
-        "__main__"),
-}
+DOC = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
+
+
+def _layer_table() -> dict[int, tuple[str, ...]]:
+    """The table of docs/architecture.md: its rows ``| N name | `mod`, ... | ... |``."""
+    layers = {}
+    for line in DOC.read_text(encoding="utf-8").splitlines():
+        m = re.match(r"\|\s*(\d+)\s[^|]*\|([^|]*)\|", line)
+        if m:
+            layers[int(m.group(1))] = tuple(re.findall(r"`([\w.]+)`", m.group(2)))
+    return layers
+
+
+#: layer -> its modules, read from the page (a subpackage counts as one module)
+LAYERS = _layer_table()
 LAYER = {m: k for k, ms in LAYERS.items() for m in ms}
 #: what a function may import lazily: the optional extras (and the toolbox's
 #: modules that need one), and matplotlib, whose import costs about a second
@@ -99,6 +102,10 @@ def _imports() -> list[tuple[str, str, tuple[str, ...], bool, int]]:
 
 def _toolbox(name: str) -> bool:
     return (ROOT / f"{name}.py").exists() or (ROOT / name / "__init__.py").exists()
+
+
+def test_the_table_is_read():
+    assert sorted(LAYERS) == list(range(7)) and all(LAYERS.values())
 
 
 def test_every_module_has_a_layer():
