@@ -18,6 +18,15 @@ where Theorem 1 uses ``u_r = s/(2r)`` (8) and
 ``u_a = alpha_hat^2 phi^T phi s / (||phi s|| alpha_hat + delta2 e^{-sigma2 t})`` (9),
 and Theorem 2 uses ``u_r = 0`` and the same ``u_a`` with the augmented
 regressor ``phi_a = [phi; 1]`` (19).
+
+The two laws are entries of a registry of laws (:class:`TrackingLaw`,
+:func:`register_law`): each entry gives the law's robust term ``u_r``, its
+regressor (``phi`` or ``[phi; 1]``) and its own parameters, and its
+``kind``, the name every block built with it carries (``'hinf'`` for
+Theorem 1, ``'adaptive'`` for Theorem 2), by which
+:func:`adaptive_hinf.certificates.check` finds the block's certificate.
+A law of the same form (7) registered from outside the toolbox builds its
+blocks with :class:`TrackingController` too.
 """
 
 from __future__ import annotations
@@ -25,7 +34,8 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
@@ -56,7 +66,8 @@ from .design import (
     sliding_surface_roots,
 )
 
-__all__ = ["TrackingController", "hinf_controller", "adaptive_controller"]
+__all__ = ["TrackingController", "hinf_controller", "adaptive_controller", "TrackingLaw",
+           "register_law", "unregister_law", "tracking_laws"]
 
 
 def _b_not_positive(t, X, b):
@@ -65,36 +76,253 @@ def _b_not_positive(t, X, b):
         "law (7) divides by b(X), which Assumption 1 requires positive")
 
 
-def _tracking_constants(evaluate, BtP: np.ndarray, K: np.ndarray, keys: tuple, aug: bool,
-                        params: dict) -> dict:
+def _tracking_constants(evaluate, BtP: np.ndarray, K: np.ndarray, keys: tuple,
+                        law: TrackingLaw, law_keys: dict, params: dict) -> dict:
     """The constants of a :class:`TrackingController` (its ``setup``); ``keys``:
-    the parameter keys of delta1, sigma1, delta2, sigma2, the floor and r."""
-    kd1, ks1, kd2, ks2, kfl, kr = keys
+    the parameter keys of delta1, sigma1, delta2, sigma2 and the floor;
+    ``law_keys``: those of the law's own parameters, by name."""
+    kd1, ks1, kd2, ks2, kfl = keys
     consts = {"k_eval": evaluate, "k_fail": _b_not_positive,
               "k_d1": params[kd1], "k_ns1": -params[ks1],
               "k_d2": params[kd2], "k_ns2": -params[ks2], "k_fl": params[kfl]}
     for i in range(K.shape[0]):
         consts[f"k_p{i}"] = float(BtP[i])
         consts[f"k_K{i}"] = float(K[i])
-    if not aug:
-        consts["k_ur"] = 1.0 / (2.0 * params[kr])
+    if law.constants is not None:
+        consts.update(law.constants({p: params[k] for p, k in law_keys.items()}))
     return consts
 
 
+@dataclass(frozen=True)
+class TrackingLaw:
+    """A control law of the form (7), an entry of the registry of laws.
+
+    The law is ``u = -1/b(X) [M^2 s / (|M s| + eps1(t)) + u_a + u_r]`` with
+    ``u_a`` of (9) on the regressor ``phi`` (or ``[phi; 1]``); the entry
+    gives what distinguishes one law from another: its robust term ``u_r``,
+    its regressor, its own parameters.  Register it with
+    :func:`register_law`; :class:`TrackingController` then builds a block of
+    it by its ``kind``.
+
+    Parameters
+    ----------
+    kind : str
+        The law's name, which every block built with it carries as
+        ``kind`` (:func:`adaptive_hinf.certificates.check` finds the
+        block's certificate by it).
+    theorem : int or None, optional
+        The paper's theorem the law is (1 or 2), kept as the blocks'
+        ``theorem``; default None (a law of no theorem of the paper).
+    parameters : tuple of str, optional
+        The law's own parameters beyond ``delta1``, ``sigma1``, ``delta2``,
+        ``sigma2`` and ``smoothing_floor`` (``('r',)`` for Theorem 1); each
+        becomes the block's python-control parameter ``'<name>.<parameter>'``.
+        Default none.
+    augmented : bool, optional
+        Whether ``u_a`` uses the augmented regressor ``[phi; 1]`` (Theorem
+        2), its squared norm ``||phi||^2 + 1``; default False.
+    robust_term : str, optional
+        The expression of ``u_r`` in the template language of the blocks:
+        Python arithmetic of ``_s`` (``B^T P E``), ``_M``, ``_b``, ``_pp``
+        (the regressor's squared norm), ``_e0, _e1, ...`` (the error), ``t``
+        and the constants ``k_<name>`` that ``constants`` makes; ``'_s *
+        k_ur'`` for Theorem 1.  Default ``''``: ``u_r = 0``.
+    constants : callable, optional
+        ``constants(values) -> dict`` of the constants ``k_<name>`` that
+        ``robust_term`` reads, from the values of the law's ``parameters``
+        (a dict by parameter name); default None (no constants).
+    descriptions : dict, optional
+        ``{'k_<name>': what it is}`` for the exported code; default none.
+
+    See Also
+    --------
+    adaptive_hinf.controllers.register_law : Registers a law.
+    adaptive_hinf.TrackingController : The block of a law.
+    adaptive_hinf.certificates.register : Registers the certificate of a kind.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> law = ah.controllers.tracking_laws()["hinf"]
+    >>> law.theorem, law.parameters, law.robust_term
+    (1, ('r',), '_s * k_ur')
+    """
+
+    kind: str
+    theorem: int | None = None
+    parameters: tuple[str, ...] = ()
+    augmented: bool = False
+    robust_term: str = ""
+    constants: Callable[[dict], dict] | None = None
+    descriptions: Mapping[str, str] = field(default_factory=dict)
+
+
+def _hinf_constants(values: dict) -> dict:
+    """``k_ur = 1/(2 r)``, the constant of the robust term (8)."""
+    return {"k_ur": 1.0 / (2.0 * values["r"])}
+
+
+_LAWS: dict[str, TrackingLaw] = {}
+
+
+def register_law(law: TrackingLaw, *, replace: bool = False) -> TrackingLaw:
+    """Register a control law of the form (7) under its ``kind``.
+
+    Parameters
+    ----------
+    law : TrackingLaw
+        The law; its ``kind`` is the key.
+    replace : bool, optional
+        Replace a law already registered under that kind; default False.
+
+    Returns
+    -------
+    TrackingLaw
+        ``law``.
+
+    Raises
+    ------
+    ValueError
+        For a ``law`` that is not a :class:`TrackingLaw`, a ``kind`` that is
+        not a name, or a kind already registered (without ``replace``).
+
+    See Also
+    --------
+    adaptive_hinf.controllers.unregister_law : Removes it again.
+    adaptive_hinf.controllers.tracking_laws : The registered laws.
+    adaptive_hinf.certificates.register : The certificate of a kind.
+
+    Examples
+    --------
+    A law with the robust term ``u_r = kr s``:
+
+    >>> import adaptive_hinf as ah
+    >>> def gain(values):
+    ...     return {"k_kr": float(values["kr"])}
+    >>> ah.controllers.register_law(ah.controllers.TrackingLaw(
+    ...     "proportional_robust", parameters=("kr",), robust_term="_s * k_kr",
+    ...     constants=gain))                                    # doctest: +ELLIPSIS
+    TrackingLaw(kind='proportional_robust', ...)
+    >>> ctrl = ah.TrackingController("proportional_robust", ah.cart_pendulum_bounds(),
+    ...                              [2, 2], [[20, 2], [2, 6]], None,
+    ...                              (0.5, 0.1, 0.5, 0.1), 1e-3, name="controller",
+    ...                              parameters={"kr": 5.0})
+    >>> ctrl.kind, ctrl.theorem, ctrl.params["controller.kr"]
+    ('proportional_robust', None, 5.0)
+    >>> ah.controllers.unregister_law("proportional_robust").kind
+    'proportional_robust'
+    """
+    if not isinstance(law, TrackingLaw):
+        raise ValueError(f"law must be a TrackingLaw, got {type(law).__name__}")
+    if not isinstance(law.kind, str) or not law.kind.isidentifier():
+        raise ValueError(f"the law's kind must be a name (letters, digits, _), "
+                         f"got {law.kind!r}")
+    if law.kind in _LAWS and not replace:
+        raise ValueError(f"a law of kind {law.kind!r} is registered already; pass "
+                         "replace=True to replace it")
+    _LAWS[law.kind] = law
+    return law
+
+
+def unregister_law(kind: str) -> TrackingLaw:
+    """Remove the law of ``kind`` from the registry.
+
+    Parameters
+    ----------
+    kind : str
+        A registered law's kind.
+
+    Returns
+    -------
+    TrackingLaw
+        The law removed.
+
+    Raises
+    ------
+    ValueError
+        For a kind not registered (the message lists the registered ones).
+
+    See Also
+    --------
+    adaptive_hinf.controllers.register_law : Registers a law.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.controllers.unregister_law("no_such_law")
+    Traceback (most recent call last):
+    ...
+    ValueError: no law of kind 'no_such_law' is registered (registered: 'hinf', 'adaptive')
+    """
+    return _LAWS.pop(_law_key(kind))
+
+
+def tracking_laws() -> dict[str, TrackingLaw]:
+    """The registered control laws, by kind (a copy).
+
+    Returns
+    -------
+    dict
+        ``kind -> TrackingLaw``, ``'hinf'`` (Theorem 1) and ``'adaptive'``
+        (Theorem 2) first.
+
+    See Also
+    --------
+    adaptive_hinf.controllers.register_law : Registers another.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> {k: law.theorem for k, law in ah.controllers.tracking_laws().items()}
+    {'hinf': 1, 'adaptive': 2}
+    """
+    return dict(_LAWS)
+
+
+def _law_key(kind) -> str:
+    if not isinstance(kind, str) or kind not in _LAWS:
+        known = ", ".join(repr(k) for k in _LAWS)
+        raise ValueError(f"no law of kind {kind!r} is registered (registered: {known})")
+    return kind
+
+
+def _law(theorem) -> TrackingLaw:
+    """The law of ``TrackingController``'s first argument: a theorem (1 or
+    2), a registered kind or a :class:`TrackingLaw`."""
+    if isinstance(theorem, TrackingLaw):
+        return theorem
+    if isinstance(theorem, str):
+        return _LAWS[_law_key(theorem)]
+    if not isinstance(theorem, bool):
+        for law in _LAWS.values():
+            if law.theorem is not None and law.theorem == theorem:
+                return law
+    raise ValueError(f"theorem must be 1 or 2 (or a registered law's kind), got {theorem!r}")
+
+
+register_law(TrackingLaw("hinf", theorem=1, parameters=("r",), robust_term="_s * k_ur",
+                         constants=_hinf_constants, descriptions={"k_ur": "1 / (2 r)"}))
+register_law(TrackingLaw("adaptive", theorem=2, augmented=True))
+
+
 class TrackingController(ct.NonlinearIOSystem):
-    """A controller block of Theorem 1 or 2.
+    """A controller block of Theorem 1 or 2, or of another registered law.
 
     Made by :func:`hinf_controller` or :func:`adaptive_controller`, which
     check their arguments; the constructor itself checks only ``theorem``,
-    ``name``, the shapes of K and P and that Theorem 1 has an r.  It warns
+    ``name``, the shapes of K and P and that the law has its parameters
+    (Theorem 1 an r).  The law comes from the registry of laws
+    (:func:`~adaptive_hinf.controllers.register_law`).  It warns
     (:class:`~adaptive_hinf.DesignHintWarning`) when a root of the sliding
     surface ``B^T P E = 0`` does not decay.
 
     Parameters
     ----------
-    theorem : {1, 2}
+    theorem : {1, 2} or str or TrackingLaw
         Theorem 1 (H-infinity law, with ``u_r = s/(2r)``) or 2 (adaptive law
-        with the augmented regressor ``[phi; 1]``, no ``u_r``).
+        with the augmented regressor ``[phi; 1]``, no ``u_r``); or the kind
+        of a registered law (``'hinf'``, ``'adaptive'``, or one registered
+        with :func:`~adaptive_hinf.controllers.register_law`), or a law.
     bounds : UncertaintyBounds
         ``L``, ``phi`` and ``b`` of Assumptions 1-2 (their ``evaluate`` is
         called at each evaluation of the law).
@@ -112,11 +340,23 @@ class TrackingController(ct.NonlinearIOSystem):
     name : str
         Block name (keyword only); the parameters are keyed ``'<name>.delta1'``
         etc.
+    parameters : dict, optional
+        Values of the law's own parameters by name (keyword only), for a law
+        with parameters other than r; default none (Theorem 1 takes r from
+        ``r``).
 
     Attributes
     ----------
-    theorem : int
-        1 or 2.
+    theorem : int or None
+        1 or 2; None for a law of no theorem.
+    kind : str
+        The law's kind: ``'hinf'`` (Theorem 1), ``'adaptive'`` (Theorem 2),
+        or that of a registered law; what
+        :func:`adaptive_hinf.certificates.check` finds the certificate by.
+    law : TrackingLaw
+        The law's entry in the registry.
+    tracking_controller : bool
+        True: :func:`adaptive_hinf.closed_loop` takes the block as a controller.
     bounds : UncertaintyBounds
         ``L``, ``phi`` and ``b``.
     K : numpy.ndarray
@@ -135,23 +375,25 @@ class TrackingController(ct.NonlinearIOSystem):
     Raises
     ------
     ValueError
-        For a ``theorem`` other than 1 or 2, a bad ``name``, a K that is not
-        a finite vector, a P that is not a finite n x n matrix, or Theorem 1
-        without r.
+        For a ``theorem`` other than 1 or 2 or a registered law's kind, a bad
+        ``name``, a K that is not a finite vector, a P that is not a finite
+        n x n matrix, Theorem 1 without r, or a law without a value of one of
+        its parameters (or with one it does not have).
 
     See Also
     --------
     adaptive_hinf.hinf_controller : the controller of Theorem 1, checked.
     adaptive_hinf.adaptive_controller : the controller of Theorem 2, checked.
     adaptive_hinf.closed_loop : wires it into a tracking loop.
+    adaptive_hinf.controllers.TrackingLaw : the law of a kind.
 
     Examples
     --------
     >>> import adaptive_hinf as ah
     >>> ctrl = ah.hinf_controller(ah.cart_pendulum_bounds(), K=[2, 2],
     ...                           P=[[20, 2], [2, 6]], r=0.09)
-    >>> isinstance(ctrl, ah.TrackingController), ctrl.theorem, ctrl.order
-    (True, 1, 2)
+    >>> isinstance(ctrl, ah.TrackingController), ctrl.theorem, ctrl.kind, ctrl.order
+    (True, 1, 'hinf', 2)
     >>> sorted(ctrl.params)  # doctest: +NORMALIZE_WHITESPACE
     ['controller.delta1', 'controller.delta2', 'controller.r', 'controller.sigma1',
      'controller.sigma2', 'controller.smoothing_floor']
@@ -161,37 +403,49 @@ class TrackingController(ct.NonlinearIOSystem):
 
     rho: float | None = None
     Q: np.ndarray | None = None
+    tracking_controller = True
 
-    def __init__(self, theorem: int, bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike,
-                 r: float | None, smoothing: Sequence[float], floor: float, *,
-                 name: str) -> None:
-        if theorem not in (1, 2) or isinstance(theorem, bool):
-            raise ValueError(f"theorem must be 1 or 2, got {theorem!r}")
+    def __init__(self, theorem: int | str | TrackingLaw, bounds: UncertaintyBounds,
+                 K: ArrayLike, P: ArrayLike, r: float | None, smoothing: Sequence[float],
+                 floor: float, *, name: str, parameters: Mapping[str, float] | None = None
+                 ) -> None:
+        law = _law(theorem)
         name = check_name(name)
         K = _as_gain(K)
         P = _square(P, K.shape[0], "P")
         n = K.shape[0]
-        self.theorem = theorem
+        self.law = law
+        self.kind = law.kind
+        self.theorem = law.theorem
         self.bounds = bounds
         self.K = K
         self.P = P
         self.order = n
         _warn_nondecaying_root(P, name)
-        keys = param_keys(name, ["delta1", "sigma1", "delta2", "sigma2", "smoothing_floor"]
-                          + (["r"] if theorem == 1 else []))
+        keys = param_keys(name, ["delta1", "sigma1", "delta2", "sigma2", "smoothing_floor",
+                                 *law.parameters])
         kd1, ks1, kd2, ks2 = (keys[k] for k in ("delta1", "sigma1", "delta2", "sigma2"))
-        kr, kfl = keys.get("r"), keys["smoothing_floor"]
+        kfl = keys["smoothing_floor"]
         self._keys = keys
         params = dict(zip((kd1, ks1, kd2, ks2), smoothing, strict=True))
         params[kfl] = floor
-        if theorem == 1:
-            if kr is None or r is None:
-                raise ValueError("a controller of Theorem 1 needs r, got None")
-            params[kr] = r
+        values = dict(parameters or {})
+        if r is not None and "r" in law.parameters:
+            values.setdefault("r", r)
+        unknown = sorted(set(values) - set(law.parameters))
+        if unknown:
+            raise ValueError(f"parameters {unknown} are not parameters of the law "
+                             f"{law.kind!r} (its parameters: {list(law.parameters)})")
+        for p in law.parameters:
+            if values.get(p) is None:
+                of = f"Theorem {law.theorem}" if law.theorem else f"the law {law.kind!r}"
+                raise ValueError(f"a controller of {of} needs {p}, got None")
+            params[keys[p]] = values[p]
+        law_keys = {p: keys[p] for p in law.parameters}
         BtP = P[-1, :]
-        aug = theorem == 2
         setup = functools.partial(_tracking_constants, bounds.evaluate, BtP, K,
-                                  (kd1, ks1, kd2, ks2, kfl, kr), aug)
+                                  (kd1, ks1, kd2, ks2, kfl), law, law_keys)
+        rt = f" + {law.robust_term}" if law.robust_term else ""
 
         # u0..u{n-1}: X;  u{n}..u{2n}: yr, ..., yr^(n);  u{2n+1}: alpha_hat.
         output = "\n".join(
@@ -207,14 +461,14 @@ class TrackingController(ct.NonlinearIOSystem):
                "_g2 = exp(k_ns2 * t)",
                "_um = _M * _Ms / (fabs(_Ms) + k_d1 * (_g1 if _g1 > k_fl else k_fl)) "
                "if _Ms != 0.0 else 0.0",
-               "_pp = _pp + 1.0" if aug else "",
+               "_pp = _pp + 1.0" if law.augmented else "",
                "_w = sqrt(_pp) * fabs(_s)",
                f"_a = u{2 * n + 1}",
                "_ua = _a * _a * _pp * _s / (_w * _a + k_d2 * (_g2 if _g2 > k_fl else k_fl)) "
                "if _s != 0.0 else 0.0",
                "if not _b > 0:",
                "    k_fail(t, _X, _b)",
-               "y0 = -(_um + _ua) / _b" if aug else "y0 = -(_um + _ua + _s * k_ur) / _b",
+               f"y0 = -(_um + _ua{rt}) / _b",
                "y1 = _s",
                "y2 = _w"])
         described = {
@@ -222,9 +476,8 @@ class TrackingController(ct.NonlinearIOSystem):
             **{f"k_K{i}": f"K_{i} (gain of the error e_{i})" for i in range(n)},
             "k_d1": "delta1", "k_ns1": "-sigma1 [1/s]", "k_d2": "delta2",
             "k_ns2": "-sigma2 [1/s]",
-            "k_fl": "smoothing floor: delta_i max(exp(-sigma_i t), floor)"}
-        if not aug:
-            described["k_ur"] = "1 / (2 r)"
+            "k_fl": "smoothing floor: delta_i max(exp(-sigma_i t), floor)",
+            **law.descriptions}
         self._code = BlockCode(2 * n + 2, 3, 0, setup, output, feedthrough=True,
                                vectors={"_X": (0, n)}, stops=("k_fail",),
                                descriptions=described)
@@ -576,7 +829,8 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         ``s``, ``phi_s_norm``; parameters ``'<name>.delta1'``,
         ``'<name>.sigma1'``, ``'<name>.delta2'``, ``'<name>.sigma2'``,
         ``'<name>.r'``, ``'<name>.smoothing_floor'``; no states (a static
-        block); attributes ``theorem = 1``, ``K``, ``P``, ``rho``, ``Q``.
+        block); attributes ``theorem = 1``, ``kind = 'hinf'``, ``K``, ``P``, ``rho``,
+        ``Q``.
 
     Raises
     ------
@@ -675,7 +929,8 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     Returns
     -------
     TrackingController
-        As :func:`hinf_controller`, without the parameter ``r``.
+        As :func:`hinf_controller`, without the parameter ``r``;
+        ``theorem = 2``, ``kind = 'adaptive'``.
 
     Raises
     ------
