@@ -190,7 +190,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -199,9 +199,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import cumulative_simpson, cumulative_trapezoid
 
+from ._fused import fuse
 from ._naming import check_positive
-from .baselines import BaselineController
-from .controllers import TrackingController
 from .design import (
     _square,
     check_riccati_inequality,
@@ -220,7 +219,8 @@ from .plants import (
 if TYPE_CHECKING:
     from .paper import Scenario
 
-__all__ = ["Certificate", "CertificateReport", "check", "paper_theta"]
+__all__ = ["Certificate", "CertificateReport", "check", "paper_theta", "LoopRun",
+           "ControllerKind", "register", "unregister", "registered"]
 
 _ROUNDOFF = 1e-9
 _DENSE = 10
@@ -296,6 +296,56 @@ class Certificate:
     tolerance: np.ndarray = field(repr=False)
     note: str = ""
     outside: str = ""
+
+    @classmethod
+    def from_sides(cls, label: str, statement: str, time: ArrayLike, lhs: ArrayLike,
+                   rhs: ArrayLike, tolerance: ArrayLike | None = None, *,
+                   note: str = "") -> Certificate:
+        """The certificate ``lhs <= rhs`` evaluated at every sample.
+
+        The margin is ``rhs - lhs``; the inequality holds where the margin
+        is at least ``-tolerance`` at every sample (a non-finite margin
+        fails).
+
+        Parameters
+        ----------
+        label : str
+            The certificate's label (its key in the report).
+        statement : str
+            The inequality in words and symbols.
+        time : array_like
+            The samples (s).
+        lhs, rhs : array_like
+            Both sides per sample (or scalars, broadcast).
+        tolerance : array_like, optional
+            The tolerance per sample (or a scalar); default the round-off
+            tolerance of :func:`check`, ``1e-9 (1 + |lhs| + |rhs|)``.
+        note : str, optional
+            What the evaluation used; default ``''``.
+
+        Returns
+        -------
+        Certificate
+            With the worst margin and its time.
+
+        See Also
+        --------
+        adaptive_hinf.certificates.register : Certificate functions return these.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import adaptive_hinf as ah
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> c = ah.certificates.Certificate.from_sides("decay", "e^-t <= 1", t, np.exp(-t), 1.0)
+        >>> c.holds, float(c.worst_margin), c.where
+        (True, 0.0, 0.0)
+        """
+        t = np.asarray(time, dtype=float)
+        lhs_ = np.broadcast_to(np.asarray(lhs, dtype=float), t.shape)
+        rhs_ = np.broadcast_to(np.asarray(rhs, dtype=float), t.shape)
+        tol = _ptol(lhs_, rhs_) if tolerance is None else tolerance
+        return _cert(label, statement, t, lhs_, rhs_, tol, note=note)
 
     @property
     def fraction_violated(self) -> float:
@@ -386,8 +436,12 @@ class CertificateReport(dict):
 
     Attributes
     ----------
+    kind : str
+        The controller's kind, whose registered certificate made the report
+        (``'hinf'``, ``'adaptive'``, a baseline's, or one registered with
+        :func:`~adaptive_hinf.certificates.register`).
     theorem : int or None
-        1 or 2; None for a baseline controller.
+        1 or 2; None for a baseline controller (or another kind).
     baseline : str or None
         The baseline's ``kind`` (``'certainty_equivalence'``,
         ``'sliding_mode'``, ``'feedback_linearizing'``, ``'linear_hinf'``);
@@ -449,6 +503,7 @@ class CertificateReport(dict):
     ['Assumption 1', 'Assumption 2', 'P, W']
     """
 
+    kind: str
     theorem: int | None
     baseline: str | None = None
     alpha: float
@@ -612,21 +667,30 @@ def _single_source(system, block, label):
     return None
 
 
+def _is_controller(block) -> bool:
+    """A controller block in a loop: one with ``tracking_controller = True``
+    (the theorems', the baselines', a user's for :func:`adaptive_hinf.closed_loop`),
+    or one carrying a ``kind`` and an output ``u``."""
+    return (getattr(block, "tracking_controller", False) is True
+            or (isinstance(getattr(block, "kind", None), str) and "u" in block.output_labels))
+
+
 def _roles(scenario):
     """(system, blocks by role, name, design dict) of a Scenario or a loop.
 
-    In a loop given as a system the controller and the plant are found by
-    type; the adaptation law, the disturbance and the reference by what
-    they are wired to (the block driving the controller's ``alpha_hat``,
-    the plant's ``d``, the controller's ``yr[0]``), else by their signals."""
+    In a loop given as a system the controller is found by its attributes
+    (``tracking_controller`` or ``kind``) and the plant by type; the
+    adaptation law, the disturbance and the reference by what they are wired
+    to (the block driving the controller's ``alpha_hat``, the plant's ``d``,
+    the controller's ``yr[0]``), else by their signals."""
     if isinstance(scenario, ct.InterconnectedSystem):
         system, design, name = scenario, {}, scenario.name
         blocks = {}
         for b in system.syslist:
-            if isinstance(b, (TrackingController, BaselineController)):
-                blocks["controller"] = b
-            elif isinstance(b, ControlAffinePlant):
+            if isinstance(b, ControlAffinePlant):
                 blocks["plant"] = b
+            elif _is_controller(b):
+                blocks["controller"] = b
             elif b.ninputs == 0 and b.output_labels == ["d"]:
                 blocks["disturbance"] = b
             elif b.ninputs == 0 and b.output_labels and b.output_labels[0] == "yr[0]":
@@ -665,11 +729,6 @@ def _roles(scenario):
     for role in ("plant", "controller"):
         if role not in blocks:
             raise ValueError(f"no {role} block found in {system.name}")
-    if not isinstance(blocks["controller"], (TrackingController, BaselineController)):
-        raise ValueError("the controller must come from hinf_controller, adaptive_controller "
-                         "or adaptive_hinf.baselines")
-    if isinstance(blocks["controller"], TrackingController) and "adaptation" not in blocks:
-        raise ValueError(f"no adaptation block found in {system.name}")
     if not isinstance(blocks["plant"], ControlAffinePlant):
         raise ValueError("the plant must be a ControlAffinePlant (it supplies f and g)")
     return system, blocks, name, design
@@ -693,7 +752,6 @@ def _state_slice(system, block):
 
 
 def _rhs_function(system, params):
-    from ._fused import fuse
     fused, _ = fuse(system, params)
     if fused is not None:
         return fused.rhs
@@ -768,8 +826,8 @@ class _Trajectory:
     (``yr^(n)``); the plant's ``f``, ``g`` and the bounds' ``L``, ``phin``
     (``||phi||``, or ``||phi_a||`` for Theorem 2), ``b``, with ``f_unc`` the
     term Assumption 2 bounds (``f``, or ``f + d`` for Theorem 2); the gains
-    ``K``, ``P`` (``Ps`` its symmetric part), ``A = Lambda - B K^T`` and, for
-    Theorem 2, ``W = -(A^T P + P A)``; the controller's parameters, the
+    ``K``, ``P`` (``Ps`` its symmetric part), ``A = Lambda - B K^T`` and
+    ``W = -(A^T P + P A)`` (Theorem 2's); the controller's parameters, the
     smoothing terms' ``delta_i``, ``sigma_i`` and floor, the adaptation gain;
     ``alpha`` and its source; then the terms several inequalities share:
     ``a_tilde = alpha - alpha_hat``, ``ePe = E^T P E``, ``ePedot = E^T P dE/dt``,
@@ -780,7 +838,7 @@ class _Trajectory:
     integral of ``Delta_M`` with its error estimate.
     """
 
-    theorem: int
+    theorem: _Theorem
     design: dict
     params: dict
     prefix: str
@@ -802,7 +860,7 @@ class _Trajectory:
     P: np.ndarray
     Ps: np.ndarray
     A: np.ndarray
-    W: np.ndarray | None
+    W: np.ndarray
     d1: float
     s1: float
     d2: float
@@ -842,17 +900,63 @@ def _ptol(*terms) -> np.ndarray:
 
 
 @dataclass
-class _Run:
-    """What every certificate reads, per sample, computed once by ``_run``:
-    the loop's blocks (by role), its name and design dict, the response's
-    parameter overrides, the samples ``t``, the states ``xs`` and their
-    derivatives ``dx`` from the closed loop's right-hand side, the plant's
-    state ``X`` and reference ``yr`` (``yr[k]`` the k-th derivative, k = 0..n),
-    the disturbance ``d``, the error ``E = X - yr[:n]`` and ``Edot``
-    (from ``dx``), and the plant's ``f``, ``g``; ``d_source`` says where d
-    came from.  ``io()`` gives every block's inputs and outputs at every
-    sample (python-control's evaluation of the loop, computed on first use:
-    for the signals the response does not record)."""
+class LoopRun:
+    """A closed loop and one of its responses, read once: what every certificate reads.
+
+    Made by :func:`~adaptive_hinf.certificates.check` (or
+    :meth:`LoopRun.of`) and given to the certificate function of the
+    controller's kind (:func:`~adaptive_hinf.certificates.register`); every
+    array has one column (or entry) per sample of the response.
+
+    Attributes
+    ----------
+    system : control.InterconnectedSystem
+        The closed loop.
+    blocks : dict
+        Its blocks by role: ``'plant'``, ``'controller'``, and those found of
+        ``'adaptation'``, ``'reference'``, ``'disturbance'``, ...
+    name : str
+        The scenario's (or the loop's) name.
+    design : dict
+        The scenario's design values (``rho``, ``Q``, ``theta``, ...); empty
+        for a loop given as a system.
+    override : dict
+        The response's parameter values (they override the blocks').
+    response : control.TimeResponseData
+        The response.
+    n : int
+        The plant's order.
+    t : numpy.ndarray
+        The samples (s), from 0.
+    xs, dx : numpy.ndarray
+        The loop's states and their derivatives from the loop's right-hand
+        side (states x samples).
+    X : numpy.ndarray
+        The plant's state (n x samples).
+    yr : numpy.ndarray
+        The reference and its derivatives, ``yr[k]`` the k-th (n + 1 rows).
+    d : numpy.ndarray
+        The plant's input d; ``d_source`` says where it came from.
+    E, Edot : numpy.ndarray
+        ``E = X - [yr, ..., yr^(n-1)]`` and its derivative (from ``dx``).
+    f, g : numpy.ndarray
+        The plant's ``f(X, t)`` and ``g(X, t)``.
+    d_source : str
+        Where ``d`` came from.
+
+    See Also
+    --------
+    adaptive_hinf.certificates.register : The certificate functions that read it.
+    adaptive_hinf.certificates.check : Makes it.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.paper.scenario("genesio_tesi")
+    >>> run = ah.certificates.LoopRun.of(s, s.simulate(T=1.0))
+    >>> run.n, run.E.shape == (3, run.t.size), run.blocks["controller"].kind
+    (3, True, 'adaptive')
+    """
 
     system: ct.InterconnectedSystem
     blocks: dict
@@ -874,24 +978,153 @@ class _Run:
     d_source: str = ""
     _io: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
-    def io(self) -> tuple[np.ndarray, np.ndarray]:
+    @classmethod
+    def of(cls, scenario: Scenario | ct.InterconnectedSystem,
+           response: ct.TimeResponseData | None = None) -> LoopRun:
+        """Read a loop and its response, as :func:`check` does.
+
+        Parameters
+        ----------
+        scenario : Scenario or control.InterconnectedSystem
+            A scenario or a closed loop, as for :func:`check`.
+        response : control.TimeResponseData, optional
+            A response of it with its states; default ``scenario.simulate()``.
+
+        Returns
+        -------
+        LoopRun
+            The loop's blocks and the signals along the response.
+
+        Raises
+        ------
+        ValueError
+            As :func:`check`, for a loop or a response it does not take.
+
+        See Also
+        --------
+        adaptive_hinf.certificates.check : Reads the loop the same way.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("genesio_tesi")
+        >>> run = ah.certificates.LoopRun.of(s, s.simulate(T=1.0))
+        >>> float(run.t[0]), run.X.shape[0]
+        (0.0, 3)
+        """
+        return _run(scenario, response)
+
+    def _signals(self) -> tuple[np.ndarray, np.ndarray]:
         """(inputs, outputs) of all blocks, stacked as the loop's connection
-        map orders them, one column per sample."""
+        map orders them, one column per sample (python-control's evaluation
+        of the loop, computed on first use)."""
         if self._io is None:
             self._io = _loop_io(self.system, self.override, self.t, self.xs)
         return self._io
 
-    def inputs_of(self, block) -> np.ndarray:
-        """The inputs of ``block`` at every sample (ninputs x samples)."""
+    def inputs_of(self, block: ct.InputOutputSystem) -> np.ndarray:
+        """The inputs of a block of the loop at every sample.
+
+        Parameters
+        ----------
+        block : control.InputOutputSystem
+            A block of the loop (one of ``blocks``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``block.ninputs x samples``, in the order of ``block.input_labels``.
+
+        Raises
+        ------
+        ValueError
+            For a block not part of the loop.
+
+        See Also
+        --------
+        LoopRun.outputs_of : Its outputs.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("genesio_tesi")
+        >>> run = ah.certificates.LoopRun.of(s, s.simulate(T=1.0))
+        >>> ctrl = run.blocks["controller"]
+        >>> bool((run.inputs_of(ctrl)[0] == run.X[0]).all())     # x[0] is the plant's
+        True
+        """
         k = _block_index(self.system, block)
         off = self.system.input_offset[k]
-        return self.io()[0][off:off + block.ninputs]
+        return self._signals()[0][off:off + block.ninputs]
 
-    def outputs_of(self, block) -> np.ndarray:
-        """The outputs of ``block`` at every sample (noutputs x samples)."""
+    def outputs_of(self, block: ct.InputOutputSystem) -> np.ndarray:
+        """The outputs of a block of the loop at every sample.
+
+        Parameters
+        ----------
+        block : control.InputOutputSystem
+            A block of the loop (one of ``blocks``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``block.noutputs x samples``, in the order of ``block.output_labels``.
+
+        Raises
+        ------
+        ValueError
+            For a block not part of the loop.
+
+        See Also
+        --------
+        LoopRun.inputs_of : Its inputs.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("genesio_tesi")
+        >>> run = ah.certificates.LoopRun.of(s, s.simulate(T=1.0))
+        >>> run.outputs_of(run.blocks["controller"]).shape == (3, run.t.size)
+        True
+        """
         k = _block_index(self.system, block)
         off = self.system.output_offset[k]
-        return self.io()[1][off:off + block.noutputs]
+        return self._signals()[1][off:off + block.noutputs]
+
+    def states_of(self, block: ct.InputOutputSystem) -> tuple[np.ndarray, np.ndarray]:
+        """The states of a block of the loop and their derivatives at every sample.
+
+        Parameters
+        ----------
+        block : control.InputOutputSystem
+            A block of the loop (one of ``blocks``).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(x, dx/dt)``, each ``block.nstates x samples``; the derivatives
+            from the loop's right-hand side.
+
+        Raises
+        ------
+        ValueError
+            For a block not part of the loop.
+
+        See Also
+        --------
+        LoopRun.inputs_of : Its inputs.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> s = ah.paper.scenario("genesio_tesi")
+        >>> run = ah.certificates.LoopRun.of(s, s.simulate(T=1.0))
+        >>> a_hat, a_dot = run.states_of(run.blocks["adaptation"])
+        >>> a_hat.shape == (1, run.t.size), bool((a_dot >= 0).all())
+        (True, True)
+        """
+        sl = _state_slice(self.system, block)
+        return self.xs[sl], self.dx[sl]
 
 
 def _loop_io(system, params, t, xs) -> tuple[np.ndarray, np.ndarray]:
@@ -908,10 +1141,11 @@ def _loop_io(system, params, t, xs) -> tuple[np.ndarray, np.ndarray]:
     return np.array(U).T, np.array(Y).T
 
 
-def _run(scenario, response) -> _Run:
-    """Read the blocks and the response, evaluate the right-hand side and the
-    plant's ``f`` and ``g`` at every sample."""
-    system, blocks, name, design = _roles(scenario)
+def _run(scenario, response, roles=None) -> LoopRun:
+    """Read the blocks (``roles``, from ``_roles``, found unless given) and the
+    response, evaluate the right-hand side and the plant's ``f`` and ``g`` at
+    every sample."""
+    system, blocks, name, design = _roles(scenario) if roles is None else roles
     if response is None:
         if not hasattr(scenario, "simulate"):
             raise ValueError("give the response of the closed loop")
@@ -927,12 +1161,12 @@ def _run(scenario, response) -> _Run:
                          "(the theorems integrate from t = 0)")
     xs = np.asarray(states, dtype=float)
     override = response.params
-    n = ctrl.order
+    n = int(getattr(ctrl, "order", plant.nstates))
 
     # Signals: X from the states; yr, d from the outputs (what the controller
     # and the plant receive when the response does not record them).
     X = xs[_state_slice(system, plant)]
-    run = _Run(system, blocks, name, design, override, response, n, t, xs, xs, X, xs, xs,
+    run = LoopRun(system, blocks, name, design, override, response, n, t, xs, xs, X, xs, xs,
                xs, xs, xs, xs)
     labels = list(response.output_labels)
     if all(f"yr[{k}]" in labels for k in range(n + 1)):
@@ -989,7 +1223,7 @@ def _where_differ(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> str:
             f"t in [{float(t[bad][0]):.4g}, {float(t[bad][-1]):.4g}] s")
 
 
-def _state_feedback(run: _Run) -> Hypothesis:
+def _state_feedback(run: LoopRun) -> Hypothesis:
     """The controller's inputs x[0..n-1] are the plant's state: wired straight
     to it, or equal to it at every sample."""
     system, plant, ctrl, n = run.system, run.blocks["plant"], run.blocks["controller"], run.n
@@ -1045,7 +1279,7 @@ def _actuator_chain_text(system, plant, ctrl) -> str:
     return " -> ".join([*reversed(chain), f"{plant.name}.u"])
 
 
-def _ideal_actuator(run: _Run) -> Hypothesis:
+def _ideal_actuator(run: LoopRun) -> Hypothesis:
     """The plant's input u is the controller's output u: wired straight to it,
     or equal to it at every sample."""
     system, plant, ctrl = run.system, run.blocks["plant"], run.blocks["controller"]
@@ -1071,7 +1305,7 @@ def _ideal_actuator(run: _Run) -> Hypothesis:
                       "the controller's u as the plant's input)", found=chain)
 
 
-def _disturbance(run: _Run) -> Hypothesis:
+def _disturbance(run: LoopRun) -> Hypothesis:
     """The disturbance is the plant's input d, an exogenous signal: driven by
     blocks without inputs, or not at all (d = 0)."""
     system, plant = run.system, run.blocks["plant"]
@@ -1091,14 +1325,14 @@ def _disturbance(run: _Run) -> Hypothesis:
                       f"{plant.name}.d <- {_wiring_text(found, external)}; {run.d_source}")
 
 
-def _loop_hypotheses(run: _Run) -> dict:
+def _loop_hypotheses(run: LoopRun) -> dict:
     """The hypotheses on the loop's wiring that Theorems 1 and 2 and the
     baselines' textbook designs share."""
     hyps = (_state_feedback(run), _ideal_actuator(run), _disturbance(run))
     return {h.label: h for h in hyps}
 
 
-def _adaptation_hypothesis(run: _Run, tr) -> Hypothesis:
+def _adaptation_hypothesis(run: LoopRun, tr) -> Hypothesis:
     """(10) or (20) as printed: no leakage, the projection (if any) never reached."""
     adapt = run.blocks["adaptation"]
     p = _params(adapt, run.override)
@@ -1158,7 +1392,24 @@ def _mark_outside(certs: dict, hypotheses: dict, theorem: str, keep=()) -> None:
                 f"{_ASSUMES.get(h.label, h.label)}, here {h.found or h.reason}" for h in why))
 
 
-def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
+@dataclass(frozen=True)
+class _Theorem:
+    """What the shared machinery of Theorems 1 and 2 reads from the theorem:
+    its number, and whether its regressor is the augmented ``phi_a = [phi;
+    1]`` (Theorem 2: the disturbance is absorbed into ``theta_a = [theta;
+    d]``, Assumption 2 bounds ``f + d`` with ``alpha_a``)."""
+
+    number: int
+    augmented: bool
+
+    @property
+    def assumption_2(self) -> str:
+        if self.augmented:
+            return "|f(X,t) + d(t)| <= L(X) + alpha_a ||phi_a(X)|| along the trajectory"
+        return "|f(X,t)| <= L(X) + alpha ||phi(X)|| along the trajectory"
+
+
+def _trajectory(run: LoopRun, theta, alpha, theorem: _Theorem) -> _Trajectory:
     """The theorems' quantities on top of ``run``: the controller's and the
     adaptation law's parameters, the bounds' ``L``, ``phi``, ``b``,
     ``alpha`` and the shared terms."""
@@ -1181,7 +1432,6 @@ def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
     n, K, P, bounds = ctrl.order, np.asarray(ctrl.K, float), np.asarray(ctrl.P, float), ctrl.bounds
     Ps = 0.5 * (P + P.T)
     A = closed_loop_matrix(K)
-    theorem = ctrl.theorem
 
     # alpha_hat from the states.
     X = run.X
@@ -1193,14 +1443,14 @@ def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
     # Bounds at each sample.
     Lpb = np.array([bounds.evaluate(X[:, k]) for k in range(t.size)], dtype=float)
     L, phi2, b = Lpb[:, 0], Lpb[:, 1], Lpb[:, 2]
-    if theorem == 2:
+    if theorem.augmented:
         phi2 = phi2 + 1.0
         f_unc = f + d         # theta_a^T phi_a collects d
     else:
         f_unc = f
     phin = np.sqrt(phi2)
     alpha, source = _alpha(theta, alpha, plant=blocks["plant"], design=design,
-                           theorem=theorem,
+                           augmented=theorem.augmented,
                            disturbance=blocks.get("disturbance"), override=override, t=t,
                            d=d, f_unc=f_unc, L=L, phin=phin)
 
@@ -1220,7 +1470,7 @@ def _trajectory(run: _Run, theta, alpha) -> _Trajectory:
     I_dM, err_dM = _quad(delta_M, t)
     eps_note = ("eps_i = delta_i e^{-sigma_i t}" if floor <= 0 else
                 f"eps_i = delta_i max(e^(-sigma_i t), {floor:g}) (the controller's floor)")
-    W = -(A.T @ Ps + Ps @ A) if theorem == 2 else None
+    W = -(A.T @ Ps + Ps @ A)
     return _Trajectory(
         theorem, design, cp, pre, t, E, Edot, a_hat, a_dot, d, yr[n], f, g, L, phin, b, f_unc,
         n, K, P, Ps, A, W, d1, s1, d2, s2, floor, gamma, alpha, source, at, ePe, ePedot,
@@ -1244,7 +1494,7 @@ def _theta_of(theta, design: dict, plant) -> tuple[Callable | None, str]:
     return None, ""
 
 
-def _alpha(theta, alpha, *, plant, design, theorem, disturbance, override, t, d, f_unc, L,
+def _alpha(theta, alpha, *, plant, design, augmented, disturbance, override, t, d, f_unc, L,
            phin) -> tuple[float, str]:
     """``alpha`` (Theorem 1) or ``alpha_a`` (Theorem 2) of V, and its source:
     given; ``max ||theta(t)||`` or ``max ||[theta(t); d(t)]||`` on a grid ten
@@ -1257,7 +1507,7 @@ def _alpha(theta, alpha, *, plant, design, theorem, disturbance, override, t, d,
         td = np.linspace(t[0], t[-1], _DENSE * (t.size - 1) + 1)
         th = np.array([np.atleast_1d(np.asarray(theta(tk), float)) for tk in td])
         sq = np.sum(th * th, axis=1)
-        if theorem != 2:
+        if not augmented:
             return (float(np.sqrt(sq.max())),
                     f"max ||theta(t)|| on a grid 10x finer than the response's, theta(t) "
                     f"from {theta_src}")
@@ -1298,11 +1548,7 @@ def _assumption_2(tr: _Trajectory) -> Certificate:
     """Assumption 2 as the proofs use it, at every sample:
     ``|f| <= L + alpha ||phi||`` (Theorem 1) or
     ``|f + d| <= L + alpha_a ||phi_a||`` (Theorem 2)."""
-    if tr.theorem == 1:
-        a2 = "|f(X,t)| <= L(X) + alpha ||phi(X)|| along the trajectory"
-    else:
-        a2 = "|f(X,t) + d(t)| <= L(X) + alpha_a ||phi_a(X)|| along the trajectory"
-    return _cert("Assumption 2", a2, tr.t, np.abs(tr.f_unc), tr.L + tr.alpha * tr.phin,
+    return _cert("Assumption 2", tr.theorem.assumption_2, tr.t, np.abs(tr.f_unc), tr.L + tr.alpha * tr.phin,
                  _ptol(tr.f_unc, tr.L, tr.alpha * tr.phin),
                  note=f"alpha = {tr.alpha:.6g} ({tr.alpha_source})")
 
@@ -1587,7 +1833,7 @@ def _zero_condition(label: str, statement: str, t: np.ndarray, size: np.ndarray,
     return _cert(label, statement, t, size, np.zeros_like(t), tol, note=note)
 
 
-def _sliding_variable(run: _Run, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+def _sliding_variable(run: LoopRun, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                          float]:
     """``s = B^T P E``, ``sigma = s / p_n`` and ``sigma' = B^T P E' / p_n``
     (from the right-hand side), and ``p_n``, as the baselines' templates
@@ -1645,7 +1891,7 @@ def _theta_samples(theta, t: np.ndarray, p: int) -> tuple[np.ndarray, np.ndarray
     return th, np.array([d[0] for d in der]).T, np.array([d[1] for d in der]).T
 
 
-def _certainty_equivalence(run: _Run, ctrl: BaselineController, theta):
+def _certainty_equivalence(run: LoopRun, ctrl, theta):
     """The certainty-equivalence baseline: ``V = h sigma^2/2 + theta_tilde^T
     Gamma^{-1} theta_tilde/2`` with ``h = 1/g`` and ``theta_tilde =
     theta_hat - theta(t)``; textbook ``dV/dt <= -kd sigma^2``; corrected
@@ -1714,7 +1960,7 @@ def _certainty_equivalence(run: _Run, ctrl: BaselineController, theta):
     return pre_c, certs, signals, math.nan, ""
 
 
-def _sliding_mode(run: _Run, ctrl: BaselineController, theta):
+def _sliding_mode(run: LoopRun, ctrl, theta):
     """The sliding-mode baseline: outside the layer ``|s| > boundary_layer``,
     textbook ``sigma sigma' <= -eta |sigma|``, corrected
     ``sigma sigma' <= -eta |sigma| + |sigma| (Delta_f + Delta_d + Delta_g)``;
@@ -1781,7 +2027,7 @@ def _sliding_mode(run: _Run, ctrl: BaselineController, theta):
     return pre_c, certs, signals, al, "the sliding-mode design's alpha"
 
 
-def _mismatch(run: _Run, ctrl: BaselineController) -> tuple[np.ndarray, np.ndarray]:
+def _mismatch(run: LoopRun, ctrl) -> tuple[np.ndarray, np.ndarray]:
     """``w = f + g u + d - (f0 + g0 u_c)``, what the nominal model leaves in
     ``e_n'`` (``u`` the plant's input, ``u_c`` the controller's output, the
     same without an actuator), and ``w - d``."""
@@ -1802,13 +2048,13 @@ def _mismatch(run: _Run, ctrl: BaselineController) -> tuple[np.ndarray, np.ndarr
     return w_model + run.d, w_model
 
 
-def _nominal_model_condition(run: _Run, w_model: np.ndarray) -> Certificate:
+def _nominal_model_condition(run: LoopRun, w_model: np.ndarray) -> Certificate:
     return _zero_condition(
         "nominal model", "f + g u = f0 + g0 u along the trajectory (the model is the plant)",
         run.t, np.abs(w_model), _ptol(w_model), note="lhs |w - d|")
 
 
-def _feedback_linearizing(run: _Run, ctrl: BaselineController, theta):
+def _feedback_linearizing(run: LoopRun, ctrl, theta):
     """The feedback-linearising baseline: ``E' = A E + B w``; ``V = 1/2
     E^T P E`` with ``A^T P + P A = -W``, ``W = I``; textbook ``dV/dt <= -1/2
     E^T W E`` (w = 0), corrected ``dV/dt <= -1/2 E^T W E + s w``,
@@ -1837,7 +2083,7 @@ def _feedback_linearizing(run: _Run, ctrl: BaselineController, theta):
     return pre_c, certs, {"w": w, "s": s, "V": V, "Vdot": Vdot}, math.nan, ""
 
 
-def _linear_hinf(run: _Run, ctrl: BaselineController, rho, Q):
+def _linear_hinf(run: LoopRun, ctrl, rho, Q):
     """The linear H-infinity baseline: ``E' = (A - B B^T P/(2r)) E + B w``;
     ``V = 1/2 E^T P E``; (6) gives ``dV/dt <= -1/2 E^T Q E + 1/2 rho^2 w^2``
     and ``int E^T Q E <= 2 V(0) + rho^2 int w^2``; the textbook's ``w = d``."""
@@ -1883,51 +2129,366 @@ def _linear_hinf(run: _Run, ctrl: BaselineController, rho, Q):
     return pre_c, certs, signals, math.nan, ""
 
 
-def _check_baseline(run: _Run, *, theta, alpha, rho, Q) -> CertificateReport:
-    """The report of a baseline controller (by its ``kind``)."""
-    ctrl = run.blocks["controller"]
-    kind = ctrl.kind
-    if alpha is not None:
-        raise ValueError(f"alpha is Theorem 1's or 2's; the {kind} baseline's design values "
-                         "come from its block (and the response's params)")
-    if kind != "linear_hinf" and (rho is not None or Q is not None):
-        raise ValueError(f"rho and Q are Theorem 1's or the linear_hinf baseline's, not the "
-                         f"{kind} baseline's")
-    if kind in ("feedback_linearizing", "linear_hinf") and theta is not None:
-        raise ValueError(f"theta: the {kind} baseline has no parameter theta (its model is "
-                         "fixed)")
+def _baseline_report(run: LoopRun, parts) -> CertificateReport:
+    """The report of a baseline's certificate function from its parts
+    (preconditions, certificates, signals, alpha and its source)."""
+    pre_c, certs, signals, alpha_, source = parts
+    report = CertificateReport(certs)
+    report.baseline = run.blocks["controller"].kind
+    report.alpha = alpha_
+    report.alpha_source = source
+    report.preconditions = pre_c
+    report.signals = signals
+    return report
+
+
+def _certainty_equivalence_certificate(run: LoopRun, *, theta) -> CertificateReport:
+    """The registered certificate of the certainty-equivalence baseline."""
+    return _baseline_report(run, _certainty_equivalence(run, run.blocks["controller"], theta))
+
+
+def _sliding_mode_certificate(run: LoopRun, *, theta) -> CertificateReport:
+    """The registered certificate of the sliding-mode baseline."""
+    return _baseline_report(run, _sliding_mode(run, run.blocks["controller"], theta))
+
+
+def _feedback_linearizing_certificate(run: LoopRun) -> CertificateReport:
+    """The registered certificate of the feedback-linearising baseline."""
+    return _baseline_report(run, _feedback_linearizing(run, run.blocks["controller"], None))
+
+
+def _linear_hinf_certificate(run: LoopRun, *, rho, Q) -> CertificateReport:
+    """The registered certificate of the linear H-infinity baseline (rho > 0
+    and Q symmetric positive definite when given)."""
     if rho is not None:
         rho = check_positive(rho, "rho")
     if Q is not None:
         Q = check_symmetric_positive_definite(_square(Q, run.n, "Q"), "Q")
-    if kind == "certainty_equivalence":
-        parts = _certainty_equivalence(run, ctrl, theta)
-    elif kind == "sliding_mode":
-        parts = _sliding_mode(run, ctrl, theta)
-    elif kind == "feedback_linearizing":
-        parts = _feedback_linearizing(run, ctrl, theta)
-    elif kind == "linear_hinf":
-        parts = _linear_hinf(run, ctrl, rho, Q)
-    else:
-        raise ValueError(f"no certificate for a baseline of kind {kind!r}")
-    pre_c, certs, signals, alpha_, source = parts
-    report = CertificateReport(certs)
-    report.theorem = None
-    report.baseline = kind
-    report.alpha = alpha_
-    report.alpha_source = source
+    return _baseline_report(run, _linear_hinf(run, run.blocks["controller"], rho, Q))
+
+
+# --- Theorems 1 and 2 as registered certificates -------------------------------
+
+_THEOREM_1 = _Theorem(1, augmented=False)
+_THEOREM_2 = _Theorem(2, augmented=True)
+
+
+def _theorem_report(run: LoopRun, tr: _Trajectory, report: CertificateReport, pre_c: dict,
+                    V: np.ndarray, Vdot: np.ndarray) -> CertificateReport:
+    """What the reports of Theorems 1 and 2 share: the theorem, alpha, the
+    preconditions, the hypotheses on the adaptation law and theta, the
+    signals."""
+    report.theorem = tr.theorem.number
+    report.alpha = tr.alpha
+    report.alpha_source = tr.alpha_source
     report.preconditions = pre_c
-    hyps = _loop_hypotheses(run)
-    # w = f + g u + d - (f0 + g0 u_c) carries what an actuator does to u: the
-    # corrected certificates of these two hold behind one (module docstring)
-    absorbs = {"feedback_linearizing": ("Lyapunov decrease corrected",),
-               "linear_hinf": ("dissipation corrected", "attenuation corrected")}
-    keep = {(label, "ideal actuator") for label in absorbs.get(kind, ())}
-    _mark_outside(report, hyps, f"the {kind} baseline's textbook design", keep=keep)
-    report.hypotheses = hyps
-    report.samples = int(run.t.size)
-    report.signals = {"t": run.t, "E": run.E, **signals}
+    report.hypotheses = {"adaptation law": _adaptation_hypothesis(run, tr),
+                         "theta known": _theta_hypothesis(tr)}
+    report.signals = {"alpha_hat": tr.a_hat, "s": tr.s, "V": V, "Vdot": Vdot,
+                      "V_half": tr.V_half, "Vdot_half": tr.Vdot_half,
+                      "Delta_M": tr.delta_M, "eps1": tr.e1, "eps2": tr.e2, "d": tr.d}
     return report
+
+
+def _theorem_1_certificate(run: LoopRun, *, theta, alpha, rho, Q) -> CertificateReport:
+    """The registered certificate of Theorem 1: (16), (17), (11), printed and
+    corrected; the preconditions Assumptions 1-2 and (6)."""
+    tr = _trajectory(run, theta, alpha, _THEOREM_1)
+    report = CertificateReport()
+    pre_c = {"Assumption 1": _assumption_1(tr), "Assumption 2": _assumption_2(tr)}
+    rho_, r, B, Q_, q_note = _theorem_1_weights(tr, rho, Q, run.blocks["controller"])
+    pre_c["(6)"] = _condition_6(tr, rho_, r, B, Q_, q_note)
+    w1 = _theorem_1_terms(tr, rho_, r, Q_)
+    report["(16)"], report["(16) corrected"] = _inequality_16(tr, w1)
+    report["(17)"], report["(17) corrected"] = _inequality_17(tr, w1)
+    report["(11)"], report["(11) corrected"] = _inequality_11(tr, w1)
+    return _theorem_report(run, tr, report, pre_c, tr.V_half, tr.Vdot_half)
+
+
+def _theorem_2_certificate(run: LoopRun, *, theta, alpha, rho=None, Q=None
+                           ) -> CertificateReport:
+    """The registered certificate of Theorem 2: (24), (25), printed and
+    corrected; the preconditions Assumptions 1-2 and ``P, W``.  ``rho`` and
+    ``Q`` (Theorem 1's) are not read."""
+    tr = _trajectory(run, theta, alpha, _THEOREM_2)
+    report = CertificateReport()
+    pre_c = {"Assumption 1": _assumption_1(tr), "Assumption 2": _assumption_2(tr),
+             "P, W": _lyapunov_condition(tr)}
+    w2 = _theorem_2_terms(tr)
+    report["(24)"], report["(24) corrected"] = _inequality_24(tr, w2)
+    report["(25)"], report["(25) corrected"] = _inequality_25(tr, w2)
+    return _theorem_report(run, tr, report, pre_c, w2.V, w2.Vdot)
+
+
+# --- the registry of controller kinds --------------------------------------------
+
+_OPTIONS = ("theta", "alpha", "rho", "Q")
+
+
+@dataclass(frozen=True)
+class ControllerKind:
+    """The certificate of a kind of controller: an entry of the registry.
+
+    Made by :func:`~adaptive_hinf.certificates.register`; the fields are
+    its arguments.
+
+    Attributes
+    ----------
+    kind : str
+        The kind, as the controller blocks carry it (``block.kind``).
+    certificate : callable
+        ``certificate(run, **options)``: the certificates of a run
+        (:class:`~adaptive_hinf.certificates.LoopRun`), a
+        :class:`~adaptive_hinf.certificates.CertificateReport` or a dict
+        ``label -> Certificate``.
+    options : tuple of str
+        The keywords of :func:`check` it takes (of ``'theta'``,
+        ``'alpha'``, ``'rho'``, ``'Q'``), passed on by name.
+    requires : tuple of str
+        The blocks besides the plant and the controller the loop must have
+        (``('adaptation',)`` for Theorems 1 and 2).
+    design : str
+        Whose claims the certificates are, as the ``outside`` of a
+        certificate names it (``'Theorem 1'``).
+    absorbs : dict
+        ``label -> hypotheses``: the certificates that stay inside the
+        design though those hypotheses of the loop fail (the corrected
+        certificates of a baseline that carry what an actuator does).
+
+    See Also
+    --------
+    adaptive_hinf.certificates.register : Makes and registers one.
+    adaptive_hinf.certificates.registered : The registered ones.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> entry = ah.certificates.registered()["hinf"]
+    >>> entry.design, entry.options, entry.requires
+    ('Theorem 1', ('theta', 'alpha', 'rho', 'Q'), ('adaptation',))
+    """
+
+    kind: str
+    certificate: Callable[..., Any]
+    options: tuple[str, ...] = ()
+    requires: tuple[str, ...] = ()
+    design: str = ""
+    absorbs: dict = field(default_factory=dict)
+
+
+_KINDS: dict[str, ControllerKind] = {}
+
+
+def register(kind: str, certificate: Callable[..., Any], *, options: Sequence[str] = (),
+             requires: Sequence[str] = (), design: str | None = None,
+             absorbs: Mapping[str, Sequence[str]] | None = None,
+             replace: bool = False) -> ControllerKind:
+    """Register the certificate function of a kind of controller.
+
+    :func:`check` reads the ``kind`` the loop's controller block carries
+    and calls the function registered for it with the run
+    (:class:`~adaptive_hinf.certificates.LoopRun`) and the options it
+    takes; it adds the hypotheses on the loop's wiring (state feedback, an
+    ideal actuator, an exogenous d), marks the certificates ``outside`` the
+    design where one does not hold, and the samples and the signals ``'t'``
+    and ``'E'``.  The kinds of the toolbox are registered: ``'hinf'``
+    (Theorem 1), ``'adaptive'`` (Theorem 2) and the baselines'
+    (``'certainty_equivalence'``, ``'sliding_mode'``,
+    ``'feedback_linearizing'``, ``'linear_hinf'``).
+
+    Parameters
+    ----------
+    kind : str
+        The kind, as the blocks carry it in their attribute ``kind``.
+    certificate : callable
+        ``certificate(run, **options)`` returning the certificates, a
+        :class:`~adaptive_hinf.certificates.CertificateReport` (with, if it
+        likes, ``preconditions``, ``hypotheses``, ``signals``, ``alpha``,
+        ``alpha_source``, ``theorem``, ``baseline``) or a dict
+        ``label -> Certificate`` (make them with
+        :meth:`Certificate.from_sides`).
+    options : sequence of str, optional
+        The keywords of :func:`check` it takes, of ``'theta'``, ``'alpha'``,
+        ``'rho'``, ``'Q'`` (each passed, None when not given); :func:`check`
+        refuses the others.  Default none.
+    requires : sequence of str, optional
+        The roles of the blocks it reads besides ``'plant'`` and
+        ``'controller'`` (``'adaptation'``, ``'disturbance'``,
+        ``'reference'``); :func:`check` refuses a loop without them.
+        Default none.
+    design : str, optional
+        Whose claims the certificates are, in the ``outside`` of a
+        certificate (``'Theorem 1 assumes ...'``); default ``'the <kind>
+        controller's design'``.
+    absorbs : dict, optional
+        ``label -> hypotheses``: certificates that stay inside the design
+        though those hypotheses fail; default none.
+    replace : bool, optional
+        Replace the entry of a kind already registered; default False.
+
+    Returns
+    -------
+    ControllerKind
+        The entry registered.
+
+    Raises
+    ------
+    ValueError
+        For a ``kind`` that is not a non-empty string, a ``certificate``
+        that is not callable, an option that :func:`check` does not have,
+        or a kind already registered (without ``replace``).
+
+    See Also
+    --------
+    adaptive_hinf.certificates.unregister : Removes an entry.
+    adaptive_hinf.certificates.registered : The registered entries.
+    adaptive_hinf.certificates.check : Calls the entry of the loop's controller.
+
+    Examples
+    --------
+    A proportional-derivative law from outside the toolbox on the
+    cart-pendulum, a block carrying ``kind = 'pd'``, with the certificate
+    ``dV/dt <= 0`` for ``V = 1/2 E^T E``:
+
+    >>> import numpy as np
+    >>> import control as ct
+    >>> import adaptive_hinf as ah
+    >>> def pd_law(t, x, u, params):
+    ...     e0, e1 = u[0] - u[2], u[1] - u[3]
+    ...     return [-20.0 * e0 - 10.0 * e1, e1 + e0, 0.0]
+    >>> pd = ct.nlsys(None, pd_law,
+    ...               inputs=["x[0]", "x[1]", "yr[0]", "yr[1]", "yr[2]", "alpha_hat"],
+    ...               outputs=["u", "s", "phi_s_norm"], name="controller")
+    >>> pd.kind, pd.order, pd.tracking_controller = "pd", 2, True
+    >>> def pd_certificate(run):
+    ...     V_dot = np.einsum("it,it->t", run.E, run.Edot)
+    ...     return {"V decreases": ah.certificates.Certificate.from_sides(
+    ...         "V decreases", "d/dt (1/2 E^T E) <= 0", run.t, V_dot, 0.0)}
+    >>> ah.certificates.register("pd", pd_certificate)        # doctest: +ELLIPSIS
+    ControllerKind(kind='pd', ...)
+    >>> s = ah.paper.cart_pendulum_scenario(case=1, rho=0.3)
+    >>> loop = ah.closed_loop(s.blocks["plant"], s.blocks["reference"], pd,
+    ...                       ah.baselines.frozen_adaptation())
+    >>> r = ah.simulate(loop, 1.0, ah.initial_state(loop, {"plant": [0.05, 0.0]}))
+    >>> report = ah.certificates.check(loop, r)
+    >>> report.kind, list(report), report.hypotheses["state feedback"].holds
+    ('pd', ['V decreases'], True)
+    >>> ah.certificates.unregister("pd").kind
+    'pd'
+    """
+    if not isinstance(kind, str) or not kind:
+        raise ValueError(f"kind must be a non-empty string, got {kind!r}")
+    if not callable(certificate):
+        raise ValueError(f"certificate must be a function certificate(run, **options), "
+                         f"got {certificate!r}")
+    options = tuple(options)
+    bad = [o for o in options if o not in _OPTIONS]
+    if bad:
+        raise ValueError(f"options {bad} are not options of check (its options: "
+                         f"{list(_OPTIONS)})")
+    if kind in _KINDS and not replace:
+        raise ValueError(f"a certificate of kind {kind!r} is registered already; pass "
+                         "replace=True to replace it")
+    entry = ControllerKind(kind, certificate, options, tuple(requires),
+                           design if design is not None else f"the {kind} controller's design",
+                           {label: tuple(h) for label, h in (absorbs or {}).items()})
+    _KINDS[kind] = entry
+    return entry
+
+
+def unregister(kind: str) -> ControllerKind:
+    """Remove the certificate of a kind from the registry.
+
+    Parameters
+    ----------
+    kind : str
+        A registered kind.
+
+    Returns
+    -------
+    ControllerKind
+        The entry removed (pass its fields to :func:`register` to restore it).
+
+    Raises
+    ------
+    ValueError
+        For a kind that is not registered (the message lists those that are).
+
+    See Also
+    --------
+    adaptive_hinf.certificates.register : Registers one.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.certificates.unregister("no_such_kind")   # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: no certificate is registered for the kind 'no_such_kind' (registered: 'hinf', ...
+    """
+    return _KINDS.pop(_registered_kind(kind))
+
+
+def registered() -> dict[str, ControllerKind]:
+    """The registered kinds of controller and their certificates (a copy).
+
+    Returns
+    -------
+    dict
+        ``kind -> ControllerKind``, the toolbox's kinds first.
+
+    See Also
+    --------
+    adaptive_hinf.certificates.register : Registers another.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> list(ah.certificates.registered())  # doctest: +NORMALIZE_WHITESPACE
+    ['hinf', 'adaptive', 'certainty_equivalence', 'sliding_mode', 'feedback_linearizing',
+     'linear_hinf']
+    """
+    return dict(_KINDS)
+
+
+def _registered_kind(kind, block=None) -> str:
+    """``kind`` if registered, else the error naming it and the registered ones."""
+    if isinstance(kind, str) and kind in _KINDS:
+        return kind
+    known = ", ".join(repr(k) for k in _KINDS)
+    of = f" of the controller {block.name!r}" if block is not None else ""
+    raise ValueError(f"no certificate is registered for the kind {kind!r}{of} (registered: "
+                     f"{known}); register one with adaptive_hinf.certificates.register")
+
+
+def _entry_of(ctrl) -> ControllerKind:
+    """The registry's entry of a controller block, by its ``kind``."""
+    kind = getattr(ctrl, "kind", None)
+    if kind is None:
+        raise ValueError(f"the controller block {ctrl.name!r} carries no kind: the "
+                         "certificates are found by the attribute kind of the controller "
+                         "(the theorems' controllers, the baselines and a block registered "
+                         "with adaptive_hinf.certificates.register carry one)")
+    return _KINDS[_registered_kind(kind, ctrl)]
+
+
+register("hinf", _theorem_1_certificate, options=_OPTIONS, requires=("adaptation",),
+         design="Theorem 1")
+register("adaptive", _theorem_2_certificate, options=_OPTIONS, requires=("adaptation",),
+         design="Theorem 2")
+register("certainty_equivalence", _certainty_equivalence_certificate, options=("theta",),
+         design="the certainty_equivalence baseline's textbook design")
+register("sliding_mode", _sliding_mode_certificate, options=("theta",),
+         design="the sliding_mode baseline's textbook design")
+# w = f + g u + d - (f0 + g0 u_c) carries what an actuator does to u: the
+# corrected certificates of these two hold behind one (module docstring)
+register("feedback_linearizing", _feedback_linearizing_certificate,
+         design="the feedback_linearizing baseline's textbook design",
+         absorbs={"Lyapunov decrease corrected": ("ideal actuator",)})
+register("linear_hinf", _linear_hinf_certificate, options=("rho", "Q"),
+         design="the linear_hinf baseline's textbook design",
+         absorbs={"dissipation corrected": ("ideal actuator",),
+                  "attenuation corrected": ("ideal actuator",)})
 
 
 # --- the check ----------------------------------------------------------------
@@ -2063,38 +2624,38 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     >>> print(report["(16)"].outside)
     Theorem 1 assumes u reaching the plant unchanged, here controller.u -> lag (1 state) -> plant.u
     """
-    run = _run(scenario, response)
-    if isinstance(run.blocks["controller"], BaselineController):
-        return _check_baseline(run, theta=theta, alpha=alpha, rho=rho, Q=Q)
-    tr = _trajectory(run, theta, alpha)
-    report = CertificateReport()
-    pre_c = {"Assumption 1": _assumption_1(tr), "Assumption 2": _assumption_2(tr)}
-    if tr.theorem == 1:
-        rho_, r, B, Q_, q_note = _theorem_1_weights(tr, rho, Q, run.blocks["controller"])
-        pre_c["(6)"] = _condition_6(tr, rho_, r, B, Q_, q_note)
-        w1 = _theorem_1_terms(tr, rho_, r, Q_)
-        report["(16)"], report["(16) corrected"] = _inequality_16(tr, w1)
-        report["(17)"], report["(17) corrected"] = _inequality_17(tr, w1)
-        report["(11)"], report["(11) corrected"] = _inequality_11(tr, w1)
-        V, Vdot = tr.V_half, tr.Vdot_half
-    else:
-        pre_c["P, W"] = _lyapunov_condition(tr)
-        w2 = _theorem_2_terms(tr)
-        report["(24)"], report["(24) corrected"] = _inequality_24(tr, w2)
-        report["(25)"], report["(25) corrected"] = _inequality_25(tr, w2)
-        V, Vdot = w2.V, w2.Vdot
-
+    roles = _roles(scenario)
+    system, blocks = roles[0], roles[1]
+    entry = _entry_of(blocks["controller"])
+    given = {"theta": theta, "alpha": alpha, "rho": rho, "Q": Q}
+    refused = [k for k, v in given.items() if v is not None and k not in entry.options]
+    if refused:
+        takes = ", ".join(entry.options) if entry.options else "none"
+        raise ValueError(f"{', '.join(refused)}: the certificate of the controller kind "
+                         f"{entry.kind!r} ({entry.design}) does not take "
+                         f"{' or '.join(refused)} (its options: {takes})")
+    for role in entry.requires:
+        if role not in blocks:
+            raise ValueError(f"no {role} block found in {system.name}")
+    run = _run(scenario, response, roles)
+    result = entry.certificate(run, **{k: given[k] for k in entry.options})
+    report = result if isinstance(result, CertificateReport) else CertificateReport(result)
+    wrong = [k for k, c in report.items() if not isinstance(c, Certificate)]
+    if wrong:
+        raise ValueError(f"the certificate function of the kind {entry.kind!r} returned "
+                         f"{wrong} not as Certificate values (make them with "
+                         "Certificate.from_sides)")
+    report.kind = entry.kind
     hyps = _loop_hypotheses(run)
-    hyps["adaptation law"] = _adaptation_hypothesis(run, tr)
-    hyps["theta known"] = _theta_hypothesis(tr)
-    _mark_outside(report, hyps, f"Theorem {tr.theorem}")
-    report.theorem = tr.theorem
-    report.alpha = tr.alpha
-    report.alpha_source = tr.alpha_source
-    report.preconditions = pre_c
+    hyps.update(getattr(report, "hypotheses", None) or {})
+    keep = {(label, h) for label, hs in entry.absorbs.items() for h in hs}
+    _mark_outside(report, hyps, entry.design, keep=keep)
+    for attr, default in (("theorem", None), ("baseline", None), ("alpha", math.nan),
+                          ("alpha_source", "")):
+        if not hasattr(report, attr):
+            setattr(report, attr, default)
+    report.preconditions = dict(getattr(report, "preconditions", None) or {})
     report.hypotheses = hyps
-    report.samples = int(tr.t.size)
-    report.signals = {"t": tr.t, "E": tr.E, "alpha_hat": tr.a_hat, "s": tr.s, "V": V,
-                      "Vdot": Vdot, "V_half": tr.V_half, "Vdot_half": tr.Vdot_half,
-                      "Delta_M": tr.delta_M, "eps1": tr.e1, "eps2": tr.e2, "d": tr.d}
+    report.samples = int(run.t.size)
+    report.signals = {"t": run.t, "E": run.E, **(getattr(report, "signals", None) or {})}
     return report
