@@ -95,6 +95,20 @@ against the theorem.  The baselines' textbook designs make the same three
 hypotheses of the wiring (their corrected certificates with the mismatch
 ``w`` take an actuator in: they stay inside behind one).
 
+Controller kinds
+----------------
+
+The certificate of a loop is found by the ``kind`` its controller block
+carries: :func:`check` calls the certificate function registered for that
+kind (:func:`register`), with the loop and its response read once
+(:class:`LoopRun`).  The toolbox registers ``'hinf'`` (Theorem 1,
+:func:`~adaptive_hinf.hinf_controller`), ``'adaptive'`` (Theorem 2,
+:func:`~adaptive_hinf.adaptive_controller`) and the kinds of
+:mod:`adaptive_hinf.baselines`; a controller written outside the toolbox
+(a block with ``kind``, ``order`` and the controllers' signals) gets its
+certificate by registering a function for its kind, which :func:`check`
+then completes with the hypotheses on the loop's wiring above.
+
 The baselines
 -------------
 
@@ -2501,6 +2515,10 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     """Check the inequalities of Theorem 1 or 2, or of a baseline controller's
     textbook design, along a simulated trajectory.
 
+    The certificate is the one registered for the ``kind`` the loop's
+    controller block carries (:func:`register`; ``'hinf'``, ``'adaptive'``,
+    the baselines' and those registered from outside the toolbox).
+
     Parameters
     ----------
     scenario : Scenario or control.InterconnectedSystem
@@ -2510,7 +2528,8 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
         ``K``, ``P``, bounds, theorem and parameters (``delta_i``,
         ``sigma_i``, ``r``), the adaptation gain.  A controller from
         :mod:`adaptive_hinf.baselines` gets its own certificates (module
-        docstring), read from its ``design`` and parameters.
+        docstring), read from its ``design`` and parameters; a controller of
+        another registered kind, those its certificate function computes.
     response : control.TimeResponseData, optional
         A response of that loop with its states (``Scenario.simulate()`` or
         :func:`adaptive_hinf.simulate`); its ``params`` override the blocks'.
@@ -2577,13 +2596,18 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     ValueError
         For bad arguments; a loop that is not a continuous-time closed loop
         without external inputs, with a plant of the toolbox and a controller
-        of Theorem 1 or 2 or of :mod:`adaptive_hinf.baselines`; a response
-        without the loop's states or not starting at t = 0; Theorem 1
-        without rho (given, the scenario's or the controller's).
+        block carrying a ``kind``; a kind with no registered certificate (the
+        message lists the registered kinds); an option (``theta``,
+        ``alpha``, ``rho``, ``Q``) the kind's certificate does not take; a
+        loop without a block the kind requires (the adaptation law for
+        Theorems 1 and 2); a response without the loop's states or not
+        starting at t = 0; Theorem 1 without rho (given, the scenario's or
+        the controller's).
 
     See Also
     --------
     adaptive_hinf.certificates.CertificateReport : the report returned.
+    adaptive_hinf.certificates.register : the certificate of a kind of controller.
     adaptive_hinf.certificates.paper_theta : the true theta(t) of the paper's loops.
     adaptive_hinf.design.check_riccati_inequality : the design condition (6) alone.
     adaptive_hinf.simulate : a response to check.
