@@ -216,7 +216,6 @@ from scipy.integrate import cumulative_simpson, cumulative_trapezoid
 from ._fused import fuse
 from ._naming import check_positive
 from .design import (
-    _square,
     check_riccati_inequality,
     check_symmetric_positive_definite,
     closed_loop_matrix,
@@ -1562,7 +1561,8 @@ def _assumption_2(tr: _Trajectory) -> Certificate:
     """Assumption 2 as the proofs use it, at every sample:
     ``|f| <= L + alpha ||phi||`` (Theorem 1) or
     ``|f + d| <= L + alpha_a ||phi_a||`` (Theorem 2)."""
-    return _cert("Assumption 2", tr.theorem.assumption_2, tr.t, np.abs(tr.f_unc), tr.L + tr.alpha * tr.phin,
+    return _cert("Assumption 2", tr.theorem.assumption_2, tr.t, np.abs(tr.f_unc),
+                 tr.L + tr.alpha * tr.phin,
                  _ptol(tr.f_unc, tr.L, tr.alpha * tr.phin),
                  note=f"alpha = {tr.alpha:.6g} ({tr.alpha_source})")
 
@@ -2177,7 +2177,9 @@ def _linear_hinf_certificate(run: LoopRun, *, rho, Q) -> CertificateReport:
     if rho is not None:
         rho = check_positive(rho, "rho")
     if Q is not None:
-        Q = check_symmetric_positive_definite(_square(Q, run.n, "Q"), "Q")
+        Q = check_symmetric_positive_definite(Q, "Q")
+        if Q.shape != (run.n, run.n):
+            raise ValueError(f"Q must be ({run.n}, {run.n}), got shape {Q.shape}")
     return _baseline_report(run, _linear_hinf(run, run.blocks["controller"], rho, Q))
 
 
