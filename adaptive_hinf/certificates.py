@@ -919,9 +919,10 @@ class LoopRun:
     Made by :func:`~adaptive_hinf.certificates.check` (or
     :meth:`LoopRun.of`) and given to the certificate function of the
     controller's kind (:func:`~adaptive_hinf.certificates.register`); every
-    array has one column (or entry) per sample of the response.
+    array has one column (or entry) per sample of the response.  The
+    fields are kept as attributes of the same names.
 
-    Attributes
+    Parameters
     ----------
     system : control.InterconnectedSystem
         The closed loop.
@@ -989,7 +990,7 @@ class LoopRun:
     f: np.ndarray
     g: np.ndarray
     d_source: str = ""
-    _io: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    _io: tuple[np.ndarray, np.ndarray] | None = field(default=None, init=False, repr=False)
 
     @classmethod
     def of(cls, scenario: Scenario | ct.InterconnectedSystem,
@@ -2241,14 +2242,14 @@ def _theorem_2_certificate(run: LoopRun, *, theta, alpha, rho=None, Q=None
 _OPTIONS = ("theta", "alpha", "rho", "Q")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ControllerKind:
     """The certificate of a kind of controller: an entry of the registry.
 
     Made by :func:`~adaptive_hinf.certificates.register`; the fields are
-    its arguments.
+    its arguments, kept as attributes of the same names.
 
-    Attributes
+    Parameters
     ----------
     kind : str
         The kind, as the controller blocks carry it (``block.kind``).

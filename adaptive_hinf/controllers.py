@@ -93,7 +93,7 @@ def _tracking_constants(evaluate, BtP: np.ndarray, K: np.ndarray, keys: tuple,
     return consts
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TrackingLaw:
     """A control law of the form (7), an entry of the registry of laws.
 
