@@ -1,7 +1,7 @@
 """The theorems' inequalities, and the baselines', checked along a simulated trajectory.
 
 :func:`check` takes a closed loop of this toolbox (a
-:class:`~adaptive_hinf.paper.Scenario` or a system from
+:class:`~adaptive_hinf.scenario.Scenario` or a system from
 :func:`~adaptive_hinf.closed_loop`) and one of its responses and evaluates,
 at every sample of the response, the inequalities the proofs of Theorems 1
 and 2 claim, exactly as printed, and next to each one the inequality a
@@ -230,7 +230,7 @@ from .plants import (
 )
 
 if TYPE_CHECKING:
-    from .paper import Scenario
+    from .scenario import Scenario
 
 __all__ = ["Certificate", "CertificateReport", "check", "paper_theta", "LoopRun",
            "ControllerKind", "register", "unregister", "registered"]
@@ -2525,7 +2525,7 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     Parameters
     ----------
     scenario : Scenario or control.InterconnectedSystem
-        A scenario (:mod:`adaptive_hinf.paper` or any :class:`~adaptive_hinf.paper.Scenario`) or a
+        A scenario (:mod:`adaptive_hinf.paper` or any :class:`~adaptive_hinf.scenario.Scenario`) or a
         closed loop from :func:`adaptive_hinf.closed_loop`.  Everything is
         read from its blocks: the plant's ``f`` and ``g``, the controller's
         ``K``, ``P``, bounds, theorem and parameters (``delta_i``,
