@@ -160,10 +160,16 @@ def _sampled_dynamic(block: ct.NonlinearIOSystem, dt: float, substeps: int | Non
                      outputs=block.output_labels, states=block.state_labels,
                      params=dict(block.params), dt=dt)
     sys.substeps = steps
+    _copy_kind(block, sys)
+    return sys
+
+
+def _copy_kind(block, sampled) -> None:
+    """What a controller block says of itself (its kind, order, theorem), on
+    its sampled block."""
     for attr in ("tracking_controller", "order", "theorem", "kind"):
         if hasattr(block, attr):
-            setattr(sys, attr, getattr(block, attr))
-    return sys
+            setattr(sampled, attr, getattr(block, attr))
 
 
 def sampled_observer(observer: ct.NonlinearIOSystem, dt: float, *,
@@ -283,8 +289,7 @@ def sampled_controller(controller: TrackingController, dt: float, *,
                    outputs=controller.output_labels, params=dict(controller.params),
                    dt=dt, name=controller.name)
     sys._code = controller._code      # a static law: the same template
-    sys.order = controller.order
-    sys.tracking_controller = True
+    _copy_kind(controller, sys)
     return sys
 
 
