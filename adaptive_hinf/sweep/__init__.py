@@ -62,8 +62,8 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
-from ._naming import DesignHintWarning
-from .simulate import (
+from .._naming import DesignHintWarning
+from ..simulate import (
     COMPILED_ATOL,
     COMPILED_RTOL,
     DEFAULT_NPOINTS,
@@ -76,7 +76,7 @@ from .simulate import (
 if TYPE_CHECKING:
     import pandas
 
-    from .paper import Scenario
+    from ..paper import Scenario
 
 __all__ = ["monte_carlo", "grid", "SweepResult", "SweepInterrupted", "Uniform", "Normal",
            "register_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES", "METRICS", "ENGINES",
@@ -270,8 +270,8 @@ def _cart_design_set(kw: dict, T: float, response=None) -> str:
     """Why the masses leave ``m_p(t) <= m_c(t) <= m_max`` on [0, T] (the
     assumption behind ``b(X)``, Sect. 4.1), or '': the cart-pendulum family's
     own check (:data:`adaptive_hinf.plants.CART_PENDULUM`) on the scenario's laws."""
-    from .paper import cart_masses
-    from .plants import CART_PENDULUM
+    from ..paper import cart_masses
+    from ..plants import CART_PENDULUM
 
     mc, mp = cart_masses(kw["cart_mass_mean"], kw["cart_mass_amplitude"],
                          kw["cart_mass_frequency"], kw["pole_mass_scale"])
@@ -949,7 +949,7 @@ class SweepInterrupted(RuntimeError):
 # --- argument checks -----------------------------------------------------------------
 
 def _as_scenario(scenario: Scenario | str) -> Scenario:
-    from . import paper
+    from .. import paper
 
     if isinstance(scenario, str):
         return paper.scenario(scenario)
@@ -1015,8 +1015,8 @@ ENGINES = ("auto", "ensemble", "pool")
 
 def _check_engine(integrator, engine, executor, workers) -> tuple[str | None, str]:
     """The sweep's integrator and the engine that runs it (see :func:`monte_carlo`)."""
-    from ._compiled import numba_available
-    from .simulate import INTEGRATORS
+    from .._compiled import numba_available
+    from ..simulate import INTEGRATORS
 
     if not isinstance(engine, str) or engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
