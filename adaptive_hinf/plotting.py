@@ -445,9 +445,10 @@ def plot_control(response: ct.TimeResponseData, *, input_unit: str | None = None
 # --- sweeps (adaptive_hinf.sweep) -------------------------------------------------------
 
 def _sweep_result(result):
-    from .sweep import SweepResult
-
-    if not isinstance(result, SweepResult):
+    # a SweepResult (or a subclass), known by its class's name and module: the plots sit
+    # below the sweeps and do not import them
+    if not any(c.__name__ == "SweepResult" and c.__module__ == "adaptive_hinf.sweep"
+               for c in type(result).__mro__):
         raise ValueError(f"result must be a sweep.SweepResult, got {type(result).__name__}")
     return result
 

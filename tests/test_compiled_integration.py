@@ -221,15 +221,16 @@ _KILLED = textwrap.dedent("""
     import os, signal, sys
     import adaptive_hinf as ah
     from adaptive_hinf import sweep
-    sweep.ENSEMBLE_CHUNK = 2
+    from adaptive_hinf.sweep import _ensemble
+    _ensemble.ENSEMBLE_CHUNK = 2
     calls = []
-    original = sweep._conclude
+    original = _ensemble.conclude
     def conclude(*args):
         original(*args)
         calls.append(1)
         if len(calls) == 5:       # in the third chunk, two chunks written
             os.kill(os.getpid(), signal.SIGKILL)
-    sweep._conclude = conclude
+    _ensemble.conclude = conclude
     sweep.monte_carlo("{name}", 8, seed=5, T=2.0, progress=False, engine="ensemble",
                       out=sys.argv[1])
 """)

@@ -18,6 +18,7 @@ import pytest
 
 import adaptive_hinf as ah
 from adaptive_hinf import sweep
+from adaptive_hinf.sweep import _families
 
 CART = "cart_pendulum_case1_rho0.3"
 
@@ -377,7 +378,7 @@ def test_register_family_gives_defaults_and_a_design_set_check():
         res = sweep.monte_carlo(killer_scenario(), 6, seed=0, T=0.5, progress=False)
     finally:
         sweep.DEFAULT_PERTURBATIONS.pop(factory, None)
-        sweep._DESIGN_SETS.pop(factory, None)
+        _families.DESIGN_SETS.pop(factory, None)
     g = res.column("gamma")
     flags = res.column("outside_design_set").astype(bool)
     assert np.array_equal(flags, g > 3) and 0 < flags.sum() < 6
