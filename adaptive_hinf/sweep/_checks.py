@@ -10,17 +10,17 @@ import warnings
 import control as ct
 import numpy as np
 
-from .. import paper
-from .._compiled import numba_available
+from .. import _compiled
 from ..paper import Scenario
+from ..paper import scenario as named_scenario
 from ..simulate import INTEGRATORS
 from ._runs import load_factory
 
 
 def as_scenario(scenario: Scenario | str) -> Scenario:
     if isinstance(scenario, str):
-        return paper.scenario(scenario)
-    if not isinstance(scenario, paper.Scenario):
+        return named_scenario(scenario)
+    if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a paper.Scenario or the name of one of "
                          f"paper.SCENARIOS, got {type(scenario).__name__}")
     if not scenario.recipe[0] and not isinstance(scenario.system, ct.InterconnectedSystem):
@@ -99,7 +99,7 @@ def check_engine(integrator, engine, executor, workers) -> tuple[str | None, str
         integrator = "compiled"
     if integrator != "compiled" or parallel or engine == "pool":
         return integrator, "pool"
-    if numba_available():
+    if _compiled.numba_available():
         return integrator, "ensemble"
     if engine == "ensemble":
         warnings.warn("sweep: numba is not installed (pip install 'adaptive_hinf[fast]'); "
@@ -124,4 +124,3 @@ def check_executor(executor, workers):
     if workers is not None and (isinstance(workers, bool) or not isinstance(
             workers, (int, np.integer)) or workers < 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-

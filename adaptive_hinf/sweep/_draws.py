@@ -69,4 +69,3 @@ def stream(run_seed: np.random.SeedSequence, name: str) -> np.random.Generator:
     key = zlib.crc32(name.encode())
     return np.random.default_rng(np.random.SeedSequence(
         run_seed.entropy, spawn_key=tuple(run_seed.spawn_key) + (key,)))
-

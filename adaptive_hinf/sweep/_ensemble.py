@@ -42,7 +42,7 @@ def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
                 if scenario is not None:
                     T = scenario.T if task.T is None else task.T
                     loop, _, _, _ = compiled_loop(scenario.system,
-                                                          scenario.params or None, True)
+                                                  scenario.params or None, True)
             if scenario is None or loop is None:
                 records[task.index] = (run(task) if scenario is not None else
                                        {**rec, "warnings": "; ".join(
@@ -77,4 +77,3 @@ def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
                 records[task.index] = rec
         for task in batch:
             emit(task, records[task.index])
-

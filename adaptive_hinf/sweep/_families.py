@@ -145,4 +145,3 @@ def register_family(factory: str, perturbations: dict, design_set: Callable | No
     DEFAULT_PERTURBATIONS[factory] = dict(perturbations)
     if design_set is not None:
         DESIGN_SETS[factory] = design_set
-

@@ -163,4 +163,3 @@ def _died(task: Task, pid, process, times: int = 1) -> dict:
                           "the sweep went on in a fresh pool")
     rec["error"] = None
     return rec
-

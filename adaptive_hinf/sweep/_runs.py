@@ -98,4 +98,3 @@ def conclude(task: Task, rec: dict, scenario, T: float, response, failure) -> No
         except Exception as exc:   # noqa: BLE001
             why = f"could not be checked ({type(exc).__name__}: {exc})"
         rec.update(outside_design_set=bool(why), design_set_violation=why)
-

@@ -414,7 +414,6 @@ class SweepInterrupted(RuntimeError):
         self.result = result
 
 
-
 # --- the JSON-lines file and the result of its records -------------------------------
 
 def load(path: Path, header: dict, runs: list) -> tuple[dict, bool]:
@@ -466,7 +465,6 @@ def load(path: Path, header: dict, runs: list) -> tuple[dict, bool]:
     return done, extends
 
 
-
 def assemble(header, scenario, factory, names, runs, done, T) -> SweepResult:
     records, errs = [], []
     ncomp = len(scenario.error_components)
@@ -490,4 +488,3 @@ def assemble(header, scenario, factory, names, runs, done, T) -> SweepResult:
                        seed=header["seed"], T=float(horizon),
                        integrator=header.get("integrator"), error_units=error_units,
                        input_unit=input_unit)
-

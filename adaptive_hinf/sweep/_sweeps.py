@@ -30,7 +30,6 @@ from ._pool import own_pool, user_executor
 from ._runs import DEFAULT_MAX_EVALUATIONS, Task, run
 from ._store import FORMAT, SweepInterrupted, SweepResult, assemble, encode, load, plain
 
-# --- the sweeps ----------------------------------------------------------------------
 
 def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | None = None,
                 executor: cf.Executor | None = None, workers: int | None = None,
@@ -198,7 +197,7 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
     runs = []
     for child in np.random.SeedSequence(int(seed)).spawn(int(n)):
         runs.append({name: draw(dist, name, stream(child, name),
-                                 nominal_value(factory, base, name, scenario))
+                                nominal_value(factory, base, name, scenario))
                      for name, dist in table.items()})
     header = {"kind": "monte_carlo", "factory": factory, "scenario": scenario.name,
               "base": plain(base), "seed": int(seed), "n": int(n), "T": T,
@@ -310,7 +309,6 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
                   progress, out, resume, engine)
 
 
-
 # --- the common body: the file, the tasks, the engine --------------------------------
 
 def _progress_bar(total: int, initial: int, enabled: bool, desc: str):
@@ -323,7 +321,6 @@ def _progress_bar(total: int, initial: int, enabled: bool, desc: str):
     except ImportError:
         return None
     return tqdm(total=total, initial=initial, desc=desc, unit="run", mininterval=0.5)
-
 
 
 def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, progress,
@@ -357,7 +354,7 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
     check = DESIGN_SETS.get(factory)
     own = scenario if factory == OWN_LOOP else None
     tasks = [Task(i, factory, {**base, **runs[i]}, T, check, header["max_evaluations"],
-                   own, header["integrator"]) for i in range(len(runs)) if i not in done]
+                  own, header["integrator"]) for i in range(len(runs)) if i not in done]
     bar = _progress_bar(len(runs), len(done), progress, scenario.name)
     fh = path.open("a") if path is not None else None
 
@@ -365,7 +362,7 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
         done[task.index] = record
         if fh is not None:
             fh.write(json.dumps(encode({"run": task.index, "values": runs[task.index],
-                                         "record": record})) + "\n")
+                                        "record": record})) + "\n")
             fh.flush()
         if bar is not None:
             bar.update(1)
@@ -399,4 +396,3 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
         if bar is not None:
             bar.close()
     return result()
-
