@@ -292,6 +292,25 @@ def test_to_pandas_summary_csv_and_pickle(tmp_path, serial_gt):
     assert pickle.loads(pickle.dumps(serial_gt)).records == serial_gt.records
 
 
+
+def test_public_objects_are_named_by_the_package_and_pickle_under_it(serial_gt):
+    """Defined in private modules, the public objects name ``adaptive_hinf.sweep``
+    (their pages and pickles), not the module that defines them."""
+    for name in sweep.__all__:
+        obj = getattr(sweep, name)
+        if callable(obj):
+            assert obj.__module__ == "adaptive_hinf.sweep", name
+    assert sweep.SweepResult.counts.__module__ == "adaptive_hinf.sweep"
+    for obj in (serial_gt, sweep.Uniform([0.0, 1.0], [1.0, 2.0]), sweep.Normal(1.0, 0.1)):
+        data = pickle.dumps(obj)
+        assert b"adaptive_hinf.sweep._" not in data, type(obj).__name__
+        back = pickle.loads(data)
+        assert type(back) is type(obj)
+        if isinstance(obj, sweep.SweepResult):
+            _same(back, obj)
+        else:
+            assert back == obj
+
 def test_progress_bar_when_asked(capsys):
     pytest.importorskip("tqdm")
     sweep.grid(CART, {"gamma": [0.5]}, T=0.5, progress=True)
