@@ -18,6 +18,7 @@ import pytest
 
 import adaptive_hinf as ah
 from adaptive_hinf import sweep
+from adaptive_hinf.sweep import _families
 
 CART = "cart_pendulum_case1_rho0.3"
 
@@ -291,6 +292,25 @@ def test_to_pandas_summary_csv_and_pickle(tmp_path, serial_gt):
     assert pickle.loads(pickle.dumps(serial_gt)).records == serial_gt.records
 
 
+
+def test_public_objects_are_named_by_the_package_and_pickle_under_it(serial_gt):
+    """Defined in private modules, the public objects name ``adaptive_hinf.sweep``
+    (their pages and pickles), not the module that defines them."""
+    for name in sweep.__all__:
+        obj = getattr(sweep, name)
+        if callable(obj):
+            assert obj.__module__ == "adaptive_hinf.sweep", name
+    assert sweep.SweepResult.counts.__module__ == "adaptive_hinf.sweep"
+    for obj in (serial_gt, sweep.Uniform([0.0, 1.0], [1.0, 2.0]), sweep.Normal(1.0, 0.1)):
+        data = pickle.dumps(obj)
+        assert b"adaptive_hinf.sweep._" not in data, type(obj).__name__
+        back = pickle.loads(data)
+        assert type(back) is type(obj)
+        if isinstance(obj, sweep.SweepResult):
+            _same(back, obj)
+        else:
+            assert back == obj
+
 def test_progress_bar_when_asked(capsys):
     pytest.importorskip("tqdm")
     sweep.grid(CART, {"gamma": [0.5]}, T=0.5, progress=True)
@@ -377,7 +397,7 @@ def test_register_family_gives_defaults_and_a_design_set_check():
         res = sweep.monte_carlo(killer_scenario(), 6, seed=0, T=0.5, progress=False)
     finally:
         sweep.DEFAULT_PERTURBATIONS.pop(factory, None)
-        sweep._DESIGN_SETS.pop(factory, None)
+        _families.DESIGN_SETS.pop(factory, None)
     g = res.column("gamma")
     flags = res.column("outside_design_set").astype(bool)
     assert np.array_equal(flags, g > 3) and 0 < flags.sum() < 6
