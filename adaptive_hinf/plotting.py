@@ -126,7 +126,7 @@ def plot_tracking(responses: Responses, *, output_unit: str | None = None,
     ----------
     responses : TimeResponseData, sequence or dict label -> TimeResponseData
         Closed-loop responses (e.g. rho = 1 and rho = 0.3), from
-        :func:`adaptive_hinf.simulate` or :meth:`adaptive_hinf.paper.Scenario.simulate`.
+        :func:`adaptive_hinf.simulate` or :meth:`adaptive_hinf.scenario.Scenario.simulate`.
         A dict's keys label the runs in the legends, a sequence's runs are
         labelled ``'run 1'``, ``'run 2'``, ...
     output_unit : str, optional

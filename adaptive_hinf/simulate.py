@@ -215,7 +215,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     adaptive_hinf.closed_loop : builds the loops this function runs.
     adaptive_hinf.initial_state : the full initial state from the blocks' own.
     adaptive_hinf.tracking_metrics : summary numbers of the response.
-    adaptive_hinf.paper.Scenario.simulate : the same for a configured scenario.
+    adaptive_hinf.scenario.Scenario.simulate : the same for a configured scenario.
 
     Examples
     --------
@@ -660,7 +660,7 @@ def tracking_metrics(response: ct.TimeResponseData,
     ----------
     response : control.TimeResponseData
         A closed-loop response, from :func:`adaptive_hinf.simulate` or
-        :meth:`adaptive_hinf.paper.Scenario.simulate`; it must have the
+        :meth:`adaptive_hinf.scenario.Scenario.simulate`; it must have the
         outputs ``u`` and ``alpha_hat``.
     components : sequence of int, optional
         Which components of E the error metrics use (default all n); a
@@ -682,7 +682,7 @@ def tracking_metrics(response: ct.TimeResponseData,
     See Also
     --------
     adaptive_hinf.tracking_error : the error these metrics summarise.
-    adaptive_hinf.paper.Scenario.metrics : the same on a scenario's components.
+    adaptive_hinf.scenario.Scenario.metrics : the same on a scenario's components.
     adaptive_hinf.sweep.monte_carlo : these metrics over many runs.
 
     Examples

@@ -22,6 +22,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import json
+import pkgutil
 import re
 from collections.abc import Iterator
 from functools import cache
@@ -54,9 +55,11 @@ _LEADING_NAME = re.compile(r"\s*([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)(.?)")
 
 @cache
 def public_modules() -> dict[str, object]:
-    """The public modules: the files ``adaptive_hinf/*.py`` not starting with ``_``."""
-    return {p.stem: importlib.import_module(f"adaptive_hinf.{p.stem}")
-            for p in sorted((ROOT / "adaptive_hinf").glob("*.py")) if not p.stem.startswith("_")}
+    """The public modules: the modules and subpackages of ``adaptive_hinf`` not
+    starting with ``_``."""
+    return {m.name: importlib.import_module(f"adaptive_hinf.{m.name}")
+            for m in sorted(pkgutil.iter_modules(ah.__path__), key=lambda m: m.name)
+            if not m.name.startswith("_")}
 
 
 def _is_function_or_class(obj) -> bool:

@@ -28,7 +28,7 @@ that are spawned rather than forked and for dask).
 A scenario built from blocks, with no recipe (a plant of one's own wired with
 :func:`adaptive_hinf.closed_loop` into a ``Scenario``), needs no factory: the
 scenario itself is pickled to the workers and each run varies it
-(:meth:`adaptive_hinf.paper.Scenario.varied`): the loop's python-control
+(:meth:`adaptive_hinf.scenario.Scenario.varied`): the loop's python-control
 parameters by name (``'adaptation.gamma'``, ``'controller.delta1'``, ...) and
 the plant's ``initial_state``.  Its functions must pickle (defined with ``def``
 at module level, or given as expressions); with worker processes that are

@@ -11,8 +11,8 @@ import control as ct
 import numpy as np
 
 from .. import _compiled
-from ..paper import Scenario
 from ..paper import scenario as named_scenario
+from ..scenario import Scenario
 from ..simulate import INTEGRATORS
 from ._runs import load_factory
 
@@ -21,7 +21,7 @@ def as_scenario(scenario: Scenario | str) -> Scenario:
     if isinstance(scenario, str):
         return named_scenario(scenario)
     if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario must be a paper.Scenario or the name of one of "
+        raise ValueError(f"scenario must be a Scenario or the name of one of "
                          f"paper.SCENARIOS, got {type(scenario).__name__}")
     if not scenario.recipe[0] and not isinstance(scenario.system, ct.InterconnectedSystem):
         raise ValueError(f"scenario {scenario.name!r} has neither a recipe (factory and "

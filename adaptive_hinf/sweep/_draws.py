@@ -8,7 +8,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..paper import Scenario
+from ..scenario import Scenario
 from ._checks import OWN_LOOP, check_names, signature
 from ._families import DEFAULT_PERTURBATIONS
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..paper import Scenario
+from ..scenario import Scenario
 from ._checks import (
     OWN_LOOP,
     as_scenario,
@@ -41,7 +41,7 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
 
     Parameters
     ----------
-    scenario : paper.Scenario or str
+    scenario : Scenario or str
         The scenario (with a ``Scenario.recipe``), or
         the name of one of :data:`adaptive_hinf.paper.SCENARIOS`.  Its
         keyword values not drawn stay as they are.
@@ -216,7 +216,7 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
 
     Parameters
     ----------
-    scenario : paper.Scenario or str
+    scenario : Scenario or str
         The scenario (any with a ``Scenario.recipe``),
         or the name of one of :data:`adaptive_hinf.paper.SCENARIOS`.
     values : dict
