@@ -2526,8 +2526,8 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     ----------
     scenario : Scenario or control.InterconnectedSystem
         A scenario (:mod:`adaptive_hinf.paper` or any
-        :class:`~adaptive_hinf.scenario.Scenario`) or a closed loop from :func:`adaptive_hinf.closed_loop`.  Everything is
-        read from its blocks: the plant's ``f`` and ``g``, the controller's
+        :class:`~adaptive_hinf.scenario.Scenario`) or a closed loop from
+        :func:`adaptive_hinf.closed_loop`.  Everything is read from its blocks: the plant's ``f`` and ``g``, the controller's
         ``K``, ``P``, bounds, theorem and parameters (``delta_i``,
         ``sigma_i``, ``r``), the adaptation gain.  A controller from
         :mod:`adaptive_hinf.baselines` gets its own certificates (module
