@@ -2527,12 +2527,12 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     scenario : Scenario or control.InterconnectedSystem
         A scenario (:mod:`adaptive_hinf.paper` or any
         :class:`~adaptive_hinf.scenario.Scenario`) or a closed loop from
-        :func:`adaptive_hinf.closed_loop`.  Everything is read from its blocks: the plant's ``f`` and ``g``, the controller's
-        ``K``, ``P``, bounds, theorem and parameters (``delta_i``,
-        ``sigma_i``, ``r``), the adaptation gain.  A controller from
-        :mod:`adaptive_hinf.baselines` gets its own certificates (module
-        docstring), read from its ``design`` and parameters; a controller of
-        another registered kind, those its certificate function computes.
+        :func:`adaptive_hinf.closed_loop`.  Everything is read from its blocks: the plant's
+        ``f`` and ``g``, the controller's ``K``, ``P``, bounds, theorem and parameters
+        (``delta_i``, ``sigma_i``, ``r``), the adaptation gain.  A controller from
+        :mod:`adaptive_hinf.baselines` gets its own certificates (module docstring), read
+        from its ``design`` and parameters; a controller of another registered kind, those
+        its certificate function computes.
     response : control.TimeResponseData, optional
         A response of that loop with its states (``Scenario.simulate()`` or
         :func:`adaptive_hinf.simulate`); its ``params`` override the blocks'.
