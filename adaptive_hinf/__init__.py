@@ -9,10 +9,12 @@ their adaptation laws, gain design, and the paper's two examples.
 """
 
 # adaptive_hinf.assistant is loaded by the design module (at its end: it builds on it),
-# so it is not imported here, where it would come first
+# so it is not imported here, where it would come first; adaptive_hinf.comparison
+# registers its scenario family with adaptive_hinf.sweep when it is imported (here)
 from . import (
     baselines,
     certificates,
+    comparison,
     design,
     export,
     gallery,
@@ -121,8 +123,8 @@ __all__ = [
     "chaotic_gyro", "mass_spring_damper_bounds", "van_der_pol_bounds",
     "duffing_holmes_bounds", "magnetic_levitation_bounds", "flexible_joint_bounds",
     "chaotic_gyro_bounds",
-    # baselines and non-periodic disturbances
-    "baselines", "random_disturbance", "chirp_disturbance",
+    # baselines, their comparison and non-periodic disturbances
+    "baselines", "comparison", "random_disturbance", "chirp_disturbance",
     # one model, written once
     "PlantFamily", "Parameter", "TimeLaw", "sinusoid_law", "FAMILIES", "register_family",
     "state_symbols",

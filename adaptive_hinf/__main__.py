@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
+from . import comparison as cmp
 from .paper import SCENARIOS, scenario
 
 _FIELDS = ("T", "max_abs_error_last_5s", "rms_error", "alpha_hat_final", "max_abs_u",
@@ -225,10 +226,10 @@ def sweep(scenario_name: str, n: int, seed: int, out: str | os.PathLike, *,
 
 def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = None,
          pairs=None, grid=None) -> dict:
-    """The baselines' tuning rule at full size (:func:`adaptive_hinf.baselines.tune` on
-    :data:`~adaptive_hinf.baselines.TUNING_GRID`), every tuned baseline: prints the gain
-    the rule chooses beside the stored one (:data:`~adaptive_hinf.baselines.TUNED_GAINS`,
-    or :data:`~adaptive_hinf.baselines.TUNED_GAINS_LAGGED` behind ``actuator_lag``) and
+    """The baselines' tuning rule at full size (:func:`adaptive_hinf.comparison.tune` on
+    :data:`~adaptive_hinf.comparison.TUNING_GRID`), every tuned baseline: prints the gain
+    the rule chooses beside the stored one (:data:`~adaptive_hinf.comparison.TUNED_GAINS`,
+    or :data:`~adaptive_hinf.comparison.TUNED_GAINS_LAGGED` behind ``actuator_lag``) and
     the stored gain's late error over the grid's best, and writes ``out/tuning.json``.
 
     The test suite re-derives the tuning on a reduced grid; this is the full run (about
@@ -236,11 +237,9 @@ def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = N
     stored gains) and ``grid`` (values that hold the stored gains) make it smaller.
     Returns ``{(plant, controller): result of tune}``.
     """
-    from . import baselines as bl
-
-    stored = bl.TUNED_GAINS if actuator_lag is None else bl.TUNED_GAINS_LAGGED
+    stored = cmp.TUNED_GAINS if actuator_lag is None else cmp.TUNED_GAINS_LAGGED
     pairs = list(stored) if pairs is None else [tuple(p) for p in pairs]
-    grid = bl.TUNING_GRID if grid is None else tuple(grid)
+    grid = cmp.TUNING_GRID if grid is None else tuple(grid)
     print(f"tuning rule on {len(grid)} values from {grid[0]:g} to {grid[-1]:g}, "
           + ("ideal actuator" if actuator_lag is None else
              f"behind 1/(1 + s/{actuator_lag:g})"))
@@ -249,10 +248,10 @@ def tune(out: str | os.PathLike | None = None, *, actuator_lag: float | None = N
     results = {}
     for plant, controller in pairs:
         gain = stored[(plant, controller)]
-        res = bl.tune(plant, controller, grid=grid, actuator_lag=actuator_lag)
+        res = cmp.tune(plant, controller, grid=grid, actuator_lag=actuator_lag)
         runs = {g: e for g, _, e in (res["tried_saturated"] or res["tried"])}
         ratio = runs[gain] / res["max_abs_error_last_5s"]
-        print(f"{plant:14s} {controller:22s} {bl.TUNING_KNOBS[controller]:15s} "
+        print(f"{plant:14s} {controller:22s} {cmp.TUNING_KNOBS[controller]:15s} "
               f"{res['gain']:9.3g} {gain:9.3g} {res['max_abs_error_last_5s']:11.4g} "
               f"{ratio:11.4g} {res['max_abs_u']:8.4g} {res['target']:8.4g} "
               f"{'yes' if res['u_max'] is not None else 'no'}")
@@ -313,7 +312,7 @@ def main(argv=None) -> int:
     swp.add_argument("--no-plots", action="store_true", help="skip the figures")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
     tun = sub.add_parser("tune", help="the baselines' tuning rule at full size "
-                         "(adaptive_hinf.baselines.tune), chosen against stored gains")
+                         "(adaptive_hinf.comparison.tune), chosen against stored gains")
     tun.add_argument("--actuator-lag", type=float, default=None,
                      help="tune behind a first-order actuator of this corner frequency "
                      "[rad/s] (the stored TUNED_GAINS_LAGGED: 20)")

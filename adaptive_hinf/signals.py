@@ -12,7 +12,7 @@ from ._codegen import BlockCode, FixedConstants, make_block
 from ._naming import check_finite, check_name, check_positive, param_keys
 
 __all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance",
-           "random_disturbance", "chirp_disturbance"]
+           "random_disturbance", "chirp_disturbance", "multisine_frequencies", "check_seed"]
 
 
 def _sinusoid_constants(kA: str, kw: str, kl: str, params: dict) -> dict:
@@ -168,12 +168,48 @@ def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
 
 # --- non-periodic disturbances -------------------------------------------------------
 
-def _multisine(seed: int, corner_frequency: float, components: int,
-               max_frequency: float) -> tuple[np.ndarray, np.ndarray]:
-    """Frequencies and phases of the random multisine of :func:`random_disturbance`:
-    the frequencies drawn from the spectrum ``1/(1 + (w/wc)^2)`` of white noise
-    through a first-order low-pass filter, truncated at ``max_frequency``
-    (inverse-CDF draw ``w = wc tan(U arctan(wmax/wc))``), the phases uniform."""
+def multisine_frequencies(seed: int, corner_frequency: float, components: int,
+                          max_frequency: float) -> tuple[np.ndarray, np.ndarray]:
+    """Frequencies and phases of the random multisine of :func:`random_disturbance`.
+
+    The frequencies are drawn from the spectrum ``1/(1 + (w/wc)^2)`` of white
+    noise through a first-order low-pass filter of corner ``wc``, truncated at
+    ``max_frequency`` (inverse-CDF draw ``w = wc tan(U arctan(wmax/wc))``, U
+    uniform on [0, 1]), the phases uniform on [0, 2 pi); the same ``seed``
+    gives the same draw.  Other signals that must share the disturbance's
+    draw (the comparison's random parameter variations,
+    :mod:`adaptive_hinf.comparison`) take it from here.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the draw, >= 0 (not checked here: see :func:`check_seed`).
+    corner_frequency : float
+        The filter's corner ``wc`` (rad/s), > 0.
+    components : int
+        How many sinusoids.
+    max_frequency : float
+        The truncation ``wmax`` (rad/s), > 0.
+
+    Returns
+    -------
+    w : numpy.ndarray
+        The ``components`` frequencies (rad/s), in ``[0, max_frequency]``.
+    phase : numpy.ndarray
+        The ``components`` phases (rad).
+
+    See Also
+    --------
+    random_disturbance : the disturbance made of these sinusoids.
+    check_seed : the check of a seed.
+
+    Examples
+    --------
+    >>> from adaptive_hinf.signals import multisine_frequencies
+    >>> w, phase = multisine_frequencies(0, 5.0, 4, 50.0)
+    >>> w.shape, bool((w >= 0).all() and (w <= 50.0).all())
+    ((4,), True)
+    """
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     u = rng.uniform(0.0, 1.0, components)
     w = corner_frequency * np.tan(u * np.arctan(max_frequency / corner_frequency))
@@ -181,7 +217,36 @@ def _multisine(seed: int, corner_frequency: float, components: int,
     return w, phase
 
 
-def _check_seed(seed) -> int:
+def check_seed(seed) -> int:
+    """A random signal's seed, checked: an integer >= 0, returned as an int.
+
+    Parameters
+    ----------
+    seed : int
+        The seed (a Python or numpy integer, not a bool).
+
+    Returns
+    -------
+    int
+        ``seed`` as a Python int.
+
+    Raises
+    ------
+    ValueError
+        If ``seed`` is not an integer >= 0.
+
+    See Also
+    --------
+    random_disturbance : takes such a seed.
+    multisine_frequencies : the draw it seeds.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from adaptive_hinf.signals import check_seed
+    >>> check_seed(np.int64(3))
+    3
+    """
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) \
             or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
@@ -260,7 +325,7 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
     """
     A = check_positive(rms, "rms", allow_zero=True)
     wc = check_positive(corner_frequency, "corner_frequency")
-    seed = _check_seed(seed)
+    seed = check_seed(seed)
     if isinstance(components, (bool, np.bool_)) or not isinstance(
             components, (int, np.integer)) or not 1 <= components <= 10_000:
         raise ValueError(f"components must be an integer in 1..10000, got {components!r}")
@@ -270,7 +335,7 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
         raise ValueError(f"max_frequency = {max_frequency!r} must exceed "
                          f"corner_frequency = {corner_frequency!r}")
     check_name(name)
-    w, phase = _multisine(seed, wc, int(components), wmax)
+    w, phase = multisine_frequencies(seed, wc, int(components), wmax)
     scale = float(np.sqrt(2.0 / components))
     kA = param_keys(name, ["rms"])["rms"]
     setup = functools.partial(_random_constants, kA, scale, w, phase)

@@ -210,7 +210,7 @@ def test_bad_input_is_refused_by_name(change, words):
 
 
 def test_the_report_refuses_a_loop_without_a_theorem_controller():
-    s = ah.baselines.comparison_scenario("cart_pendulum", "sliding_mode")
+    s = ah.comparison.comparison_scenario("cart_pendulum", "sliding_mode")
     with pytest.raises(ValueError, match="hinf_controller or adaptive_controller"):
         ah.design.design_report(s)
 

@@ -1388,7 +1388,7 @@ def test_sweep_result_methods_refuse_bad_input():
     assert set(ah.sweep.DEFAULT_PERTURBATIONS) == {
         "adaptive_hinf.paper:cart_pendulum_scenario",
         "adaptive_hinf.paper:genesio_tesi_scenario",
-        "adaptive_hinf.baselines:comparison_scenario"}   # registered by baselines
+        "adaptive_hinf.comparison:comparison_scenario"}   # registered by comparison
 
 
 def test_sweep_plots_refuse_bad_input():
@@ -1535,6 +1535,51 @@ def test_every_public_baselines_callable_is_exercised():
     assert not missing, f"public callables without a bad-input test: {missing}"
 
 
+def test_every_public_comparison_callable_is_exercised():
+    """A new public function of comparison must get a bad-input test here."""
+    source = open(__file__).read()
+    public = [f"comparison.{n}" for n in ah.comparison.__all__
+              if callable(getattr(ah.comparison, n))
+              and n not in ("ComparisonPlant", "ComparisonBaseline")]
+    missing = [n for n in public if not re.search(rf"\bah\.{re.escape(n)}\b", source)]
+    assert not missing, f"public callables without a bad-input test: {missing}"
+
+
+def test_comparison_registries_refuse_bad_entries():
+    cart = ah.comparison.PLANTS["cart_pendulum"]
+    smc = ah.comparison.BASELINES["sliding_mode"]
+    plant = ah.comparison.ComparisonPlant
+    base = ah.comparison.ComparisonBaseline
+    reg_p, reg_b = ah.comparison.register_plant, ah.comparison.register_baseline
+
+    def like(entry, cls, **changes):
+        fields = {f: getattr(entry, f) for f in cls.__dataclass_fields__}
+        return cls(**{**fields, **changes})
+
+    refused(lambda: reg_p("cart_pendulum"), "entry")
+    refused(lambda: reg_p(like(cart, plant, name="no plant")), "name")
+    refused(lambda: reg_p(like(cart, plant, name="x", theorem="sliding_mode")), "theorem")
+    refused(lambda: reg_p(like(cart, plant, name="x", scenario=None)), "scenario")
+    refused(lambda: reg_p(like(cart, plant, name="x", nominal=1.0)), "nominal")
+    refused(lambda: reg_p(like(cart, plant, name="x", disturbances={})), "disturbances")
+    refused(lambda: reg_p(like(cart, plant, name="x", initial_state=[0.0])), "initial_state")
+    refused(lambda: reg_p(like(cart, plant, name="x", omega=-1.0)), "omega")
+    refused(lambda: reg_b(None), "entry")
+    refused(lambda: reg_b(like(smc, base, name="theorem1")), "name")
+    refused(lambda: reg_b(like(smc, base, name="x", build=3)), "build")
+    refused(lambda: reg_b(like(smc, base, name="x", requires=("mass",))), "requires")
+    refused(lambda: reg_b(like(smc, base, name="x", requires="alpha")), "requires")
+    refused(lambda: reg_b(like(smc, base, name="x", knob=3)), "knob")
+    refused(lambda: reg_b(like(smc, base, name="x", tuned_gains={"cart_pendulum": 0.0})),
+            "tuned_gains['cart_pendulum']")
+    refused(lambda: reg_b(like(smc, base, name="x", knob=None)), "tuned_gains")
+    refused(lambda: reg_b(like(smc, base, name="x", design_set=1)), "design_set")
+    refused(lambda: ah.comparison.unregister_plant("pendulum"), "name")
+    refused(lambda: ah.comparison.unregister_baseline("pid"), "name")
+    assert set(ah.comparison.PLANTS) == {"cart_pendulum", "genesio_tesi"}
+    assert "x" not in ah.comparison.BASELINES
+
+
 @pytest.mark.parametrize("kwargs,name", [
     ({"plant": "pendulum"}, "plant"), ({"controller": "pid"}, "controller"),
     ({"plant": "genesio_tesi", "controller": "theorem1"}, "controller"),
@@ -1557,11 +1602,11 @@ def test_every_public_baselines_callable_is_exercised():
     ({"plant": "genesio_tesi", "controller": "theorem2", "variation": "random", "omega": 0.0},
      "omega")])
 def test_comparison_scenario_refuses_bad_input(kwargs, name):
-    refused(lambda: ah.baselines.comparison_scenario(**kwargs), name)
+    refused(lambda: ah.comparison.comparison_scenario(**kwargs), name)
 
 
 def test_compare_and_tune_refuse_bad_input():
-    cmp = ah.baselines.compare
+    cmp = ah.comparison.compare
     refused(lambda: cmp("pendulum"), "plant")
     refused(lambda: cmp("cart_pendulum", controllers="theorem1"), "controllers")
     refused(lambda: cmp("cart_pendulum", controllers=["theorem2"]), "controllers")
@@ -1581,7 +1626,7 @@ def test_compare_and_tune_refuse_bad_input():
                         disturbance=["periodic"], T=-1.0), "T")
     refused(lambda: cmp("cart_pendulum", omega=[1.0], controllers=["theorem1"],
                         disturbance=["periodic"], workers=0), "workers")
-    tune = ah.baselines.tune
+    tune = ah.comparison.tune
     refused(lambda: tune("cart", "sliding_mode"), "plant")
     refused(lambda: tune("cart_pendulum", "theorem1"), "controller")
     refused(lambda: tune("genesio_tesi", "linear_hinf"), "controller")
@@ -1591,8 +1636,8 @@ def test_compare_and_tune_refuse_bad_input():
     refused(lambda: tune("cart_pendulum", "sliding_mode", target=-1.0, grid=[1.0]), "target")
     refused(lambda: tune("cart_pendulum", "sliding_mode", grid=[1.0], actuator_lag=0.0),
             "actuator_lag")
-    res = ah.baselines.ComparisonResult("cart_pendulum", ah.sweep.grid(
-        ah.baselines.comparison_scenario(), {"omega": [1.0]}, T=0.5, progress=False))
+    res = ah.comparison.ComparisonResult("cart_pendulum", ah.sweep.grid(
+        ah.comparison.comparison_scenario(), {"omega": [1.0]}, T=0.5, progress=False))
     assert len(res) == 1
 
 
@@ -1602,7 +1647,7 @@ def test_compare_and_tune_refuse_bad_input():
 def baseline_runs():
     runs = {}
     for c in ("certainty_equivalence", "sliding_mode", "feedback_linearizing", "linear_hinf"):
-        s = ah.baselines.comparison_scenario("cart_pendulum", c)
+        s = ah.comparison.comparison_scenario("cart_pendulum", c)
         runs[c] = (s, s.simulate(T=0.5))
     return runs
 

@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 
 import adaptive_hinf as ah
 from adaptive_hinf import baselines as bl
+from adaptive_hinf import comparison as cmp
 
 # Paper values (Sect. 4.1), written here once.
 P2 = np.array([[20.0, 2.0], [2.0, 6.0]])
@@ -144,7 +145,7 @@ def test_certainty_equivalence_loop_matches_an_independent_right_hand_side():
                                         "feedback_linearizing", "linear_hinf",
                                         "theorem1_frozen"])
 def test_baseline_loops_fuse_to_python_controls_trajectory(controller):
-    s = bl.comparison_scenario("cart_pendulum", controller, disturbance="random")
+    s = cmp.comparison_scenario("cart_pendulum", controller, disturbance="random")
     fast = ah.simulate(s.system, np.linspace(0, 2, 201), s.initial_state)
     slow = ah.simulate(s.system, np.linspace(0, 2, 201), s.initial_state, fast=False)
     assert np.array_equal(fast.states, slow.states)
@@ -263,7 +264,7 @@ def test_chirp_sweeps_its_frequency():
 
 def test_comparison_rows_are_single_simulate_calls():
     """Each row against the loop built here from the blocks and simulated alone."""
-    res = bl.compare("cart_pendulum",
+    res = cmp.compare("cart_pendulum",
                      controllers=["theorem1_frozen", "certainty_equivalence", "linear_hinf"],
                      omega=[0.1, 20.0], disturbance=["chirp"], T=5.0)
     assert len(res) == 6
@@ -291,7 +292,7 @@ def test_comparison_rows_are_single_simulate_calls():
 
 
 def test_comparison_of_theorem_1_is_the_paper_scenario():
-    s = bl.comparison_scenario("cart_pendulum", "theorem1")
+    s = cmp.comparison_scenario("cart_pendulum", "theorem1")
     m = s.metrics(s.simulate())
     # the table of docs/reproduction.md (python -m adaptive_hinf reproduce): Case 1, rho = 0.3
     assert m["max_abs_error_last_5s"] == pytest.approx(2.511e-03, rel=1e-3)
@@ -301,7 +302,7 @@ def test_comparison_of_theorem_1_is_the_paper_scenario():
 def test_comparison_runs_rebuild_from_their_recipe():
     import pickle
 
-    s = bl.comparison_scenario("genesio_tesi", "certainty_equivalence", omega=3.0,
+    s = cmp.comparison_scenario("genesio_tesi", "certainty_equivalence", omega=3.0,
                                variation="random", disturbance="random", seed=4)
     factory, kwargs = pickle.loads(pickle.dumps(s.recipe))
     again = s.rebuild()
@@ -311,7 +312,7 @@ def test_comparison_runs_rebuild_from_their_recipe():
 
 
 def test_random_theta_stays_within_its_amplitude():
-    s = bl.comparison_scenario("genesio_tesi", "theorem2", variation="random", omega=2.0)
+    s = cmp.comparison_scenario("genesio_tesi", "theorem2", variation="random", omega=2.0)
     plant = s.blocks["plant"]
     # theta_1 = a(t) = 0 + 6 r_1(t), |r_1| <= 1: read through f at X = [1, 0, 0]
     for t in np.linspace(0, 60, 601):
@@ -324,8 +325,8 @@ def _reduced_grid(gain: float) -> list[float]:
     suite's size of the tuning (seven runs, against 36; the grid's far ends chatter to
     the evaluation budget and cost most); ``python -m adaptive_hinf tune
     [--actuator-lag 20]`` runs the whole grid."""
-    k = bl.TUNING_GRID.index(gain)
-    return list(bl.TUNING_GRID[max(0, k - 3):k + 4])
+    k = cmp.TUNING_GRID.index(gain)
+    return list(cmp.TUNING_GRID[max(0, k - 3):k + 4])
 
 
 #: A stored gain stays right while its late error is at most this factor times the best
@@ -339,17 +340,17 @@ def _reduced_grid(gain: float) -> list[float]:
 NEAR_TIE = 2.0
 
 
-@pytest.mark.parametrize("lag", [None, bl.ACTUATOR_LAG], ids=["ideal", "lagged"])
-@pytest.mark.parametrize("pair", list(bl.TUNED_GAINS), ids="/".join)
+@pytest.mark.parametrize("lag", [None, cmp.ACTUATOR_LAG], ids=["ideal", "lagged"])
+@pytest.mark.parametrize("pair", list(cmp.TUNED_GAINS), ids="/".join)
 def test_the_stored_gains_are_what_the_tuning_rule_chooses(pair, lag):
     """The rule checked on what it optimises, on a reduced grid: the stored gain meets
     the rule's constraints (the run succeeds within the budget, or saturated at it where
     no value keeps within it), its late error is within NEAR_TIE of the best, and the
     rule's choice is the smallest late error among the runs that meet them."""
     plant, ctrl = pair
-    gain = (bl.TUNED_GAINS if lag is None else bl.TUNED_GAINS_LAGGED)[pair]
-    res = bl.tune(plant, ctrl, grid=_reduced_grid(gain), actuator_lag=lag)
-    saturated = lag is None and pair in bl.TUNED_LIMITS
+    gain = (cmp.TUNED_GAINS if lag is None else cmp.TUNED_GAINS_LAGGED)[pair]
+    res = cmp.tune(plant, ctrl, grid=_reduced_grid(gain), actuator_lag=lag)
+    saturated = lag is None and pair in cmp.TUNED_LIMITS
     assert res["within_budget"] == (not saturated)
     runs = res["tried_saturated"] if saturated else res["tried"]
     ok = {g: e for g, u, e in runs if math.isfinite(e) and (saturated or u <= res["target"])}
@@ -361,14 +362,14 @@ def test_the_stored_gains_are_what_the_tuning_rule_chooses(pair, lag):
     # that is the whole grid's edge (the ideal sliding modes' thinnest layer)
     window = _reduced_grid(gain)
     assert res["at_edge"] == (res["gain"] in (window[0], window[-1]))
-    whole = (bl.TUNING_GRID[0], bl.TUNING_GRID[-1])
+    whole = (cmp.TUNING_GRID[0], cmp.TUNING_GRID[-1])
     assert not res["at_edge"] or res["gain"] in whole, (pair, lag, runs)
     if lag is not None:
         assert res["gain"] not in whole
     if saturated:
         # the stored limit is the budget rounded down (3 decimals)
         assert res["u_max"] == res["target"]
-        assert res["target"] - 1e-3 < bl.TUNED_LIMITS[pair] <= res["target"]
+        assert res["target"] - 1e-3 < cmp.TUNED_LIMITS[pair] <= res["target"]
         # no unsaturated value kept within the budget: that is why it is saturated
         assert all(not u <= res["target"] for _, u, _ in res["tried"])
     else:
@@ -384,7 +385,7 @@ def test_the_tune_command_prints_chosen_and_stored_gains(tmp_path, capsys):
     from adaptive_hinf.__main__ import main, tune
 
     pair = ("cart_pendulum", "linear_hinf")
-    gain = bl.TUNED_GAINS[pair]
+    gain = cmp.TUNED_GAINS[pair]
     res = tune(tmp_path, pairs=[pair], grid=_reduced_grid(gain))
     out = capsys.readouterr().out
     row = next(line for line in out.splitlines() if line.startswith("cart_pendulum"))
@@ -406,7 +407,7 @@ def test_the_tune_command_prints_chosen_and_stored_gains(tmp_path, capsys):
 def test_cart_sliding_mode_demands_k_over_b_at_t0():
     """Why the cart's sliding mode needs the saturation: at t = 0 |s| exceeds
     any layer below 0.65, so u = k/b, computed here from the bounds (27)."""
-    ctrl = bl.comparison_scenario("cart_pendulum", "sliding_mode", u_max=math.inf)
+    ctrl = cmp.comparison_scenario("cart_pendulum", "sliding_mode", u_max=math.inf)
     bounds = ctrl.design["bounds"]
     X = np.array([0.05, 0.0])
     E = X - np.array([0.0, 0.12 * W])
@@ -418,7 +419,7 @@ def test_cart_sliding_mode_demands_k_over_b_at_t0():
     resp = ctrl.simulate(0.01)
     u0 = resp.outputs[list(resp.output_labels).index("u")][0]
     assert abs(u0) == pytest.approx(k / b, rel=1e-12)
-    assert k / b > 4.5 > bl.TUNED_LIMITS[("cart_pendulum", "sliding_mode")]
+    assert k / b > 4.5 > cmp.TUNED_LIMITS[("cart_pendulum", "sliding_mode")]
 
 
 def test_a_thinner_boundary_layer_lowers_the_late_error_in_proportion():
@@ -426,25 +427,25 @@ def test_a_thinner_boundary_layer_lowers_the_late_error_in_proportion():
     layer / lambda^(n-1); measured on Genesio-Tesi from 1e-3 to 1e-2."""
     errs = {}
     for layer in (1e-3, 1e-2):
-        s = bl.comparison_scenario("genesio_tesi", "sliding_mode", gain=layer)
+        s = cmp.comparison_scenario("genesio_tesi", "sliding_mode", gain=layer)
         errs[layer] = s.metrics(s.simulate())["max_abs_error_last_5s"]
     assert 5.0 < errs[1e-2] / errs[1e-3] < 20.0
 
 
 def test_u_max_saturates_the_control_and_inf_removes_it():
-    s = bl.comparison_scenario("cart_pendulum", "theorem1", u_max=3.5)
+    s = cmp.comparison_scenario("cart_pendulum", "theorem1", u_max=3.5)
     assert s.blocks["actuator"].name == "actuator" and s.design["u_max"] == 3.5
     m = s.metrics(s.simulate(5.0))      # unsaturated, Theorem 1 reaches 3.753 N
     assert m["max_abs_u"] <= 3.5 and m["max_abs_u"] == pytest.approx(3.5)
-    tuned = bl.comparison_scenario("cart_pendulum", "sliding_mode")
-    assert tuned.design["u_max"] == bl.TUNED_LIMITS[("cart_pendulum", "sliding_mode")]
-    free = bl.comparison_scenario("cart_pendulum", "sliding_mode", u_max=math.inf)
+    tuned = cmp.comparison_scenario("cart_pendulum", "sliding_mode")
+    assert tuned.design["u_max"] == cmp.TUNED_LIMITS[("cart_pendulum", "sliding_mode")]
+    free = cmp.comparison_scenario("cart_pendulum", "sliding_mode", u_max=math.inf)
     assert "actuator" not in free.blocks and free.design["u_max"] is None
     assert free.metrics(free.simulate(1.0))["max_abs_u"] > 4.5
 
 
 def test_random_cart_mass_and_the_pole_mass_scale_enter_the_plant():
-    s = bl.comparison_scenario("cart_pendulum", "theorem1", variation="random", omega=3.0,
+    s = cmp.comparison_scenario("cart_pendulum", "theorem1", variation="random", omega=3.0,
                                amplitude=0.5, pole_mass_scale=2.0, seed=7)
     plant = s.blocks["plant"]
     mcs = []
@@ -458,9 +459,9 @@ def test_random_cart_mass_and_the_pole_mass_scale_enter_the_plant():
     mcs = np.array(mcs)
     assert np.all(np.abs(mcs - 1.0) <= 0.5 + 1e-12)
     assert mcs.max() - mcs.min() > 0.3            # it moves by a good part of its range
-    again = bl.comparison_scenario("cart_pendulum", "theorem1", variation="random",
+    again = cmp.comparison_scenario("cart_pendulum", "theorem1", variation="random",
                                    omega=3.0, amplitude=0.5, pole_mass_scale=2.0, seed=7)
-    other = bl.comparison_scenario("cart_pendulum", "theorem1", variation="random",
+    other = cmp.comparison_scenario("cart_pendulum", "theorem1", variation="random",
                                    omega=3.0, amplitude=0.5, pole_mass_scale=2.0, seed=8)
     X = np.array([0.1, 0.2])
     assert again.blocks["plant"].f(X, 4.2) == plant.f(X, 4.2)
@@ -472,7 +473,7 @@ def test_the_design_set_flags_what_each_design_assumes():
     # independent: where 2 m_p(t) first exceeds m_c(t) = 1 + 0.1 sin 2t
     over = 2.0 * ah.paper_pole_mass(t) > 1.0 + 0.1 * np.sin(2.0 * t)
     assert over.any()
-    res = bl.compare("cart_pendulum", controllers=["theorem1", "certainty_equivalence",
+    res = cmp.compare("cart_pendulum", controllers=["theorem1", "certainty_equivalence",
                                                    "sliding_mode"],
                      omega=[2.0], disturbance=["periodic", "random"],
                      pole_mass_scale=[1.0, 2.0], T=2.0)
@@ -488,7 +489,7 @@ def test_the_design_set_flags_what_each_design_assumes():
     viol = rows[("sliding_mode", "random", 1.0)]["design_set_violation"]
     assert (peak > 2.0) == ("|d(t)|" in viol)
     assert rows[("sliding_mode", "periodic", 1.0)]["design_set_violation"] == ""
-    gt = bl.compare("genesio_tesi", controllers=["theorem2", "sliding_mode"], omega=[1.0],
+    gt = cmp.compare("genesio_tesi", controllers=["theorem2", "sliding_mode"], omega=[1.0],
                     disturbance=["periodic"], amplitude=[1.0, 2.0], T=5.0)
     g = {(r["controller"], r["amplitude"]): r for r in gt.rows()}
     assert "||theta(t)||" in g[("sliding_mode", 2.0)]["design_set_violation"]
@@ -497,18 +498,18 @@ def test_the_design_set_flags_what_each_design_assumes():
 
 
 def test_monte_carlo_on_a_comparison_scenario_uses_its_design_set():
-    s = bl.comparison_scenario("cart_pendulum", "theorem1", pole_mass_scale=2.0)
+    s = cmp.comparison_scenario("cart_pendulum", "theorem1", pole_mass_scale=2.0)
     res = ah.sweep.monte_carlo(s, 2, seed=1, T=1.0, progress=False)
     assert res.parameters == ("omega",)
     assert all(r["outside_design_set"] for r in res.records)
 
 
 def test_compare_applies_one_saturation_to_every_controller():
-    res = bl.compare("cart_pendulum", controllers=["theorem1", "certainty_equivalence"],
+    res = cmp.compare("cart_pendulum", controllers=["theorem1", "certainty_equivalence"],
                      omega=[2.0], disturbance=["periodic"], T=3.0, u_max=3.5)
     for r in res.rows():     # unsaturated, both exceed 3.5 N (3.753 and 3.720 N)
         assert r["u_max"] == 3.5 and r["max_abs_u"] == pytest.approx(3.5)
-    free = bl.compare("cart_pendulum", controllers=["sliding_mode"], omega=[2.0],
+    free = cmp.compare("cart_pendulum", controllers=["sliding_mode"], omega=[2.0],
                       disturbance=["periodic"], T=1.0, u_max=math.inf)
     assert free.rows()[0]["u_max"] == math.inf and free.rows()[0]["max_abs_u"] > 4.5
 
@@ -518,7 +519,7 @@ def test_compare_applies_one_saturation_to_every_controller():
 def test_actuator_lag_is_a_first_order_lag_between_controller_and_plant():
     """The plant's input u obeys u' = w (u_cmd - u): checked on the states of
     the lag, recomputed here from the controller's command."""
-    s = bl.comparison_scenario("cart_pendulum", "linear_hinf", actuator_lag=20.0)
+    s = cmp.comparison_scenario("cart_pendulum", "linear_hinf", actuator_lag=20.0)
     assert s.design["actuator_lag"] == 20.0 and s.recipe[1]["actuator_lag"] == 20.0
     r = s.simulate(2.0)
     labels = list(r.output_labels)
@@ -526,7 +527,7 @@ def test_actuator_lag_is_a_first_order_lag_between_controller_and_plant():
     t = r.time
     # the lag integrates u' = 20 (u_cmd - u) from u(0) = 0
     assert u[0] == 0.0
-    free = bl.comparison_scenario("cart_pendulum", "linear_hinf")
+    free = cmp.comparison_scenario("cart_pendulum", "linear_hinf")
     assert free.metrics(free.simulate(2.0))["max_abs_u"] != pytest.approx(
         np.abs(u).max(), rel=1e-3)
     ctrl = s.blocks["controller"]
@@ -541,27 +542,27 @@ def test_actuator_lag_is_a_first_order_lag_between_controller_and_plant():
 
 
 def test_a_saturation_and_a_lag_chain_in_that_order():
-    s = bl.comparison_scenario("cart_pendulum", "sliding_mode", actuator_lag=50.0)
+    s = cmp.comparison_scenario("cart_pendulum", "sliding_mode", actuator_lag=50.0)
     chain = s.blocks["actuator"]
     assert [b.name for b in chain] == ["actuator", "lag"]
     m = s.metrics(s.simulate(3.0))
-    assert m["max_abs_u"] <= bl.TUNED_LIMITS[("cart_pendulum", "sliding_mode")]
+    assert m["max_abs_u"] <= cmp.TUNED_LIMITS[("cart_pendulum", "sliding_mode")]
 
 
 def test_gains_choose_each_controllers_gain_and_rebuild():
     gains = {"sliding_mode": 0.01, "certainty_equivalence": 5.0}
-    s = bl.comparison_scenario("cart_pendulum", "sliding_mode", gains=gains)
+    s = cmp.comparison_scenario("cart_pendulum", "sliding_mode", gains=gains)
     assert s.design["gain"] == 0.01 and s.blocks["controller"].design["boundary_layer"] == 0.01
     assert s.rebuild().design["gain"] == 0.01
-    explicit = bl.comparison_scenario("cart_pendulum", "sliding_mode", gain=0.2, gains=gains)
+    explicit = cmp.comparison_scenario("cart_pendulum", "sliding_mode", gain=0.2, gains=gains)
     assert explicit.rebuild().design["gain"] == 0.2          # gain= wins over gains=
-    other = bl.comparison_scenario("cart_pendulum", "linear_hinf", gains=gains)
-    assert other.design["gain"] == bl.TUNED_GAINS[("cart_pendulum", "linear_hinf")]
-    res = bl.compare("cart_pendulum", controllers=["sliding_mode", "theorem1"], omega=[2.0],
+    other = cmp.comparison_scenario("cart_pendulum", "linear_hinf", gains=gains)
+    assert other.design["gain"] == cmp.TUNED_GAINS[("cart_pendulum", "linear_hinf")]
+    res = cmp.compare("cart_pendulum", controllers=["sliding_mode", "theorem1"], omega=[2.0],
                      disturbance=["periodic"], T=2.0, gains=gains, actuator_lag=20.0)
     rows = {r["controller"]: r for r in res.rows()}
     assert rows["theorem1"]["actuator_lag"] == 20.0
-    one = bl.comparison_scenario("cart_pendulum", "sliding_mode", gains=gains,
+    one = cmp.comparison_scenario("cart_pendulum", "sliding_mode", gains=gains,
                                  actuator_lag=20.0)
     m = one.metrics(one.simulate(2.0))
     assert rows["sliding_mode"]["max_abs_error_last_5s"] == m["max_abs_error_last_5s"]

@@ -20,6 +20,7 @@ from scipy.integrate import cumulative_simpson
 
 import adaptive_hinf as ah
 from adaptive_hinf import baselines as bl
+from adaptive_hinf import comparison as cmp
 from adaptive_hinf.certificates import check
 
 from paper_values import output
@@ -30,7 +31,7 @@ P_LAST = np.array([2.0, 6.0])  # last row of the theorems' P = [[20, 2], [2, 6]]
 
 
 def _run(plant, controller, **kwargs):
-    s = bl.comparison_scenario(plant, controller, **kwargs)
+    s = cmp.comparison_scenario(plant, controller, **kwargs)
     return s, s.simulate(T=T)
 
 
@@ -47,7 +48,7 @@ def cart_hinf():
 def _constant_mass_loop(controller):
     """The cart with constant masses m_c = 1, m_p = 0.3 (the nominal model of
     the comparison) and d = 0: the textbooks' own case."""
-    b = bl.comparison_scenario("cart_pendulum", controller).blocks
+    b = cmp.comparison_scenario("cart_pendulum", controller).blocks
     loop = ah.closed_loop(ah.cart_pendulum(cart_mass=1.0, pole_mass=0.3), b["reference"],
                           b["controller"], bl.frozen_adaptation(), ah.zero_disturbance())
     x0 = {"plant": [0.05, 0.0]}
@@ -86,13 +87,13 @@ def test_ce_textbook_holds_with_constant_parameters_and_no_disturbance():
     # and V decreases by what kd sigma^2 takes: V(0) - V(T) = kd int sigma^2
     V, sigma = rep.signals["V"], rep.signals["sigma"]
     assert np.all(np.diff(V) <= 1e-12 * (1 + np.abs(V[:-1])))
-    kd = bl.TUNED_GAINS[("cart_pendulum", "certainty_equivalence")]
+    kd = cmp.TUNED_GAINS[("cart_pendulum", "certainty_equivalence")]
     lost = kd * cumulative_simpson(sigma ** 2, x=r.time, initial=0.0)
     assert np.allclose(V[0] - V, lost, rtol=1e-3, atol=1e-3 * (V[0] - V[-1]))
 
 
 def test_ce_textbook_fails_with_constant_parameters_and_a_disturbance():
-    s = bl.comparison_scenario("cart_pendulum", "certainty_equivalence")
+    s = cmp.comparison_scenario("cart_pendulum", "certainty_equivalence")
     b = s.blocks
     loop = ah.closed_loop(ah.cart_pendulum(cart_mass=1.0, pole_mass=0.3), b["reference"],
                           b["controller"], bl.frozen_adaptation(), b["disturbance"])
@@ -104,7 +105,7 @@ def test_ce_textbook_fails_with_constant_parameters_and_a_disturbance():
 
 
 def test_ce_textbook_fails_with_varying_parameters_and_no_disturbance():
-    s = bl.comparison_scenario("cart_pendulum", "certainty_equivalence", omega=5.0)
+    s = cmp.comparison_scenario("cart_pendulum", "certainty_equivalence", omega=5.0)
     loop = ah.closed_loop(**dict(s.blocks, disturbance=ah.zero_disturbance()))
     r = ah.simulate(loop, np.linspace(0.0, T, 1001),
                     ah.initial_state(loop, {"plant": [0.05, 0.0], "controller": [1.3, 0.3]}))
@@ -134,7 +135,7 @@ def test_ce_v_against_the_formula(cart_ce):
 def test_ce_vdot_integrates_to_v():
     """dV/dt (the right-hand side and the central differences of h and
     theta) integrates to V: the derivative is V's."""
-    s = bl.comparison_scenario("cart_pendulum", "certainty_equivalence", omega=20.0)
+    s = cmp.comparison_scenario("cart_pendulum", "certainty_equivalence", omega=20.0)
     r = ah.simulate(s.system, np.linspace(0.0, 3.0, 6001), s.initial_state,
                     rtol=1e-10, atol=1e-12)
     sg = check(s, r).signals
@@ -154,7 +155,7 @@ def test_ce_wrong_theta_fails(cart_ce):
 
 @pytest.mark.parametrize("variation", ["sinusoid", "random"])
 def test_ce_genesio_tesi(variation):
-    s = bl.comparison_scenario("genesio_tesi", "certainty_equivalence", variation=variation,
+    s = cmp.comparison_scenario("genesio_tesi", "certainty_equivalence", variation=variation,
                                omega=3.0)
     rep = check(s, s.simulate(T=T))
     assert rep["Lyapunov decrease corrected"].holds
@@ -190,7 +191,7 @@ def test_sliding_mode_holds_with_its_preconditions(plant, layer):
 def test_sliding_mode_too_small_disturbance_bound_fails():
     """D = 0.2 against |d| = 2: the sliding condition and the layer fail, the
     corrected condition (with Delta_d) holds."""
-    s = bl.comparison_scenario("cart_pendulum", "sliding_mode", gain=0.05)
+    s = cmp.comparison_scenario("cart_pendulum", "sliding_mode", gain=0.05)
     r = s.simulate(T=10.0, params={"controller.disturbance_bound": 0.2})
     rep = check(s, r)
     assert not rep.preconditions["|d| <= D"].holds
@@ -304,7 +305,7 @@ def test_comparison_theorem_1_is_checked_with_its_plants_alpha():
     pole mass x 1.5), computed here from the masses' formulas."""
     import math
 
-    s = bl.comparison_scenario("cart_pendulum", "theorem1", omega=10.0, pole_mass_scale=1.5)
+    s = cmp.comparison_scenario("cart_pendulum", "theorem1", omega=10.0, pole_mass_scale=1.5)
     rep = ah.certificates.check(s, s.simulate(5.0))
     t = np.linspace(0.0, 5.0, 20001)
     mp = 1.5 * (0.15 + (t * t + 2 * t + 0.1) / (t ** 3 + 1.5 * t * t + 3 * t + 1))
@@ -332,7 +333,7 @@ def test_paper_scenario_with_other_masses_is_checked_with_them():
 
 def test_frozen_theorems_are_refused_with_the_reason():
     for plant, ctrl in (("cart_pendulum", "theorem1_frozen"), ("genesio_tesi", "theorem2_frozen")):
-        s = bl.comparison_scenario(plant, ctrl)
+        s = cmp.comparison_scenario(plant, ctrl)
         with pytest.raises(ValueError, match="frozen"):
             ah.certificates.check(s, s.simulate(1.0))
 
@@ -355,7 +356,7 @@ def test_behind_an_actuator_lag_the_textbook_certificates_are_outside_their_desi
     """linear H-infinity: w = f + g u + d - (f0 + g0 u_c) takes in what the lag does to
     u, so the corrected certificates stay inside (and hold); the textbook's are
     outside.  Certainty equivalence: its identity needs u = the law, all outside."""
-    s = bl.comparison_scenario("cart_pendulum", "linear_hinf", actuator_lag=LAG)
+    s = cmp.comparison_scenario("cart_pendulum", "linear_hinf", actuator_lag=LAG)
     rep = check(s, s.simulate(T=3.0))
     act = rep.hypotheses["ideal actuator"]
     assert not act.holds and act.found == "controller.u -> lag (1 state) -> plant.u"
@@ -363,7 +364,7 @@ def test_behind_an_actuator_lag_the_textbook_certificates_are_outside_their_desi
         assert rep[label].outside.startswith("the linear_hinf baseline's textbook design")
         assert rep[label + " corrected"].outside == ""
         assert rep[label + " corrected"].holds, label
-    s = bl.comparison_scenario("cart_pendulum", "certainty_equivalence", actuator_lag=LAG)
+    s = cmp.comparison_scenario("cart_pendulum", "certainty_equivalence", actuator_lag=LAG)
     rep = check(s, s.simulate(T=3.0))
     assert not rep.hypotheses["ideal actuator"].holds
     assert all("lag (1 state)" in c.outside for c in rep.values())
@@ -382,7 +383,7 @@ def test_the_comparisons_sliding_mode_on_the_cart_saturates_at_first():
     """Measured: behind its tuned limit (TUNED_LIMITS) the cart's sliding-mode law is
     clipped during its first 10 ms only; its certificates hold, but outside the
     textbook design, which takes u unclipped."""
-    s = bl.comparison_scenario("cart_pendulum", "sliding_mode")
+    s = cmp.comparison_scenario("cart_pendulum", "sliding_mode")
     rep = check(s, s.simulate(T=2.0))
     act = rep.hypotheses["ideal actuator"]
     assert not act.holds and act.found == "controller.u -> actuator (static) -> plant.u"

@@ -166,9 +166,9 @@ def test_every_shipped_design_builds():
         ah.paper.scenario(name)
     for name in ah.gallery.SCENARIOS:
         ah.gallery.scenario(name)
-    for plant, controllers in ah.baselines.CONTROLLERS.items():
+    for plant, controllers in ah.comparison.CONTROLLERS.items():
         for c in controllers:
-            ah.baselines.comparison_scenario(plant, c)
+            ah.comparison.comparison_scenario(plant, c)
 
 
 # --- K and P of one order ----------------------------------------------------------

@@ -123,19 +123,19 @@ def test_a_plant_of_ones_own_from_expressions(tmp_path):
 
 @needs_cc
 @pytest.mark.parametrize("plant, controller", [
-    (p, c) for p, cs in ah.baselines.CONTROLLERS.items() for c in cs
+    (p, c) for p, cs in ah.comparison.CONTROLLERS.items() for c in cs
     if c != "certainty_equivalence"])
 def test_the_baselines_export_too(plant, controller, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        s = ah.baselines.comparison_scenario(plant, controller)
+        s = ah.comparison.comparison_scenario(plant, controller)
     c, sim, _ = _run(s, 1e-3, 1.0, tmp_path)
     assert _relative(c, sim) <= RELATIVE
 
 
 def test_a_controller_calling_python_is_refused_by_name(tmp_path):
     """The certainty-equivalence baseline calls a Python regressor."""
-    s = ah.baselines.comparison_scenario("genesio_tesi", "certainty_equivalence")
+    s = ah.comparison.comparison_scenario("genesio_tesi", "certainty_equivalence")
     with pytest.raises(ExportError, match=r"block 'controller'.*'_genesio_tesi_regressor'"):
         ah.export.c_controller(s, 1e-3, tmp_path)
 

@@ -78,6 +78,6 @@ def test_an_autodesign_result_and_theorem_2():
 def test_bad_sources_are_refused():
     with pytest.raises(ValueError, match="AutoDesign or a Scenario"):
         ah.interactive.tuner(None)
-    s = ah.baselines.comparison_scenario("cart_pendulum", "sliding_mode")
+    s = ah.comparison.comparison_scenario("cart_pendulum", "sliding_mode")
     with pytest.raises(ValueError, match="hinf_controller or adaptive_controller"):
         ah.interactive.tuner(s)

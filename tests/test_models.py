@@ -277,9 +277,9 @@ LOOPS = {
     "genesio-tesi-other-theta": (ah.paper.genesio_tesi_scenario, (),
                                  {"theta_amplitude": (9.0, 2.0, 1.0),
                                   "theta_phase": (0.3, 1.0, 2.0)}),
-    **{f"comparison-{p}-{c}": (ah.baselines.comparison_scenario, (p, c), {})
-       for p, cs in ah.baselines.CONTROLLERS.items() for c in cs},
-    "comparison-random-variation-lagged": (ah.baselines.comparison_scenario,
+    **{f"comparison-{p}-{c}": (ah.comparison.comparison_scenario, (p, c), {})
+       for p, cs in ah.comparison.CONTROLLERS.items() for c in cs},
+    "comparison-random-variation-lagged": (ah.comparison.comparison_scenario,
                                            ("cart_pendulum", "theorem1"),
                                            {"variation": "random", "actuator_lag": 20.0}),
     "output-feedback-high-gain": (lambda: _output_feedback("high_gain"), (), {}),
