@@ -689,13 +689,15 @@ ACTUATOR_LAG = 20.0
 
 
 def _ce_build(plant: ComparisonPlant, base: Scenario, gain: float):
-    assert plant.regressor is not None and plant.estimates is not None
+    assert plant.regressor is not None and plant.estimates is not None \
+        and plant.adaptation_gain is not None      # its requires
     ctrl = certainty_equivalence_controller(plant.regressor(), base.design["P"], kd=gain,
                                             gamma=plant.adaptation_gain)
     return ctrl, list(plant.estimates)
 
 
 def _smc_build(plant: ComparisonPlant, base: Scenario, gain: float):
+    assert plant.alpha is not None and plant.disturbance_bound is not None   # its requires
     return sliding_mode_controller(base.design["bounds"], base.design["P"], alpha=plant.alpha,
                                    disturbance_bound=plant.disturbance_bound,
                                    boundary_layer=gain), None
@@ -954,7 +956,7 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
     base = entry.scenario(omega, amplitude, mps)
     dist = entry.disturbances[disturbance](base, seed)
     K, P, bounds = base.design["K"], base.design["P"], base.design["bounds"]
-    x0 = {k: list(v) for k, v in entry.initial_state.items()}
+    x0: dict[str, Sequence[float]] = {k: list(v) for k, v in entry.initial_state.items()}
     plant_block = base.blocks["plant"]
     if variation == "random":
         assert entry.random_variation is not None

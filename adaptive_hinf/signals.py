@@ -217,7 +217,7 @@ def multisine_frequencies(seed: int, corner_frequency: float, components: int,
     return w, phase
 
 
-def check_seed(seed) -> int:
+def check_seed(seed: object) -> int:
     """A random signal's seed, checked: an integer >= 0, returned as an int.
 
     Parameters
