@@ -798,6 +798,8 @@ def _choice(value, allowed, what):
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"{what} must be one of {list(allowed)}, got {value!r}")
     return value
+
+
 def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem1", *,
                         omega: float | None = None, amplitude: float | None = None,
                         disturbance: str = "periodic", variation: str = "sinusoid",
@@ -806,6 +808,9 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
                         actuator_lag: float | None = None,
                         gains: dict[str, float] | None = None) -> Scenario:
     """One run of the comparison, built from plain values (so it pickles).
+
+    The run is built from the plant's entry (:data:`PLANTS`) and, for a
+    baseline, the baseline's (:data:`BASELINES`); the toolbox's two plants:
 
     Cart-pendulum (Sect. 4.1, T = 20 s): ``m_c(t) = 1 + amplitude sin(omega t)``
     (``variation='sinusoid'``; default 0.1 kg, 2 rad/s: the paper's) or
@@ -842,8 +847,9 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
 
     Parameters
     ----------
-    plant : {'cart_pendulum', 'genesio_tesi'}, optional
-        The plant; default ``'cart_pendulum'``.
+    plant : str, optional
+        A plant of :data:`PLANTS` (the toolbox's: ``'cart_pendulum'``,
+        ``'genesio_tesi'``); default ``'cart_pendulum'``.
     controller : str, optional
         One of :data:`CONTROLLERS` for the plant; default ``'theorem1'``.
     omega : float, optional
@@ -890,7 +896,9 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
     ValueError
         Naming the argument: an unknown ``plant``, ``controller``,
         ``disturbance`` or ``variation``; ``omega`` or ``amplitude`` < 0, a
-        cart amplitude >= 1 kg, ``omega = 0`` with ``variation='random'``;
+        cart amplitude >= 1 kg (an amplitude the plant's
+        :attr:`ComparisonPlant.check_amplitude` refuses), ``omega = 0`` with
+        ``variation='random'`` or that variation for a plant without one;
         ``pole_mass_scale``, ``u_max``, ``actuator_lag`` or a gain not > 0, or
         ``pole_mass_scale`` other than 1 for Genesio-Tesi; ``gain`` for a
         controller without a tuned gain, or ``gains`` not a dict of tuned
@@ -1046,10 +1054,12 @@ def tune(plant: str, controller: str, *, target: float | None = None,
 
     Parameters
     ----------
-    plant : {'cart_pendulum', 'genesio_tesi'}
-        The plant.
-    controller : {'certainty_equivalence', 'sliding_mode', 'linear_hinf'}
-        The baseline, compared on ``plant`` (:data:`CONTROLLERS`).
+    plant : str
+        A plant of :data:`PLANTS`.
+    controller : str
+        A baseline with a knob (:data:`TUNING_KNOBS`; the toolbox's:
+        ``'certainty_equivalence'``, ``'sliding_mode'``, ``'linear_hinf'``),
+        compared on ``plant`` (:data:`CONTROLLERS`).
     target : float, optional
         The budget on the peak ``|u|`` (the plant's input unit, N for the
         cart), > 0; default the theorem's.
@@ -1290,8 +1300,8 @@ def compare(plant: str, *, controllers: Sequence[str] | None = None,
 
     Parameters
     ----------
-    plant : {'cart_pendulum', 'genesio_tesi'}
-        The plant.
+    plant : str
+        A plant of :data:`PLANTS`.
     controllers : sequence of str, optional
         Default all of :data:`CONTROLLERS` for the plant.
     omega : sequence of float, optional
