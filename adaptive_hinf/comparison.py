@@ -81,7 +81,7 @@ __all__ = ["ComparisonPlant", "ComparisonBaseline", "PLANTS", "BASELINES", "regi
 #: (:func:`adaptive_hinf.chirp_disturbance`); every plant entry gives each.
 DISTURBANCES = ("periodic", "random", "chirp")
 #: How a plant's parameters vary in a run: the plant's own sinusoids, or a
-#: bounded non-periodic signal (:attr:`ComparisonPlant.random_variation`).
+#: bounded non-periodic signal (``random_variation`` of :class:`ComparisonPlant`).
 VARIATIONS = ("sinusoid", "random")
 _FACTORY = f"{__name__}:comparison_scenario"
 
@@ -95,7 +95,7 @@ class ComparisonPlant:
     Register it with :func:`register_plant`; each parameter is kept as the
     attribute of the same name.  The fields after ``initial_state`` are what
     the baselines need (a baseline is compared on every plant entry that has
-    the fields it requires, :attr:`ComparisonBaseline.requires`); None: the
+    the fields it requires, ``requires`` of :class:`ComparisonBaseline`); None: the
     plant has none.
 
     Parameters
@@ -234,7 +234,7 @@ class ComparisonBaseline:
         (:data:`TUNED_LIMITS`).
     uses_bounds : bool, optional
         The design rests on the plant's bounds, so the plant's
-        :attr:`ComparisonPlant.design_set` applies; default False.
+        ``design_set`` of :class:`ComparisonPlant` applies; default False.
     design_set : callable, optional
         ``design_set(scenario, plant, T, response) -> str``: why a run leaves
         the set the baseline's own design assumes ('' if not; ``response``
@@ -766,21 +766,21 @@ register_baseline(ComparisonBaseline(
 
 #: The gains :func:`tune` chose (``TUNING_GRID[k]``), the defaults of
 #: :func:`comparison_scenario`, by ``(plant, baseline)``: a view of the
-#: baselines' :attr:`ComparisonBaseline.tuned_gains`.  Both sliding modes sit
-#: at the grid's lower edge: in these models (no sampling, no unmodelled
+#: ``tuned_gains`` of the entries of :data:`BASELINES`.  Both sliding modes
+#: sit at the grid's lower edge: in these models (no sampling, no unmodelled
 #: dynamics) a thinner boundary layer lowers the late error about in
 #: proportion and costs no peak ``|u|``.
 TUNED_GAINS: Mapping[tuple[str, str], float] = _View(_tuned("tuned_gains"))
 #: The saturation :func:`tune` gave a baseline that no gain keeps within the
 #: budget (``u_max`` of :func:`comparison_scenario`), a view of the
-#: baselines' :attr:`ComparisonBaseline.tuned_limits`: the cart-pendulum's
+#: ``tuned_limits`` of the entries of :data:`BASELINES`: the cart-pendulum's
 #: sliding mode demands ``k(X(0))/b(X(0)) = 4.58 N`` at t = 0 whatever its
 #: boundary layer (below 0.65), against Theorem 1's peak of 3.7534 N; the
 #: limit is that budget rounded down.
 TUNED_LIMITS: Mapping[tuple[str, str], float] = _View(_tuned("tuned_limits"))
 #: The gains ``tune(plant, controller, actuator_lag=ACTUATOR_LAG)`` chose
-#: (``TUNING_GRID[k]``), a view of the baselines'
-#: :attr:`ComparisonBaseline.tuned_gains_lagged`: behind the actuator every
+#: (``TUNING_GRID[k]``), a view of the ``tuned_gains_lagged`` of the
+#: entries of :data:`BASELINES`: behind the actuator every
 #: baseline keeps within the budget unsaturated and no gain sits at the
 #: grid's edge.  With an ideal actuator the sliding modes' thinnest layer
 #: wins; behind this one it chatters, and a thinner layer needs more
@@ -897,7 +897,7 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
         Naming the argument: an unknown ``plant``, ``controller``,
         ``disturbance`` or ``variation``; ``omega`` or ``amplitude`` < 0, a
         cart amplitude >= 1 kg (an amplitude the plant's
-        :attr:`ComparisonPlant.check_amplitude` refuses), ``omega = 0`` with
+        ``check_amplitude`` of :class:`ComparisonPlant` refuses), ``omega = 0`` with
         ``variation='random'`` or that variation for a plant without one;
         ``pole_mass_scale``, ``u_max``, ``actuator_lag`` or a gain not > 0, or
         ``pole_mass_scale`` other than 1 for Genesio-Tesi; ``gain`` for a
@@ -1415,9 +1415,9 @@ def _comparison_design_set(kw: dict, T: float, response=None) -> str:
 
     Only the designs that rest on bounds have such a set: the theorems
     (frozen or not) and the baselines with ``uses_bounds`` take the plant's
-    own check (:attr:`ComparisonPlant.design_set`: the cart's ``m_p <= m_c
+    own check (``design_set`` of :class:`ComparisonPlant`: the cart's ``m_p <= m_c
     <= m_max`` of the bounds (27); Theorem 2's bounds hold for every theta);
-    a baseline adds its own (:attr:`ComparisonBaseline.design_set`: the
+    a baseline adds its own (``design_set`` of :class:`ComparisonBaseline`: the
     sliding modes' ``|d| <= D`` and ``||theta(t)|| <= alpha``).  The
     certainty-equivalence, feedback-linearising and linear H-infinity designs
     use no bounds."""

@@ -170,7 +170,7 @@ def _block(code: BlockCode, name: str, **kwargs) -> ct.NonlinearIOSystem:
 
 def multisine_frequencies(seed: int, corner_frequency: float, components: int,
                           max_frequency: float) -> tuple[np.ndarray, np.ndarray]:
-    """Frequencies and phases of the random multisine of :func:`random_disturbance`.
+    """Frequencies and phases of the random multisine of :func:`adaptive_hinf.random_disturbance`.
 
     The frequencies are drawn from the spectrum ``1/(1 + (w/wc)^2)`` of white
     noise through a first-order low-pass filter of corner ``wc``, truncated at
@@ -183,7 +183,7 @@ def multisine_frequencies(seed: int, corner_frequency: float, components: int,
     Parameters
     ----------
     seed : int
-        Seed of the draw, >= 0 (not checked here: see :func:`check_seed`).
+        Seed of the draw, >= 0 (not checked here: see :func:`adaptive_hinf.signals.check_seed`).
     corner_frequency : float
         The filter's corner ``wc`` (rad/s), > 0.
     components : int
@@ -200,8 +200,8 @@ def multisine_frequencies(seed: int, corner_frequency: float, components: int,
 
     See Also
     --------
-    random_disturbance : the disturbance made of these sinusoids.
-    check_seed : the check of a seed.
+    adaptive_hinf.random_disturbance : the disturbance made of these sinusoids.
+    adaptive_hinf.signals.check_seed : the check of a seed.
 
     Examples
     --------
@@ -237,8 +237,8 @@ def check_seed(seed: object) -> int:
 
     See Also
     --------
-    random_disturbance : takes such a seed.
-    multisine_frequencies : the draw it seeds.
+    adaptive_hinf.random_disturbance : takes such a seed.
+    adaptive_hinf.signals.multisine_frequencies : the draw it seeds.
 
     Examples
     --------
