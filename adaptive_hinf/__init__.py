@@ -8,11 +8,14 @@ H-infinity controller of Theorem 1, the adaptive controller of Theorem 2,
 their adaptation laws, gain design, and the paper's two examples.
 """
 
+# adaptive_hinf.comparison registers its scenario family with adaptive_hinf.sweep when
+# it is imported (here)
 from . import (
     assistant,
     baselines,
     bounds,
     certificates,
+    comparison,
     design,
     export,
     gallery,
@@ -103,8 +106,8 @@ __all__ = [
     "chaotic_gyro", "mass_spring_damper_bounds", "van_der_pol_bounds",
     "duffing_holmes_bounds", "magnetic_levitation_bounds", "flexible_joint_bounds",
     "chaotic_gyro_bounds",
-    # baselines and non-periodic disturbances
-    "baselines", "random_disturbance", "chirp_disturbance",
+    # baselines, their comparison and non-periodic disturbances
+    "baselines", "comparison", "random_disturbance", "chirp_disturbance",
     # one model, written once
     "PlantFamily", "Parameter", "TimeLaw", "sinusoid_law", "FAMILIES", "register_family",
     "state_symbols",
