@@ -2631,8 +2631,8 @@ def check(scenario: Scenario | ct.InterconnectedSystem,
     time-varying masses; the textbook's dissipation (``w = d``) fails, the
     one with the model mismatch in ``w`` holds:
 
-    >>> from adaptive_hinf import baselines
-    >>> s = baselines.comparison_scenario("cart_pendulum", "linear_hinf")
+    >>> from adaptive_hinf import comparison
+    >>> s = comparison.comparison_scenario("cart_pendulum", "linear_hinf")
     >>> report = ah.certificates.check(s, s.simulate(T=5.0))
     >>> report.baseline, report["dissipation"].holds, report["dissipation corrected"].holds
     ('linear_hinf', False, True)

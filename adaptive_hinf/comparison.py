@@ -56,13 +56,13 @@ from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
 from .models import TimeLaw
 from .paper import (
-    Scenario,
     cart_masses,
     cart_pendulum_scenario,
     genesio_tesi_scenario,
     theorem_theta,
 )
 from .plants import CART_PENDULUM, ControlAffinePlant, cart_pendulum, genesio_tesi
+from .scenario import Scenario
 from .signals import check_seed, chirp_disturbance, multisine_frequencies, random_disturbance
 from .sweep import DEFAULT_NPOINTS, METRICS, SweepResult, Uniform, grid, register_family
 
@@ -888,7 +888,7 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
 
     Returns
     -------
-    adaptive_hinf.paper.Scenario
+    adaptive_hinf.scenario.Scenario
         With ``recipe`` naming this function, for :mod:`adaptive_hinf.sweep`.
 
     Raises

@@ -738,7 +738,7 @@ def plot_grid_heatmap(result: SweepResult, metric: str, x: str, y: str, *,
     --------
     adaptive_hinf.sweep.grid : the sweep it draws.
     adaptive_hinf.plotting.plot_metric_histograms : the metrics' distributions.
-    adaptive_hinf.baselines.compare : a grid over controllers and conditions.
+    adaptive_hinf.comparison.compare : a grid over controllers and conditions.
 
     Examples
     --------

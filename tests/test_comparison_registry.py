@@ -24,13 +24,13 @@ C, K_SPRING, K3 = 2.0, 20.0, 5.0
 T = 3.0
 
 
-def msd_scenario(omega: float, amplitude: float, pole_mass_scale: float) -> ah.paper.Scenario:
+def msd_scenario(omega: float, amplitude: float, pole_mass_scale: float) -> ah.scenario.Scenario:
     """Theorem 1 of the gallery's task on a mass ``M0 + amplitude sin(omega t)``."""
     task = ah.gallery.mass_spring_damper_task(T=T)
     blocks = {**task.blocks,
               "plant": ah.mass_spring_damper(mass=ah.sinusoid_law(M0, amplitude, omega))}
     system = ah.closed_loop(**blocks)
-    return ah.paper.Scenario(name="msd", system=system,
+    return ah.scenario.Scenario(name="msd", system=system,
                              initial_state=ah.initial_state(system, {"plant": [0.05, 0.0]}),
                              T=task.T, error_components=task.error_components, blocks=blocks,
                              design=task.design)

@@ -268,7 +268,7 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
     --------
     adaptive_hinf.sweep.monte_carlo : runs with the uncertain quantities drawn.
     adaptive_hinf.plotting.plot_grid_heatmap : draws one metric over two names.
-    adaptive_hinf.baselines.compare : a grid over controllers and conditions.
+    adaptive_hinf.comparison.compare : a grid over controllers and conditions.
 
     Examples
     --------
