@@ -53,12 +53,12 @@ from ._naming import (
 )
 from .bounds import UncertaintyBounds
 from .design import (
-    _as_gain,
-    _square,
+    as_gain,
     check_symmetric_positive_definite,
     closed_loop_matrix,
     companion,
     solve_riccati_inequality,
+    square_matrix,
 )
 from .plants import ControlAffinePlant
 
@@ -145,7 +145,7 @@ class BaselineController(ct.NonlinearIOSystem):
 # --- the shared pieces of the templates ---------------------------------------------
 
 def _check_P(P, n: int) -> np.ndarray:
-    P = _square(P, n, "P")
+    P = square_matrix(P, n, "P")
     check_symmetric_positive_definite(P, "P")
     return P
 
@@ -527,7 +527,7 @@ def sliding_mode_controller(bounds: UncertaintyBounds, P: ArrayLike, *, alpha: f
     if not isinstance(bounds, UncertaintyBounds):
         raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
     check_name(name)
-    P = _square(P, None, "P")
+    P = square_matrix(P, None, "P")
     n = P.shape[0]
     P = _check_P(P, n)
     vals = {"alpha": check_positive(alpha, "alpha", allow_zero=True),
@@ -562,7 +562,7 @@ def _nominal(model, K):
         raise ValueError(f"model must be a ControlAffinePlant (the nominal plant, e.g. "
                          f"cart_pendulum(cart_mass=1.0, pole_mass=0.3)), got "
                          f"{type(model).__name__}")
-    K = _as_gain(K)
+    K = as_gain(K)
     n = K.shape[0]
     if model.order != n:
         raise ValueError(f"model has order {model.order} but K has {n} entries")
@@ -713,7 +713,7 @@ def linear_hinf_controller(model: ControlAffinePlant, K: ArrayLike, *, rho: floa
     rho = check_positive(rho, "rho")
     r = rho * rho if r is None else check_positive(r, "r")
     Qm = 2.0 * np.eye(n) if Q is None else check_symmetric_positive_definite(
-        _square(Q, n, "Q"), "Q")
+        square_matrix(Q, n, "Q"), "Q")
     A = closed_loop_matrix(K)
     _, B = companion(n)
     P = solve_riccati_inequality(A, B, Qm, rho, r)

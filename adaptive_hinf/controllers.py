@@ -56,14 +56,14 @@ from ._naming import (
 from ._naming import probe_states as _test_states
 from .bounds import UncertaintyBounds
 from .design import (
-    _as_gain,
-    _gain_and_P,
-    _riccati_admissible,
-    _square,
+    as_gain,
     check_symmetric_positive_definite,
     closed_loop_matrix,
     companion,
+    gain_and_P,
+    riccati_admissible,
     sliding_surface_roots,
+    square_matrix,
 )
 
 __all__ = ["TrackingController", "hinf_controller", "adaptive_controller", "TrackingLaw",
@@ -411,8 +411,8 @@ class TrackingController(ct.NonlinearIOSystem):
                  ) -> None:
         law = _law(theorem)
         name = check_name(name)
-        K = _as_gain(K)
-        P = _square(P, K.shape[0], "P")
+        K = as_gain(K)
+        P = square_matrix(P, K.shape[0], "P")
         n = K.shape[0]
         self.law = law
         self.kind = law.kind
@@ -715,7 +715,7 @@ def _prepare(bounds, K, P, smoothing, validate, name):
     check_name(name)
     if not isinstance(bounds, UncertaintyBounds):
         raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
-    K, P = _gain_and_P(K, P)
+    K, P = gain_and_P(K, P)
     n = K.shape[0]
     names = ("delta1", "sigma1", "delta2", "sigma2")
     vals = tuple(check_positive(v, nm, allow_zero=nm.startswith("sigma"))
@@ -732,10 +732,10 @@ def _prepare(bounds, K, P, smoothing, validate, name):
 
 
 def _check_6(P, A, K, r, rho, Q) -> None:
-    """Refuse a P for which (6) cannot hold (``design._riccati_admissible``),
+    """Refuse a P for which (6) cannot hold (``design.riccati_admissible``),
     with the quantity, the eigenvalue and the remedy."""
     _, B = companion(A.shape[0])
-    res = _riccati_admissible(P, A, B, r, rho=rho, Q=Q)
+    res = riccati_admissible(P, A, B, r, rho=rho, Q=Q)
     if res.holds:
         return
     remedy = ("; design P with ah.design.solve_riccati_inequality(A, B, Q, rho, r) "
@@ -880,7 +880,7 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
                            name)
     Qm = None
     if Q is not None:
-        Qm = check_symmetric_positive_definite(_square(Q, A.shape[0], "Q"), "Q")
+        Qm = check_symmetric_positive_definite(square_matrix(Q, A.shape[0], "Q"), "Q")
     if validate and check:
         _check_6(P, A, K, r, rho, Qm)
     ctrl = TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),

@@ -91,7 +91,8 @@ def companion(n: int) -> tuple[np.ndarray, np.ndarray]:
     return Lam, B
 
 
-def _as_gain(K, n: int | None = None) -> np.ndarray:
+def as_gain(K, n: int | None = None) -> np.ndarray:
+    """``K`` as a gain vector (of n entries when n is given), or a ValueError naming K."""
     K = as_real_array(K, "gain K")
     if K.ndim == 2 and 1 in K.shape:
         K = K.ravel()
@@ -137,7 +138,7 @@ def closed_loop_matrix(K: ArrayLike) -> np.ndarray:
     array([[ 0.,  1.],
            [-2., -2.]])
     """
-    K = _as_gain(K)
+    K = as_gain(K)
     Lam, B = companion(K.shape[0])
     return Lam - B @ K[None, :]
 
@@ -195,7 +196,8 @@ def hurwitz_gain(n: int, poles: ArrayLike) -> np.ndarray:
     return np.real_if_close(np.asarray(K)).astype(float).ravel()
 
 
-def _square(M, n: int | None, what: str) -> np.ndarray:
+def square_matrix(M, n: int | None, what: str) -> np.ndarray:
+    """``M`` as a square (n x n when n is given) real matrix, or a ValueError naming ``what``."""
     M = np.atleast_2d(as_real_array(M, what))
     if M.ndim != 2 or M.shape[0] != M.shape[1] or (n is not None and M.shape[0] != n):
         want = f"({n}, {n})" if n is not None else "square"
@@ -207,14 +209,14 @@ def _square(M, n: int | None, what: str) -> np.ndarray:
     return M
 
 
-def _gain_and_P(K, P, what: str = "P") -> tuple[np.ndarray, np.ndarray]:
+def gain_and_P(K, P, what: str = "P") -> tuple[np.ndarray, np.ndarray]:
     """K as a gain vector of n entries and P as an n x n matrix of the same
     order n, or ``ValueError`` blaming the quantity that is wrong: K's own
-    shape (:func:`_as_gain`), P's own shape (:func:`_square`), or, when each
+    shape (``as_gain``), P's own shape (``square_matrix``), or, when each
     is well formed but they disagree, both, saying that they must be for the
     same plant order."""
-    K = _as_gain(K)
-    M = _square(P, None, what)
+    K = as_gain(K)
+    M = square_matrix(P, None, what)
     n, m = K.shape[0], M.shape[0]
     if m != n:
         raise ValueError(
@@ -282,7 +284,7 @@ def check_symmetric_positive_definite(M: ArrayLike, what: str) -> np.ndarray:
     """
     if not isinstance(what, str):
         raise ValueError(f"what must be a string naming the matrix, got {what!r}")
-    M = _square(M, None, what)
+    M = square_matrix(M, None, what)
     scale = max(1.0, float(np.abs(M).max()))
     if not np.allclose(M, M.T, rtol=0.0, atol=1e-12 * scale):
         raise ValueError(f"{what} must be symmetric: max |{what} - {what}^T| = "
@@ -356,8 +358,8 @@ def solve_lyapunov(A: ArrayLike, W: ArrayLike) -> np.ndarray:
     >>> bool(np.allclose(A.T @ P + P @ A, -np.eye(3)))
     True
     """
-    A = _square(A, None, "A")
-    W = _square(W, A.shape[0], "W")
+    A = square_matrix(A, None, "A")
+    W = square_matrix(W, A.shape[0], "W")
     _require_hurwitz(A)
     check_symmetric_positive_definite(W, "W")
     P = np.asarray(ct.lyap(A.T, W))
@@ -489,10 +491,10 @@ def hinf_norm(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *,
     >>> round(w, 3), round(float(np.sqrt(np.sqrt(5) - 1)), 3)
     (1.112, 1.112)
     """
-    A = _square(A, None, "A")
+    A = square_matrix(A, None, "A")
     n = A.shape[0]
     B = _input_matrix(B, n)
-    Q = _square(Q, n, "Q")
+    Q = square_matrix(Q, n, "Q")
     _check_semidefinite(Q, "Q")
     _require_hurwitz(A)
     N, w = _hinf_norm(A, B, Q)
@@ -639,10 +641,10 @@ def solve_riccati_inequality(A: ArrayLike, B: ArrayLike, Q: ArrayLike, rho: floa
     ...
     ValueError: (6) has no solution for rho = 0.3, r = 1: ...
     """
-    A = _square(A, None, "A")
+    A = square_matrix(A, None, "A")
     n = A.shape[0]
     B = _input_matrix(B, n)
-    Q = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
+    Q = check_symmetric_positive_definite(square_matrix(Q, n, "Q"), "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
     _coefficient(rho, r)
@@ -865,11 +867,11 @@ def check_riccati_inequality(P: ArrayLike, A: ArrayLike, B: ArrayLike, Q: ArrayL
     ...     [[20, 2], [2, 6]], A, B, 2 * np.eye(2), rho=0.3, r=1.0).holds
     False
     """
-    A = _square(A, None, "A")
+    A = square_matrix(A, None, "A")
     n = A.shape[0]
-    P = _square(P, n, "P")
+    P = square_matrix(P, n, "P")
     B = _input_matrix(B, n)
-    Q = _square(Q, n, "Q")
+    Q = square_matrix(Q, n, "Q")
     rho = check_positive(rho, "rho")
     r = check_positive(r, "r")
     if tol is None:
@@ -888,7 +890,7 @@ def check_riccati_inequality(P: ArrayLike, A: ArrayLike, B: ArrayLike, Q: ArrayL
     return _judge(P, lhs, tol, "(6)", scale=float(scale))
 
 
-def _riccati_admissible(P: np.ndarray, A: np.ndarray, B: np.ndarray, r: float, *,
+def riccati_admissible(P: np.ndarray, A: np.ndarray, B: np.ndarray, r: float, *,
                         rho: float | None = None,
                         Q: np.ndarray | None = None) -> InequalityCheck:
     """Whether (6) can hold for this P and r, for some rho > 0 and Q > 0 not given.
@@ -977,8 +979,8 @@ def check_lyapunov_inequality(P: ArrayLike, A: ArrayLike) -> InequalityCheck:
     >>> check.holds, check.symmetric
     (False, False)
     """
-    A = _square(A, None, "A")
-    P = _square(P, A.shape[0], "P")
+    A = square_matrix(A, None, "A")
+    P = square_matrix(P, A.shape[0], "P")
     return _judge(P, A.T @ P + P @ A, None, "A^T P + P A < 0")
 
 
@@ -996,10 +998,10 @@ def _import_lmi():
 def _design_inputs(A: ArrayLike, B: ArrayLike, Q: ArrayLike, rho: float | None = None,
                    r: float | None = None
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float | None, float | None]:
-    A = _square(A, None, "A")
+    A = square_matrix(A, None, "A")
     n = A.shape[0]
     B = _input_matrix(B, n)
-    Qp = check_symmetric_positive_definite(_square(Q, n, "Q"), "Q")
+    Qp = check_symmetric_positive_definite(square_matrix(Q, n, "Q"), "Q")
     Qs = 0.5 * (Qp + Qp.T)
     if rho is not None:
         rho = check_positive(rho, "rho")
@@ -1242,7 +1244,7 @@ def sliding_surface_roots(P: ArrayLike) -> np.ndarray:
     >>> ah.design.sliding_surface_roots(np.array([[20.0, 2.0], [2.0, 6.0]]))   # 2 e + 6 e'
     array([-0.33333333])
     """
-    P = _square(P, None, "P")
+    P = square_matrix(P, None, "P")
     n = P.shape[0]
     if n < 2:
         raise ValueError("P must be at least 2 x 2: for n = 1 the surface s = p e has no "

@@ -192,9 +192,9 @@ def test_K_and_P_of_different_orders_blame_both(fn):
 
 def test_design_helpers_keep_their_messages_for_other_callers():
     with pytest.raises(ValueError, match=r"P must be \(3, 3\)"):
-        design._square(CART_P, 3, "P")
+        design.square_matrix(CART_P, 3, "P")
     with pytest.raises(ValueError, match=r"gain K must have shape \(3,\)"):
-        design._as_gain(K2, 3)
+        design.as_gain(K2, 3)
 
 
 # --- the bounds, called at a test state ------------------------------------------------
