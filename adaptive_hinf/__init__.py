@@ -13,6 +13,7 @@ their adaptation laws, gain design, and the paper's two examples.
 from . import (
     baselines,
     certificates,
+    config,
     design,
     export,
     gallery,
@@ -100,7 +101,8 @@ def _find_version() -> str:
 __version__ = _find_version()
 
 __all__ = [
-    "__version__", "citation", "certificates", "design", "paper", "plotting", "sweep", "export",
+    "__version__", "citation", "certificates", "config", "design", "paper", "plotting", "sweep",
+    "export",
     "assistant", "interactive",
     "SimulationError", "DesignHintWarning", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",

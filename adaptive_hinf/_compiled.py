@@ -43,9 +43,10 @@ module imports the names templates may use from
 :mod:`math`, the constants of ``MATH_CONSTANTS``, ``np``, ``_array`` as
 ``np.array``).
 
-``k`` holds the evaluation count, the budget and the error record: ``k[2]``
-the error code (1: a block's own stop; 2: the budget is used up; 3: a
-non-finite derivative), ``k[3]`` its time and ``k[4:4 + nx]`` its state.  On
+``k`` holds the evaluation count, the budget and the error record in its
+header (the indices of :mod:`adaptive_hinf._errors`: ``k[K_ERROR]`` the error
+code, 1: a block's own stop; 2: the budget is used up; 3: a non-finite
+derivative; ``k[K_TIME]`` its time and ``k[K_HEADER:K_HEADER + nx]`` its state).  On
 an error the compiled rhs returns NaN (at once on every later call), LSODA
 gives up, and :meth:`CompiledLoop.raise_error` evaluates the Python fused rhs
 at the recorded (t, x) to raise the very message the Python path raises.
@@ -108,13 +109,12 @@ from typing import Any
 import numpy as np
 
 from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction, _indent
-from ._errors import budget_error
+from ._errors import K_BUDGET, K_COUNT, K_ERROR, K_HEADER, K_TIME, budget_error
 from ._fused import FusedParts, _inlined, block_code, python_constant
 from ._naming import SimulationError
 
 __all__ = ["CompiledLoop", "compile_loop", "cache_dir", "jit_function", "numba_available"]
 
-_HEADER = 4          # k[0] count, k[1] budget, k[2] error code, k[3] error time
 
 
 def numba_available() -> bool:
@@ -184,7 +184,7 @@ class CompiledLoop:
                 return None
             values.extend(arr.tolist())
         return dataclasses.replace(
-            self, constants=np.concatenate([np.zeros(_HEADER + self.nx), np.array(values)]),
+            self, constants=np.concatenate([np.zeros(K_HEADER + self.nx), np.array(values)]),
             compile_time_s=0.0)
 
     def prepare_integrator(self) -> float:
@@ -239,19 +239,19 @@ class CompiledLoop:
 
     def fresh_constants(self, budget: float) -> np.ndarray:
         k = self.constants.copy()
-        k[1] = budget
+        k[K_BUDGET] = budget
         return k
 
     def raise_error(self, k: np.ndarray, system, fused) -> None:
         """Raise the Python path's error for the record in ``k`` (no-op without one)."""
-        code = int(k[2])
+        code = int(k[K_ERROR])
         if code == 0:
             return
-        t, x = float(k[3]), k[_HEADER:_HEADER + self.nx].copy()
+        t, x = float(k[K_TIME]), k[K_HEADER:K_HEADER + self.nx].copy()
         if code == 2:
-            raise budget_error(system, int(k[1]), t, x)
+            raise budget_error(system, int(k[K_BUDGET]), t, x)
         counter = fused.counter
-        counter[0], counter[3] = 0, math.inf
+        counter.count, counter.budget = 0, math.inf
         fused.rhs(t, x)                   # raises the same error as the Python path
         fused.outputs(t, x)
         raise SimulationError(f"the compiled right-hand side stopped at t = {t:.6g} s "
@@ -537,7 +537,7 @@ class _Writer:
         return text
 
     def _read(self, block, tok, name, value) -> str:
-        start = _HEADER + self.parts.nx + len(self.values)
+        start = K_HEADER + self.parts.nx + len(self.values)
         if isinstance(value, (int, float, np.integer, np.floating, np.bool_)):
             self.values.append(float(value))
             return f"k[{start}]"
@@ -741,28 +741,28 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
         "from numba import njit\n\n"
         f"@njit(cache={cache})\n"
         "def _stop(code, t, x, k):\n"
-        "    if k[2] == 0.0:\n"
-        "        k[2] = code\n"
-        "        k[3] = t\n"
+        f"    if k[{K_ERROR}] == 0.0:\n"
+        f"        k[{K_ERROR}] = code\n"
+        f"        k[{K_TIME}] = t\n"
         f"        for _j in range({nx}):\n"
-        f"            k[{_HEADER} + _j] = x[_j]\n"
+        f"            k[{K_HEADER} + _j] = x[_j]\n"
         f"    return np.full({nx}, np.nan)\n\n"
         f"@njit(cache={cache})\n"
         "def rhs(t, x, k):\n"
-        "    if k[2] != 0.0:\n"
+        f"    if k[{K_ERROR}] != 0.0:\n"
         f"        return np.full({nx}, np.nan)\n"
-        "    k[0] += 1.0\n"
-        "    if k[0] > k[1]:\n"
+        f"    k[{K_COUNT}] += 1.0\n"
+        f"    if k[{K_COUNT}] > k[{K_BUDGET}]:\n"
         "        return _stop(2, t, x, k)\n"
         f"{body_rhs}\n"
         # called through a function pointer, which no exception can cross:
         # a division by zero gives inf or NaN, which the check below stops on
         f"@njit(cache={cache}, error_model='numpy')\n"
         "def deriv(t, x, k, _dx):\n"
-        "    if k[2] != 0.0:\n"
+        f"    if k[{K_ERROR}] != 0.0:\n"
         "        return\n"
-        "    k[0] += 1.0\n"
-        "    if k[0] > k[1]:\n"
+        f"    k[{K_COUNT}] += 1.0\n"
+        f"    if k[{K_COUNT}] > k[{K_BUDGET}]:\n"
         "        _stop(2, t, x, k)\n"
         "        return\n"
         f"{body_deriv}\n"
@@ -786,7 +786,7 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
     if getattr(module, "_failure", None):
         return None, module._failure
     loop = CompiledLoop(module.rhs, module.outputs_all,
-                        np.concatenate([np.zeros(_HEADER + nx), np.array(writer.values)]),
+                        np.concatenate([np.zeros(K_HEADER + nx), np.array(writer.values)]),
                         nx, Path(module.__file__), cache, module=module,
                         plan=tuple(writer.plan))
     if not getattr(module, "_warmed", False):

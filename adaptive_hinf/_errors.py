@@ -4,6 +4,12 @@
 evaluation) and the fused right-hand side (``adaptive_hinf._fused``, Python or
 compiled) raise these, so that a stop says the same thing whichever path ran:
 the time, the state, the cause when a block can tell, and the remedy.
+
+The record each path keeps of where it is, for those messages, is written
+here too: :class:`EvaluationCounter` for a Python right-hand side, and the
+header of the constant array ``k`` of a compiled one (``k[K_COUNT]`` the
+evaluations, ``k[K_BUDGET]`` their budget, ``k[K_ERROR]`` the code of a stop,
+``k[K_TIME]`` its time and ``k[K_HEADER:K_HEADER + nx]`` its state).
 """
 
 from __future__ import annotations
@@ -13,7 +19,43 @@ from collections.abc import Sequence
 from ._naming import SimulationError
 
 __all__ = ["describe", "causes", "budget_error", "nonfinite_error", "solver_stop_error",
-           "size_error"]
+           "size_error", "EvaluationCounter", "K_COUNT", "K_BUDGET", "K_ERROR", "K_TIME",
+           "K_HEADER"]
+
+#: Index in a compiled loop's constants ``k`` of the number of right-hand-side evaluations.
+K_COUNT = 0
+#: Index of the budget of evaluations.
+K_BUDGET = 1
+#: Index of the code of a stop (0: none; 1: a block's own stop; 2: the budget
+#: is used up; 3: a non-finite derivative).
+K_ERROR = 2
+#: Index of the time of the stop.
+K_TIME = 3
+#: Size of the header: the state of the stop follows it (``nx`` values), then
+#: the blocks' constants.
+K_HEADER = 4
+
+
+class EvaluationCounter:
+    """The record a Python right-hand side keeps as it is called.
+
+    ``count`` calls so far, the ``t`` and ``x`` of the last one (where a
+    solver that stops stopped), and the ``budget`` of calls past which the
+    right-hand side raises :class:`~adaptive_hinf.SimulationError`.  Slots, so
+    that the right-hand side's reads and writes cost what a list's do.
+    """
+
+    __slots__ = ("count", "t", "x", "budget")
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.t = None
+        self.x = None
+        self.budget = float("inf")
+
+    def start(self, t, x, budget) -> None:
+        """A fresh run from (t, x) with ``budget`` calls (the count is kept)."""
+        self.t, self.x, self.budget = t, x, budget
 
 
 def describe(labels: Sequence[str], values) -> str:

@@ -99,7 +99,7 @@ import control as ct
 import numpy as np
 
 from ._codegen import MATH, BlockCode, ScalarFunction, _indent, inline_calls, rename
-from ._errors import budget_error, nonfinite_error, size_error
+from ._errors import EvaluationCounter, budget_error, nonfinite_error, size_error
 
 __all__ = ["FusedSystem", "FusedParts", "FusedBlock", "FusedCode", "ConstantNamer",
            "StopWriter", "fuse", "block_code", "python_constant", "python_stop"]
@@ -237,9 +237,10 @@ class FusedSystem:
         next state.
     outputs : callable
         ``outputs(t, x) -> y``, the system's outputs.
-    counter : list
-        ``[number of rhs calls, last t, last x, budget]``: past the budget of
-        calls the right-hand side raises :class:`SimulationError`.
+    counter : EvaluationCounter
+        The number of rhs calls, the last t and x, and the budget of calls
+        (:class:`adaptive_hinf._errors.EvaluationCounter`): past the budget
+        the right-hand side raises :class:`SimulationError`.
     source : str
         The generated code, for inspection.
     outputs_all : callable or None
@@ -253,7 +254,7 @@ class FusedSystem:
 
     rhs: Callable
     outputs: Callable
-    counter: list
+    counter: EvaluationCounter
     source: str
     outputs_all: Callable | None = None
     parts: FusedParts | None = None
@@ -620,11 +621,11 @@ def fuse(system, params: dict | None = None, *, inputs: bool = False, inline: bo
     args = "t, x, u" if nin else "t, x"
     src = (
         f"def _rhs({args}):\n"
-        "    _counter[0] += 1\n"
-        "    if _counter[0] > _counter[3]:\n"
+        "    _counter.count += 1\n"
+        "    if _counter.count > _counter.budget:\n"
         "        _over_budget(t, x)\n"
-        "    _counter[1] = t\n"
-        "    _counter[2] = x\n"
+        "    _counter.t = t\n"
+        "    _counter.x = x\n"
         f"{head}{body(out_lines)}\n"
         + body(check_lines).replace("FALLBACK", f"_fb_rhs(t, x, {'u' if nin else '_empty'})")
         + f"\n{body(upd_lines)}\n"
@@ -650,7 +651,7 @@ def fuse(system, params: dict | None = None, *, inputs: bool = False, inline: bo
                 "    for t, x in zip(_ts.tolist(), _xt):\n"
                 f"{_indent(per_sample, 8)}\n"
                 "    return _array(_res).T.copy()\n")
-    counter = [0, None, None, float("inf")]
+    counter = EvaluationCounter()
     ns["_counter"] = counter
     ns["_over_budget"] = _over_budget_factory(system, counter)
     ns["_nonfinite"] = _nonfinite_factory(system.state_labels)
@@ -705,7 +706,7 @@ def _inlined(code: BlockCode, params: dict) -> BlockCode:
 
 def _over_budget_factory(system, counter):
     def _over_budget(t, x):
-        raise budget_error(system, counter[3], t, x)
+        raise budget_error(system, counter.budget, t, x)
 
     return _over_budget
 

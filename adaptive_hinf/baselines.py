@@ -56,6 +56,7 @@ from ._naming import (
     state_names,
 )
 from .bounds import UncertaintyBounds
+from .config import get_default
 from .design import (
     _as_gain,
     _square,
@@ -1547,19 +1548,19 @@ def _comparison_design_set(kw: dict, T: float, response=None) -> str:
     certainty-equivalence, feedback-linearising and linear H-infinity designs
     use no bounds."""
     from .plants import CART_PENDULUM
-    from .sweep import DEFAULT_NPOINTS
 
     ctrl, cart = kw["controller"], kw["plant"] == "cart_pendulum"
     smc = ctrl == "sliding_mode"
     if not (smc or (cart and ctrl.startswith("theorem"))):
         return ""
-    t = np.linspace(0.0, T, DEFAULT_NPOINTS)
+    t = np.linspace(0.0, T, get_default("simulate.npoints"))
     why = []
     if cart:       # the cart family's own check, on the run's laws
         mc, mp = _cart_mass_laws(kw["variation"], kw["seed"], kw["omega"], kw["amplitude"],
                                  kw["pole_mass_scale"])
         masses = CART_PENDULUM.check_design_set({"cart_mass": mc, "pole_mass": mp}, T,
-                                                m_max=_CART_M_MAX, samples=DEFAULT_NPOINTS)
+                                                m_max=_CART_M_MAX,
+                                                samples=get_default("simulate.npoints"))
         if masses:
             why.append(masses)
     if not smc:

@@ -30,6 +30,7 @@ from .adaptation import adaptation_law
 from .bounds import cart_pendulum_bounds, genesio_tesi_bounds
 from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
+from .config import get_default
 from .controllers import (
     DEFAULT_SMOOTHING_FLOOR,
     TrackingController,
@@ -55,7 +56,7 @@ from .plants import (
 )
 from .references import genesio_tesi_drive, sinusoid_reference
 from .signals import sinusoid_disturbance
-from .simulate import DEFAULT_NPOINTS, simulate, tracking_metrics
+from .simulate import simulate, tracking_metrics
 
 __all__ = ["Scenario", "cart_pendulum_scenario", "genesio_tesi_scenario",
            "SCENARIOS", "scenario", "theorem_theta", "cart_masses", "CART_P",
@@ -340,7 +341,7 @@ class Scenario:
             x0[:n] = X0
         if self.params:
             solver_options = {"params": dict(self.params), **solver_options}
-        return simulate(self.system, np.linspace(0.0, T, DEFAULT_NPOINTS), x0,
+        return simulate(self.system, np.linspace(0.0, T, get_default("simulate.npoints")), x0,
                         **solver_options)
 
     def metrics(self, response: ct.TimeResponseData) -> dict:

@@ -1,11 +1,22 @@
-"""Simulation of the toolbox's closed loops, and tracking metrics."""
+"""Simulation of the toolbox's closed loops, and tracking metrics.
+
+:func:`simulate` is written in steps: :func:`_check_arguments` checks what it
+is given (the defaults of :data:`adaptive_hinf.config.defaults` filled in)
+into a :class:`_Arguments`, :func:`_choose_integrator` picks the integration
+loop (compiling the loop for ``'numba'`` and ``'compiled'``), and one runner
+per loop integrates: :func:`_run_odeint` (``'odeint'``, and ``'numba'`` on the
+compiled right-hand side), :func:`_run_solve_ivp` and :func:`_run_compiled`.
+An ``odeint`` run that stops raises :class:`_OdeintStopped`, and
+:func:`simulate` runs it again on ``solve_ivp`` (:func:`_retry_with_solve_ivp`).
+"""
 
 from __future__ import annotations
 
 import time as _time
 import warnings
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import control as ct
@@ -13,50 +24,26 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import ODEintWarning, odeint, solve_ivp
 
-from ._errors import budget_error, nonfinite_error, solver_stop_error
+from ._errors import (
+    K_COUNT,
+    K_ERROR,
+    EvaluationCounter,
+    budget_error,
+    nonfinite_error,
+    solver_stop_error,
+)
 from ._fused import fuse
 from ._naming import as_real_array, check_params, check_positive
+from .config import INTEGRATORS, get_default
 
-__all__ = ["simulate", "tracking_error", "tracking_metrics", "DEFAULT_METHOD",
-           "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_NPOINTS", "DEFAULT_MAX_EVALUATIONS",
-           "DEFAULT_INTEGRATOR", "ODEINT_RTOL", "ODEINT_ATOL", "COMPILED_RTOL",
-           "COMPILED_ATOL", "INTEGRATORS"]
-
-#: Default integration method of :func:`~adaptive_hinf.simulate` (chosen by measurement).
-DEFAULT_METHOD = "LSODA"
-#: Default relative tolerance of :func:`~adaptive_hinf.simulate` with ``solve_ivp``.
-DEFAULT_RTOL = 1e-6
-#: Default absolute tolerance of :func:`~adaptive_hinf.simulate` with ``solve_ivp``.
-DEFAULT_ATOL = 1e-9
-#: Default relative tolerance of the ``odeint`` integrator: tighter than
-#: ``DEFAULT_RTOL``, so that its largest state error against a Radau reference
-#: (rtol 1e-10) is no larger than ``solve_ivp``'s at the defaults on any paper
-#: scenario (``python benchmarks/bench_simulate.py --accuracy``).
-ODEINT_RTOL = 2e-7
-#: Default absolute tolerance of the ``odeint`` integrator.
-ODEINT_ATOL = 1e-9
-#: Default relative tolerance of the ``compiled`` integrator (the compiled
-#: BDF): its largest state error against a Radau reference (rtol 1e-10) is no
-#: larger than the ``odeint`` path's at its defaults on any paper scenario or
-#: gallery task (``python benchmarks/bench_compiled.py``: 2.7 to 24 times below).
-COMPILED_RTOL = 1e-8
-#: Default absolute tolerance of the ``compiled`` integrator.
-COMPILED_ATOL = 1e-9
-#: Integrators of :func:`~adaptive_hinf.simulate`.
-INTEGRATORS = ("auto", "odeint", "solve_ivp", "numba", "compiled")
-#: Default integrator of :func:`~adaptive_hinf.simulate`.
-DEFAULT_INTEGRATOR = "auto"
-#: Number of uniform samples on [0, T] when :func:`~adaptive_hinf.simulate` is given a horizon T.
-DEFAULT_NPOINTS = 2001
-#: Default budget of right-hand-side evaluations of :func:`~adaptive_hinf.simulate`.
-DEFAULT_MAX_EVALUATIONS = 2_000_000
+__all__ = ["simulate", "tracking_error", "tracking_metrics"]
 
 
 def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: ArrayLike, *,
-             params: dict | None = None, method: str = DEFAULT_METHOD,
+             params: dict | None = None, method: str | None = None,
              rtol: float | str = "auto", atol: float | str = "auto",
-             integrator: str = DEFAULT_INTEGRATOR, fast: bool = True,
-             max_evaluations: int = DEFAULT_MAX_EVALUATIONS,
+             integrator: str | None = None, fast: bool = True,
+             max_evaluations: int | None = None,
              **solve_ivp_options: Any) -> ct.TimeResponseData:
     """Simulate a closed loop with no external inputs.
 
@@ -67,8 +54,9 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
 
     * ``integrator='odeint'`` (the default through ``'auto'``): scipy's
       :func:`scipy.integrate.odeint`, the same LSODA with its stepping loop in
-      Fortran, at the tighter default tolerances :data:`~adaptive_hinf.simulate.ODEINT_RTOL`,
-      :data:`~adaptive_hinf.simulate.ODEINT_ATOL`; two to three times faster
+      Fortran, at its own, tighter default tolerances
+      (``config.defaults['simulate.odeint_rtol']`` and ``['simulate.odeint_atol']``,
+      see :data:`adaptive_hinf.config.defaults`); two to three times faster
       (``benchmarks/bench_simulate.py``) and as accurate as ``solve_ivp``;
     * ``integrator='solve_ivp'``: :func:`scipy.integrate.solve_ivp`, which
       gives the same experiment as ``control.input_output_response(system,
@@ -96,9 +84,9 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
       compiled, no Python between two steps: the same compiled right-hand
       side stepped by a variable-order BDF written in numba (the method of
       scipy's ``BDF`` and MATLAB's ``ode15s``, the private module ``adaptive_hinf._stiff``),
-      the samples from its interpolating polynomial, at the tolerances
-      :data:`~adaptive_hinf.simulate.COMPILED_RTOL` (1e-8) and
-      :data:`~adaptive_hinf.simulate.COMPILED_ATOL`, where its largest state
+      the samples from its interpolating polynomial, at its own default
+      tolerances (``config.defaults['simulate.compiled_rtol']`` and
+      ``['simulate.compiled_atol']``), where its largest state
       error against Radau (rtol 1e-10) is no larger than ``odeint``'s at its
       defaults on every paper scenario and gallery task; several times
       faster than ``'numba'`` (``python benchmarks/bench_compiled.py``; a run
@@ -123,50 +111,46 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     stepped with the fused update, or by :func:`control.input_output_response`.
     The response plots with ``resp.plot()`` as python-control's do.
 
+    The defaults of ``method``, ``rtol``, ``atol``, ``integrator``,
+    ``max_evaluations`` and of the samples of a horizon are read from
+    :data:`adaptive_hinf.config.defaults` at each call (the keys
+    ``'simulate.*'``, whose values and meanings are listed there).
+
     Parameters
     ----------
     system : control.NonlinearIOSystem
         A system with no inputs, e.g. from :func:`closed_loop`.
     timepts : float or array_like
-        Either the horizon T (then 2001 uniform samples on [0, T], or every
-        sample time for a discrete-time system) or the increasing sample times.
+        Either the horizon T (then ``config.defaults['simulate.npoints']``
+        uniform samples on [0, T], or every sample time for a discrete-time
+        system) or the increasing sample times.
     initial_state : array_like
         Full state at ``timepts[0]`` (see :func:`initial_state`).
     params : dict, optional
         Parameter values to override (keys ``'<block>.<parameter>'``).
     method : str, optional
-        :func:`scipy.integrate.solve_ivp` method.  The default ``'LSODA'`` was
-        chosen by measurement (``python benchmarks/solvers.py``, rtol 1e-6,
-        atol 1e-9, every paper scenario): the smoothing terms
-        ``delta_i e^{-sigma_i t}`` shrink and the loop stiffens, so the
-        explicit methods need far more evaluations: on the cart-pendulum
-        (20 s) RK45, python-control's default, needed 90k-153k, DOP853
-        110k-164k and RK23 63k-98k against 3.5k-5.2k for LSODA, and on
-        Genesio-Tesi (60 s) all three had not finished after 10^6 against
-        11.9k-14.6k for LSODA.  BDF needed about as many evaluations as LSODA
-        but took 2-4 times as long, Radau twice as many.  Against a Radau
-        reference at rtol 1e-10, LSODA's largest state error was 2e-6 to
-        1.4e-5 on the cart-pendulum and 8e-4 to 1.4e-3 on Genesio-Tesi.
+        :func:`scipy.integrate.solve_ivp` method (default:
+        ``config.defaults['simulate.method']``, chosen by measurement).
         ``odeint`` is LSODA only.
     rtol, atol : float or 'auto', optional
-        Tolerances; ``'auto'`` (the default) gives 1e-6 and 1e-9 with
-        ``solve_ivp`` (:data:`~adaptive_hinf.simulate.DEFAULT_RTOL`,
-        :data:`~adaptive_hinf.simulate.DEFAULT_ATOL`), 2e-7 and 1e-9 with
-        ``odeint`` and ``numba`` (:data:`~adaptive_hinf.simulate.ODEINT_RTOL`,
-        :data:`~adaptive_hinf.simulate.ODEINT_ATOL`), 1e-8 and 1e-9 with
-        ``compiled`` (:data:`~adaptive_hinf.simulate.COMPILED_RTOL`,
-        :data:`~adaptive_hinf.simulate.COMPILED_ATOL`).
+        Tolerances; ``'auto'`` (the default) gives the integrator's defaults:
+        ``config.defaults['simulate.rtol']`` and ``['simulate.atol']`` with
+        ``solve_ivp``, ``['simulate.odeint_rtol']`` and
+        ``['simulate.odeint_atol']`` with ``odeint`` and ``numba``,
+        ``['simulate.compiled_rtol']`` and ``['simulate.compiled_atol']`` with
+        ``compiled``.
     integrator : {'auto', 'odeint', 'solve_ivp', 'numba', 'compiled'}, optional
-        The integration loop (see above).
+        The integration loop (see above; default:
+        ``config.defaults['simulate.integrator']``, ``'auto'``).
     fast : bool, optional
         Use the fused right-hand side when possible (default); ``False``
         always uses python-control's evaluation.
     max_evaluations : int, optional
-        Budget of right-hand-side evaluations (default 2,000,000, about half a
-        minute): a solver grinding through a nearly discontinuous law is
-        stopped with a :class:`SimulationError` naming the time, the cause and
-        the remedy instead of running for hours.  The paper's scenarios need
-        at most 0.8 million for 1000 s.
+        Budget of right-hand-side evaluations (default:
+        ``config.defaults['simulate.max_evaluations']``): a solver grinding
+        through a nearly discontinuous law is stopped with a
+        :class:`SimulationError` naming the time, the cause and the remedy
+        instead of running for hours.
     **solve_ivp_options
         Passed to :func:`scipy.integrate.solve_ivp` (e.g. ``max_step``); they
         select ``solve_ivp`` under ``'auto'``.
@@ -201,7 +185,9 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         strictly increasing times (for a discrete-time system: not spaced by
         its ``dt``); ``initial_state`` has the wrong size or is not finite;
         ``rtol``, ``atol`` are not positive; ``max_evaluations`` is not an
-        integer >= 1; or ``params`` names a parameter the system does not have.
+        integer >= 1; ``params`` names a parameter the system does not have;
+        or a default this call uses is not valid (the message names its key
+        in :data:`adaptive_hinf.config.defaults`).
 
     Warns
     -----
@@ -216,6 +202,7 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     adaptive_hinf.initial_state : the full initial state from the blocks' own.
     adaptive_hinf.tracking_metrics : summary numbers of the response.
     adaptive_hinf.paper.Scenario.simulate : the same for a configured scenario.
+    adaptive_hinf.config.defaults : the default settings this function reads.
 
     Examples
     --------
@@ -228,12 +215,61 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
     >>> float(abs(exact.states - resp.states).max()) < 1e-5
     True
     """
+    args = _check_arguments(system, timepts, initial_state, params, method, rtol, atol,
+                            integrator, fast, max_evaluations, solve_ivp_options)
+    if not args.system.isctime():
+        return _discrete(args.system, args.times, args.x0, args.params)
+    integrator, loop, fused, compile_time, note = _choose_integrator(args)
+    rtol, atol = _tolerances(args, integrator)
+    try:
+        if integrator == "compiled":
+            return _run_compiled(args, loop, fused, compile_time, rtol, atol)
+        if integrator == "numba":
+            return _run_odeint(args, _compiled_path(args, loop, fused), rtol, atol,
+                               "numba", compile_time, note)
+        path = _python_path(args)
+        if integrator == "odeint":
+            return _run_odeint(args, path, rtol, atol, "odeint", compile_time, note)
+        return _run_solve_ivp(args, path, rtol, atol, compile_time, note)
+    except _OdeintStopped as stop:
+        message = stop.message
+    # solve_ivp's stop names the state (odeint does not give it)
+    return _retry_with_solve_ivp(message, args)
+
+
+@dataclass(frozen=True)
+class _Arguments:
+    """The checked arguments of :func:`simulate`, defaults filled in."""
+
+    system: ct.NonlinearIOSystem
+    #: the sample times (a horizon turned into them)
+    times: np.ndarray
+    x0: np.ndarray
+    params: dict
+    method: str
+    #: the tolerances as given: a float, or 'auto' for the integrator's default
+    rtol: float | str
+    atol: float | str
+    #: the integrator asked for, 'auto' resolved
+    integrator: str
+    fast: bool
+    max_evaluations: int
+    solve_ivp_options: dict
+
+
+def _check_arguments(system, timepts, initial_state, params, method, rtol, atol, integrator,
+                     fast, max_evaluations, solve_ivp_options) -> _Arguments:
+    """The arguments of :func:`simulate` checked, with the defaults it reads."""
     if not isinstance(system, ct.NonlinearIOSystem):
         raise ValueError(f"system must be a control.NonlinearIOSystem (e.g. from "
                          f"closed_loop), got {type(system).__name__}")
     if system.ninputs:
         raise ValueError(f"{system.name} has {system.ninputs} inputs; simulate runs "
                          "closed loops without external inputs")
+    if method is None:
+        method = get_default("simulate.method")
+    if integrator is None:
+        integrator = get_default("simulate.integrator")
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
     if integrator in ("odeint", "numba", "compiled") \
@@ -246,10 +282,11 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         integrator = "odeint" if method == "LSODA" and not solve_ivp_options else "solve_ivp"
     times = np.atleast_1d(as_real_array(timepts, "timepts"))
     initial_state = as_real_array(initial_state, "initial_state")
+    if max_evaluations is None:
+        max_evaluations = get_default("simulate.max_evaluations")
     if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, (int, np.integer)) \
             or max_evaluations < 1:
         raise ValueError(f"max_evaluations must be an integer >= 1, got {max_evaluations!r}")
-    rtol_given, atol_given = rtol, atol
     for value, what in ((rtol, "rtol"), (atol, "atol")):
         if not (isinstance(value, str) and value == "auto"):
             check_positive(value, what)
@@ -261,98 +298,159 @@ def simulate(system: ct.NonlinearIOSystem, timepts: ArrayLike, initial_state: Ar
         if system.isdtime(strict=True):
             times = system.dt * np.arange(round(T / system.dt) + 1)
         else:
-            times = np.linspace(0.0, T, DEFAULT_NPOINTS)
+            times = np.linspace(0.0, T, get_default("simulate.npoints"))
     if times.ndim != 1 or times.size < 2 or np.any(np.diff(times) <= 0) \
             or not np.all(np.isfinite(times)):
         raise ValueError("timepts must be finite and strictly increasing")
     x0 = np.asarray(initial_state, dtype=float).reshape(-1)
-    if x0.shape != (system.nstates,):
+    if x0.size != system.nstates:
         raise ValueError(f"initial_state must have {system.nstates} values "
                          f"({system.state_labels}), got {x0.size}")
     if not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be finite, got {x0}")
+    return _Arguments(system, times, x0, params, method, rtol, atol, integrator, fast,
+                      max_evaluations, dict(solve_ivp_options))
 
-    if not system.isctime():
-        return _discrete(system, times, x0, params)
-    compiled, fused, compile_time, note = None, None, 0.0, None
-    if integrator in ("numba", "compiled"):
-        compiled, fused, compile_time, note = compiled_loop(system, params, fast)
-        if compiled is None:
-            warnings.warn(f"simulate: right-hand side not compiled ({note}); odeint on "
-                          "the Python one", stacklevel=2)
-            integrator = "odeint"
-    defaults = {"compiled": (COMPILED_RTOL, COMPILED_ATOL), "solve_ivp": (DEFAULT_RTOL,
-                DEFAULT_ATOL)}.get(integrator, (ODEINT_RTOL, ODEINT_ATOL))
-    rtol = defaults[0] if isinstance(rtol, str) else float(rtol)
-    atol = defaults[1] if isinstance(atol, str) else float(atol)
-    retry = dict(params=params, method=method, rtol=rtol_given, atol=atol_given, fast=fast,
-                 max_evaluations=max_evaluations)
-    if compiled is not None:
-        k = compiled.fresh_constants(max_evaluations)
-        if integrator == "compiled":
-            compile_time += compiled.prepare_integrator()
-            start = _time.perf_counter()
-            xs, info, y_end = compiled.integrate(times, x0, k, rtol, atol)
-            wall = _time.perf_counter() - start
-            return compiled_response(system, params, compiled, fused, times, xs, k, info,
-                                     y_end, wall, compile_time)
-        else:
-            start = _time.perf_counter()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ODEintWarning)
-                xs, info = odeint(compiled.rhs, x0, times, args=(k,), tfirst=True,
-                                  rtol=rtol, atol=atol, full_output=True, mxstep=_MXSTEP)
-        wall = _time.perf_counter() - start
-        _raise_compiled_error(compiled, k, system, params, fused)
-        if info["message"] != "Integration successful.":
-            # solve_ivp's stop names the state (odeint does not give it)
-            return _retry_with_solve_ivp(info["message"], system, times, x0, **retry)
-        tout, states, count = times, xs.T, int(k[0])
-        k[2] = 0.0
-        y = compiled.outputs_all(tout, np.ascontiguousarray(xs), k)
-        _raise_compiled_error(compiled, k, system, params, fused)
+
+def _choose_integrator(args: _Arguments):
+    """The integrator that runs: ``(integrator, compiled loop or None, fused
+    system or None, compile seconds, note)``; ``'numba'`` and ``'compiled'``
+    fall back to ``'odeint'``, with a warning, where the loop cannot be
+    compiled (``note`` says why)."""
+    if args.integrator not in ("numba", "compiled"):
+        return args.integrator, None, None, 0.0, None
+    loop, fused, compile_time, note = compiled_loop(args.system, args.params, args.fast)
+    if loop is None:
+        warnings.warn(f"simulate: right-hand side not compiled ({note}); odeint on "
+                      "the Python one", stacklevel=3)
+        return "odeint", None, None, 0.0, note
+    return args.integrator, loop, fused, compile_time, None
+
+
+def _tolerances(args: _Arguments, integrator: str) -> tuple[float, float]:
+    """``(rtol, atol)``: those given, or the defaults of ``integrator``."""
+    keys = {"compiled": ("simulate.compiled_rtol", "simulate.compiled_atol"),
+            "solve_ivp": ("simulate.rtol", "simulate.atol")}.get(
+        integrator, ("simulate.odeint_rtol", "simulate.odeint_atol"))
+    rtol = get_default(keys[0]) if isinstance(args.rtol, str) else float(args.rtol)
+    atol = get_default(keys[1]) if isinstance(args.atol, str) else float(args.atol)
+    return rtol, atol
+
+
+@dataclass
+class _Path:
+    """A right-hand side ready to integrate: ``rhs(t, x, *extra)``, the
+    record it keeps (``counter``, a :class:`~adaptive_hinf._errors.EvaluationCounter`,
+    or a compiled loop's constants ``k``), the fused system and the compiled
+    loop (or None), and ``outputs(tout, states)``, the outputs at the samples
+    (after the run's own checks)."""
+
+    rhs: Callable
+    extra: tuple
+    counter: Any
+    fused: Any
+    loop: Any
+    outputs: Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def _python_path(args: _Arguments) -> _Path:
+    """The Python right-hand side: the fused one, or python-control's
+    evaluation (with a warning where the loop cannot be fused)."""
+    system = args.system
+    fused, reason = fuse(system, args.params) if args.fast else (None, "fast=False")
+    if fused is None:
+        if args.fast:
+            warnings.warn(f"simulate: {reason}; using python-control's evaluation of "
+                          f"{system.name} (slower, same result)", stacklevel=3)
+        rhs, out, counter = _python_control_path(system, args.params)
     else:
-        fused, reason = fuse(system, params) if fast else (None, "fast=False")
-        if fused is None:
-            if fast:
-                warnings.warn(f"simulate: {reason}; using python-control's evaluation of "
-                              f"{system.name} (slower, same result)", stacklevel=2)
-            rhs, out, counter = _python_control_path(system, params)
-        else:
-            rhs, out, counter = fused.rhs, fused.outputs, fused.counter
-        counter[1], counter[2] = times[0], x0
-        counter[3] = max_evaluations
-        if integrator == "odeint":
-            start = _time.perf_counter()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ODEintWarning)
-                xs, info = odeint(rhs, x0, times, tfirst=True, rtol=rtol, atol=atol,
-                                  full_output=True, mxstep=_MXSTEP)
-            wall = _time.perf_counter() - start
-            # odeint hands the right-hand side a view of its own work array: forget it
-            counter[2] = None
-            if info["message"] != "Integration successful.":
-                # solve_ivp's stop names the state (odeint does not give it)
-                return _retry_with_solve_ivp(info["message"], system, times, x0, **retry)
-            tout, states = times, xs.T
-        else:
-            start = _time.perf_counter()
-            soln = solve_ivp(rhs, (times[0], times[-1]), x0, method=method, t_eval=times,
-                             rtol=rtol, atol=atol, **solve_ivp_options)
-            wall = _time.perf_counter() - start
-            if not soln.success:
-                raise solver_stop_error(system, method, counter[1], times[-1], soln.message,
-                                        counter[2])
-            tout, states = soln.t, soln.y
-        count = counter[0]
+        rhs, out, counter = fused.rhs, fused.outputs, fused.counter
+    counter.start(args.times[0], args.x0, args.max_evaluations)
+
+    def outputs(tout, states):
         if fused is not None and fused.outputs_all is not None:
-            y = fused.outputs_all(tout, states.T)
-        else:
-            y = np.empty((system.noutputs, tout.size))
-            for i, t in enumerate(tout):
-                y[:, i] = out(t, states[:, i])
-    return _response(system, params, tout, y, states, count, wall, method, integrator,
-                     compile_time, note)
+            return fused.outputs_all(tout, states.T)
+        y = np.empty((system.noutputs, tout.size))
+        for i, t in enumerate(tout):
+            y[:, i] = out(t, states[:, i])
+        return y
+
+    return _Path(rhs, (), counter, fused, None, outputs)
+
+
+def _compiled_path(args: _Arguments, loop, fused) -> _Path:
+    """The compiled right-hand side of ``loop`` (for ``'numba'``), with fresh
+    constants ``k``."""
+    k = loop.fresh_constants(args.max_evaluations)
+
+    def outputs(tout, states):
+        k[K_ERROR] = 0.0
+        y = loop.outputs_all(tout, np.ascontiguousarray(states.T), k)
+        _raise_compiled_error(loop, k, args.system, args.params, fused)
+        return y
+
+    return _Path(loop.rhs, (k,), k, fused, loop, outputs)
+
+
+class _OdeintStopped(Exception):
+    """``odeint`` stopped before the horizon (its ``message``)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+
+def _run_odeint(args: _Arguments, path: _Path, rtol: float, atol: float, integrator: str,
+                compile_time: float, note) -> ct.TimeResponseData:
+    """A run of scipy's ``odeint`` on ``path``; :class:`_OdeintStopped` if it
+    stops early."""
+    start = _time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ODEintWarning)
+        xs, info = odeint(path.rhs, args.x0, args.times, args=path.extra, tfirst=True,
+                          rtol=rtol, atol=atol, full_output=True, mxstep=_MXSTEP)
+    wall = _time.perf_counter() - start
+    if path.loop is not None:
+        _raise_compiled_error(path.loop, path.counter, args.system, args.params, path.fused)
+        count = int(path.counter[K_COUNT])
+    else:
+        # odeint hands the right-hand side a view of its own work array: forget it
+        path.counter.x = None
+        count = path.counter.count
+    if info["message"] != "Integration successful.":
+        raise _OdeintStopped(info["message"])
+    states = xs.T
+    y = path.outputs(args.times, states)
+    return _response(args.system, args.params, args.times, y, states, count, wall,
+                     args.method, integrator, compile_time, note)
+
+
+def _run_solve_ivp(args: _Arguments, path: _Path, rtol: float, atol: float,
+                   compile_time: float, note) -> ct.TimeResponseData:
+    """A run of :func:`scipy.integrate.solve_ivp` on ``path``."""
+    times, counter = args.times, path.counter
+    start = _time.perf_counter()
+    soln = solve_ivp(path.rhs, (times[0], times[-1]), args.x0, method=args.method,
+                     t_eval=times, rtol=rtol, atol=atol, **args.solve_ivp_options)
+    wall = _time.perf_counter() - start
+    if not soln.success:
+        raise solver_stop_error(args.system, args.method, counter.t, times[-1], soln.message,
+                                counter.x)
+    y = path.outputs(soln.t, soln.y)
+    return _response(args.system, args.params, soln.t, y, soln.y, counter.count, wall,
+                     args.method, "solve_ivp", compile_time, note)
+
+
+def _run_compiled(args: _Arguments, loop, fused, compile_time: float, rtol: float,
+                  atol: float) -> ct.TimeResponseData:
+    """A run of the compiled BDF on ``loop``."""
+    k = loop.fresh_constants(args.max_evaluations)
+    compile_time += loop.prepare_integrator()
+    start = _time.perf_counter()
+    xs, info, y_end = loop.integrate(args.times, args.x0, k, rtol, atol)
+    wall = _time.perf_counter() - start
+    return compiled_response(args.system, args.params, loop, fused, args.times, xs, k, info,
+                             y_end, wall, compile_time)
 
 
 def _response(system, params, tout, y, states, count, wall, method, integrator,
@@ -385,7 +483,7 @@ def compiled_response(system, params, compiled, fused, times, xs, k, info, y_end
     if info[0] != 0.0:
         raise solver_stop_error(system, "BDF (compiled)", float(info[5]), times[-1],
                                 _STIFF_FAILURES.get(int(info[0]), "failed"), y_end)
-    count = int(k[0])
+    count = int(k[K_COUNT])
     y = compiled.outputs_all(times, np.ascontiguousarray(xs), k)
     _raise_compiled_error(compiled, k, system, params, fused)
     return _response(system, params, times, y, np.ascontiguousarray(xs.T), count, wall, "BDF",
@@ -466,15 +564,17 @@ _STRUCTURES: dict = {}
 
 def _raise_compiled_error(compiled, k, system, params, fused) -> None:
     """The Python path's error for a stop recorded in ``k`` (none: no-op)."""
-    if k[2] != 0.0:
+    if k[K_ERROR] != 0.0:
         compiled.raise_error(k, system, fused if fused is not None else fuse(system, params)[0])
 
 
-def _retry_with_solve_ivp(message, system, times, x0, **options):
+def _retry_with_solve_ivp(message: str, args: _Arguments) -> ct.TimeResponseData:
     """An odeint run that stopped, repeated on the solve_ivp path, whose stop
     (if it stops too) names the time, the state and the cause; a warning says
     whose result is returned."""
-    retry = simulate(system, times, x0, integrator="solve_ivp", **options)
+    retry = simulate(args.system, args.times, args.x0, integrator="solve_ivp",
+                     params=args.params, method=args.method, rtol=args.rtol, atol=args.atol,
+                     fast=args.fast, max_evaluations=args.max_evaluations)
     warnings.warn(f"simulate: odeint stopped ({message}); the result is solve_ivp's",
                   stacklevel=3)
     return retry
@@ -515,7 +615,7 @@ def _discrete(system, timepts, x0, params):
             xs[:, k] = x
             ys[:, k] = out(t, x)
             x = step(t, x)
-        count = fused.counter[0]
+        count = fused.counter.count
         wall = _time.perf_counter() - start
         response = ct.TimeResponseData(
             timepts, ys, xs, np.zeros((0, nt)), params=params, issiso=False,
@@ -552,13 +652,13 @@ def _python_control_path(system, params):
     u0 = np.zeros(0)
     rhs_sys, out_sys = system._rhs, system._out
     labels = system.state_labels
-    counter: list = [0, None, None, float("inf")]
+    counter = EvaluationCounter()
 
     def rhs(t, x):
-        counter[0] += 1
-        if counter[0] > counter[3]:
-            raise budget_error(system, counter[3], t, x)
-        counter[1], counter[2] = t, x
+        counter.count += 1
+        if counter.count > counter.budget:
+            raise budget_error(system, counter.budget, t, x)
+        counter.t, counter.x = t, x
         dx = rhs_sys(t, x, u0)
         if not np.isfinite(dx).all():
             raise nonfinite_error(labels, t, x, dx)

@@ -63,10 +63,8 @@ import control as ct
 import numpy as np
 
 from ._naming import DesignHintWarning
+from .config import INTEGRATORS, get_default
 from .simulate import (
-    COMPILED_ATOL,
-    COMPILED_RTOL,
-    DEFAULT_NPOINTS,
     compiled_loop,
     compiled_response,
     plant_units,
@@ -90,7 +88,7 @@ METRICS = ("max_abs_error_last_5s", "rms_error", "alpha_hat_final", "max_abs_u",
            "rhs_evaluations", "wall_time_s")
 #: Default budget of right-hand-side evaluations of each run of a sweep.
 DEFAULT_MAX_EVALUATIONS = 200_000
-_STEP = (DEFAULT_NPOINTS - 1) // (ERROR_SAMPLES - 1)
+_STEP = (get_default("simulate.npoints") - 1) // (ERROR_SAMPLES - 1)
 _FORMAT = "adaptive_hinf.sweep/1"
 
 
@@ -276,7 +274,8 @@ def _cart_design_set(kw: dict, T: float, response=None) -> str:
     mc, mp = cart_masses(kw["cart_mass_mean"], kw["cart_mass_amplitude"],
                          kw["cart_mass_frequency"], kw["pole_mass_scale"])
     return CART_PENDULUM.check_design_set({"cart_mass": mc, "pole_mass": mp}, T,
-                                          m_max=kw["m_max"], samples=DEFAULT_NPOINTS)
+                                          m_max=kw["m_max"],
+                                          samples=get_default("simulate.npoints"))
 
 
 def _gt_design_set(kw: dict, T: float, response=None) -> str:
@@ -528,13 +527,15 @@ def _ensemble(tasks: list[_Task], emit: Callable[[_Task, dict], None],
                 (task, rec, scenario, T, loop, list(caught)))
         for runs in groups.values():
             T = runs[0][3]
-            times = np.linspace(0.0, T, DEFAULT_NPOINTS)
+            times = np.linspace(0.0, T, get_default("simulate.npoints"))
             first = runs[0][4]
             first.prepare_integrator()
             ks = np.array([r[4].fresh_constants(r[0].max_evaluations) for r in runs])
             x0s = np.array([np.asarray(r[2].initial_state, dtype=float) for r in runs])
             began = time.perf_counter()
-            xs, infos, ends = first.integrate_many(times, x0s, ks, COMPILED_RTOL, COMPILED_ATOL)
+            xs, infos, ends = first.integrate_many(
+                times, x0s, ks, get_default("simulate.compiled_rtol"),
+                get_default("simulate.compiled_atol"))
             wall = (time.perf_counter() - began) / len(runs)
             for i, (task, rec, scenario, T, loop, caught) in enumerate(runs):
                 with warnings.catch_warnings(record=True) as later:
@@ -1016,7 +1017,6 @@ ENGINES = ("auto", "ensemble", "pool")
 def _check_engine(integrator, engine, executor, workers) -> tuple[str | None, str]:
     """The sweep's integrator and the engine that runs it (see :func:`monte_carlo`)."""
     from ._compiled import numba_available
-    from .simulate import INTEGRATORS
 
     if not isinstance(engine, str) or engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
