@@ -48,8 +48,9 @@ The keys of :func:`~adaptive_hinf.simulate` are:
     remedy instead of running for hours.  The paper's scenarios need at most
     0.8 million for 1000 s.
 
-Examples
---------
+For example, fewer samples for every later horizon, until the defaults are
+reset:
+
 >>> import adaptive_hinf as ah
 >>> ah.config.defaults['simulate.odeint_rtol']
 2e-07

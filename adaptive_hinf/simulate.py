@@ -1,13 +1,14 @@
 """Simulation of the toolbox's closed loops, and tracking metrics.
 
-:func:`simulate` is written in steps: :func:`_check_arguments` checks what it
-is given (the defaults of :data:`adaptive_hinf.config.defaults` filled in)
-into a :class:`_Arguments`, :func:`_choose_integrator` picks the integration
-loop (compiling the loop for ``'numba'`` and ``'compiled'``), and one runner
-per loop integrates: :func:`_run_odeint` (``'odeint'``, and ``'numba'`` on the
-compiled right-hand side), :func:`_run_solve_ivp` and :func:`_run_compiled`.
-An ``odeint`` run that stops raises :class:`_OdeintStopped`, and
-:func:`simulate` runs it again on ``solve_ivp`` (:func:`_retry_with_solve_ivp`).
+:func:`~adaptive_hinf.simulate` reads its defaults from
+:data:`adaptive_hinf.config.defaults` at each call.  It runs in steps: the
+arguments are checked, with those defaults filled in, into one frozen record
+(``_check_arguments``); the integration loop is chosen, the loop compiled for
+``'numba'`` and ``'compiled'`` (``_choose_integrator``); and one runner per
+loop integrates (``_run_odeint`` for ``'odeint'``, and for ``'numba'`` on the
+compiled right-hand side; ``_run_solve_ivp``; ``_run_compiled``).  An
+``odeint`` run that stops early is run again on ``solve_ivp``, whose stop
+names the state, in one place (``_retry_with_solve_ivp``).
 """
 
 from __future__ import annotations

@@ -70,9 +70,9 @@ from scipy.integrate import solve_ivp
 
 import adaptive_hinf as ah
 from adaptive_hinf._compiled import numba_available
-from adaptive_hinf.simulate import DEFAULT_ATOL, DEFAULT_METHOD, DEFAULT_RTOL
 
-SETTINGS = dict(rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL)
+DEFAULT_METHOD = ah.config.defaults["simulate.method"]
+SETTINGS = dict(rtol=ah.config.defaults["simulate.rtol"], atol=ah.config.defaults["simulate.atol"])
 NUMBA = numba_available()
 
 
@@ -226,7 +226,7 @@ def run_before(s, T):
     y = np.empty((s.system.noutputs, tp.size))
     for i, t in enumerate(sol.t):
         y[:, i] = fused.outputs(t, sol.y[:, i])
-    return sol.y, y, fused.counter[0]
+    return sol.y, y, fused.counter.count
 
 
 def radau_reference(s, T):

@@ -19,7 +19,9 @@ from scipy.integrate import solve_ivp
 
 import adaptive_hinf as ah
 from adaptive_hinf._fused import fuse
-from adaptive_hinf.simulate import DEFAULT_ATOL, DEFAULT_RTOL
+
+DEFAULT_RTOL = ah.config.defaults["simulate.rtol"]
+DEFAULT_ATOL = ah.config.defaults["simulate.atol"]
 
 METHODS = ["LSODA", "BDF", "Radau", "RK45", "DOP853", "RK23"]
 

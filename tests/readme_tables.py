@@ -136,7 +136,8 @@ def fresh_metrics(table: Table, metrics: dict) -> dict[str, dict]:
 def ensemble_metrics(table: Table, names) -> dict[str, list[dict]]:
     """Each row's metrics from the same run at its tolerances times each of :data:`FACTORS`."""
     import adaptive_hinf as ah
-    from adaptive_hinf.simulate import ODEINT_ATOL, ODEINT_RTOL
+
+    rtol, atol = (ah.config.defaults[f"simulate.odeint_{k}"] for k in ("rtol", "atol"))
 
     build = getattr(ah, table.module).scenario
     out: dict[str, list[dict]] = {}
@@ -144,7 +145,7 @@ def ensemble_metrics(table: Table, names) -> dict[str, list[dict]]:
         s = build(name)
         out[name] = []
         for f in FACTORS:
-            m = s.metrics(s.simulate(rtol=ODEINT_RTOL * f, atol=ODEINT_ATOL * f))
+            m = s.metrics(s.simulate(rtol=rtol * f, atol=atol * f))
             if "amplitude" in s.design:
                 m["error_over_amplitude"] = m["max_abs_error_last_5s"] / s.design["amplitude"]
             out[name].append(m)

@@ -21,7 +21,9 @@ from scipy.integrate import solve_ivp
 import adaptive_hinf as ah
 from adaptive_hinf import sweep
 from adaptive_hinf._fused import fuse
-from adaptive_hinf.simulate import COMPILED_RTOL, ODEINT_RTOL
+
+COMPILED_RTOL = ah.config.defaults["simulate.compiled_rtol"]
+ODEINT_RTOL = ah.config.defaults["simulate.odeint_rtol"]
 
 pytest.importorskip("numba", reason="the fast extra (numba) is not installed")
 

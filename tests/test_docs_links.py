@@ -90,7 +90,7 @@ def toolbox_object(dotted: str) -> tuple[str, object] | None:
         if len(parts) == 1:
             return ("adaptive_hinf", ah) if parts[0] == "adaptive_hinf" else None
         scope, names, rest = ah, set(ah.__all__) | set(modules), parts[1:]
-        if len(rest) > 1 and rest[0] in modules:     # ah.simulate.DEFAULT_METHOD: the module
+        if len(rest) > 1 and rest[0] in modules:     # ah.simulate.tracking_error: the module
             scope, names, rest = modules[rest[0]], set(modules[rest[0]].__all__), rest[1:]
     elif parts[0] in modules and len(parts) > 1:
         scope, names, rest = modules[parts[0]], set(modules[parts[0]].__all__), parts[1:]
@@ -126,7 +126,7 @@ def _public_attribute(cls, name: str) -> bool:
 def _resolve(dotted: str):
     """The object a full dotted name ``adaptive_hinf....`` stands for, as Sphinx reads
     it: by attribute first (``adaptive_hinf.simulate`` is the function), then by module
-    (``adaptive_hinf.simulate.DEFAULT_METHOD``); None if none."""
+    (``adaptive_hinf.simulate.tracking_error``); None if none."""
     parts = dotted.split(".")
     obj = importlib.import_module(parts[0])
     for k in range(1, len(parts)):
@@ -322,7 +322,7 @@ def notebook_links(path: Path) -> list[str]:
 
 @pytest.mark.parametrize("span, expected", [
     ("ah.simulate(loop, 20.0, x0)", "adaptive_hinf.simulate"),
-    ("ah.simulate.DEFAULT_METHOD", "adaptive_hinf.simulate.DEFAULT_METHOD"),
+    ("ah.simulate.tracking_error", "adaptive_hinf.simulate.tracking_error"),
     ("ah.design.hurwitz_gain", "adaptive_hinf.design.hurwitz_gain"),
     ("ah.bounds.UncertaintyBounds", "adaptive_hinf.UncertaintyBounds"),
     ("ah.paper.Scenario.varied", "adaptive_hinf.paper.Scenario.varied"),

@@ -10,8 +10,8 @@ import pytest
 
 import adaptive_hinf as ah
 from adaptive_hinf._compiled import numba_available
-from adaptive_hinf.simulate import ODEINT_RTOL
 
+ODEINT_RTOL = ah.config.defaults["simulate.odeint_rtol"]
 RNG = np.random.default_rng(19)
 TIMES = np.concatenate([[0.0], 40.0 * RNG.random(200)])
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba (the fast extra) "
