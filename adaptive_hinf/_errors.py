@@ -15,6 +15,7 @@ evaluations, ``k[K_BUDGET]`` their budget, ``k[K_ERROR]`` the code of a stop,
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from ._naming import SimulationError
 
@@ -46,6 +47,10 @@ class EvaluationCounter:
     """
 
     __slots__ = ("count", "t", "x", "budget")
+    count: int
+    t: float | None
+    x: Any
+    budget: float
 
     def __init__(self) -> None:
         self.count = 0
@@ -53,7 +58,7 @@ class EvaluationCounter:
         self.x = None
         self.budget = float("inf")
 
-    def start(self, t, x, budget) -> None:
+    def start(self, t: float, x: Any, budget: float) -> None:
         """A fresh run from (t, x) with ``budget`` calls (the count is kept)."""
         self.t, self.x, self.budget = t, x, budget
 

@@ -91,8 +91,21 @@ _SIMULATE_DEFAULTS = {
     "simulate.max_evaluations": 2_000_000,
 }
 
-#: The toolbox's default settings, by key ``'<function>.<setting>'``: the
-#: keys, their values and meanings are listed in :mod:`adaptive_hinf.config`.
+#: The toolbox's default settings, by key ``'<function>.<setting>'``.
+#:
+#: The keys, their values and meanings are listed in :mod:`adaptive_hinf.config`;
+#: a function reads them at each call, and checks a value where it uses it.
+#:
+#: See Also
+#: --------
+#: adaptive_hinf.config.reset_defaults : restores the initial values.
+#: adaptive_hinf.config.get_default : the value of one key, checked.
+#:
+#: Examples
+#: --------
+#: >>> import adaptive_hinf as ah
+#: >>> ah.config.defaults['simulate.rtol']
+#: 1e-06
 defaults: dict[str, Any] = dict(_SIMULATE_DEFAULTS)
 
 
@@ -123,7 +136,7 @@ def _is_integer(value) -> bool:
 
 def _tolerance(value) -> bool:
     return (isinstance(value, numbers.Real) and not isinstance(value, bool)
-            and math.isfinite(value) and value > 0)
+            and math.isfinite(value) and float(value) > 0)
 
 
 #: what a valid value of each key is: (test, description)

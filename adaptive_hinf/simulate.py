@@ -310,7 +310,7 @@ def _check_arguments(system, timepts, initial_state, params, method, rtol, atol,
     if not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be finite, got {x0}")
     return _Arguments(system, times, x0, params, method, rtol, atol, integrator, fast,
-                      max_evaluations, dict(solve_ivp_options))
+                      int(max_evaluations), dict(solve_ivp_options))
 
 
 def _choose_integrator(args: _Arguments):
