@@ -322,7 +322,7 @@ def notebook_links(path: Path) -> list[str]:
 
 @pytest.mark.parametrize("span, expected", [
     ("ah.simulate(loop, 20.0, x0)", "adaptive_hinf.simulate"),
-    ("ah.simulate.tracking_error", "adaptive_hinf.simulate.tracking_error"),
+    ("ah.simulate.tracking_error", "adaptive_hinf.tracking_error"),
     ("ah.design.hurwitz_gain", "adaptive_hinf.design.hurwitz_gain"),
     ("ah.bounds.UncertaintyBounds", "adaptive_hinf.UncertaintyBounds"),
     ("ah.paper.Scenario.varied", "adaptive_hinf.paper.Scenario.varied"),
