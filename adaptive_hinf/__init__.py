@@ -16,6 +16,7 @@ from . import (
     bounds,
     certificates,
     comparison,
+    config,
     design,
     export,
     gallery,
@@ -85,8 +86,8 @@ from .signals import (
 from .simulate import simulate, tracking_error, tracking_metrics
 
 __all__ = [
-    "__version__", "citation", "certificates", "design", "paper", "scenario", "plotting",
-    "sweep", "export", "assistant", "interactive",
+    "__version__", "citation", "certificates", "config", "design", "paper", "scenario",
+    "plotting", "sweep", "export", "assistant", "interactive",
     "SimulationError", "DesignHintWarning", "gallery",
     "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
     "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",

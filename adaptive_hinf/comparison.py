@@ -54,6 +54,7 @@ from .baselines import (
 )
 from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
+from .config import get_default
 from .models import TimeLaw
 from .paper import (
     cart_masses,
@@ -64,7 +65,7 @@ from .paper import (
 from .plants import CART_PENDULUM, ControlAffinePlant, cart_pendulum, genesio_tesi
 from .scenario import Scenario
 from .signals import check_seed, chirp_disturbance, multisine_frequencies, random_disturbance
-from .sweep import DEFAULT_NPOINTS, METRICS, SweepResult, Uniform, grid, register_family
+from .sweep import METRICS, SweepResult, Uniform, grid, register_family
 
 if TYPE_CHECKING:
     import pandas
@@ -618,7 +619,8 @@ def _cart_design_set(kw: dict, T: float) -> str:
     mc, mp = _cart_mass_laws(kw["variation"], kw["seed"], kw["omega"], kw["amplitude"],
                              kw["pole_mass_scale"])
     return CART_PENDULUM.check_design_set({"cart_mass": mc, "pole_mass": mp}, T,
-                                          m_max=_CART_M_MAX, samples=DEFAULT_NPOINTS)
+                                          m_max=_CART_M_MAX,
+                                          samples=get_default("simulate.npoints"))
 
 
 def _base_disturbance(base: Scenario, seed: int) -> ct.InputOutputSystem:
@@ -716,7 +718,7 @@ def _lh_build(plant: ComparisonPlant, base: Scenario, gain: float):
 def _smc_design_set(s: Scenario, plant: ComparisonPlant, T: float, response) -> str:
     """The sliding mode's own assumptions: ``|d| <= D`` and, where the plant
     gives theta(t), ``||theta(t)|| <= alpha``."""
-    t = np.linspace(0.0, T, DEFAULT_NPOINTS)
+    t = np.linspace(0.0, T, get_default("simulate.npoints"))
     why = []
     if response is not None:
         d = np.asarray(response.outputs[list(response.output_labels).index("d")])

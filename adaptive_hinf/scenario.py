@@ -23,8 +23,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._naming import DesignHintWarning, as_real_array, check_finite
+from .config import get_default
 from .controllers import TrackingController
-from .simulate import DEFAULT_NPOINTS, simulate, tracking_metrics
+from .simulate import simulate, tracking_metrics
 
 __all__ = ["Scenario", "ScenarioTable", "SMALL_S_RATIO", "initial_reference",
            "initial_sliding_variable"]
@@ -303,7 +304,7 @@ class Scenario:
             x0[:n] = X0
         if self.params:
             solver_options = {"params": dict(self.params), **solver_options}
-        return simulate(self.system, np.linspace(0.0, T, DEFAULT_NPOINTS), x0,
+        return simulate(self.system, np.linspace(0.0, T, get_default("simulate.npoints")), x0,
                         **solver_options)
 
     def metrics(self, response: ct.TimeResponseData) -> dict:

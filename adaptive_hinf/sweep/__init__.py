@@ -44,7 +44,6 @@ import inspect
 
 # the samples of every run's response, also read here by the design-set checks of
 # scenario families registered elsewhere in the toolbox
-from ..simulate import DEFAULT_NPOINTS  # noqa: F401
 from . import _checks, _ensemble, _families, _runs
 from ._distributions import Normal, Uniform
 from ._families import register_family

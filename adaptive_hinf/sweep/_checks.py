@@ -11,9 +11,9 @@ import control as ct
 import numpy as np
 
 from .. import _compiled
+from ..config import INTEGRATORS
 from ..paper import scenario as named_scenario
 from ..scenario import Scenario
-from ..simulate import INTEGRATORS
 from ._runs import load_factory
 
 

@@ -9,10 +9,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..config import get_default
 from ..simulate import (
-    COMPILED_ATOL,
-    COMPILED_RTOL,
-    DEFAULT_NPOINTS,
     compiled_loop,
     compiled_response,
 )
@@ -52,13 +50,15 @@ def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
                 (task, rec, scenario, T, loop, list(caught)))
         for runs in groups.values():
             T = runs[0][3]
-            times = np.linspace(0.0, T, DEFAULT_NPOINTS)
+            times = np.linspace(0.0, T, get_default("simulate.npoints"))
             first = runs[0][4]
             first.prepare_integrator()
             ks = np.array([r[4].fresh_constants(r[0].max_evaluations) for r in runs])
             x0s = np.array([np.asarray(r[2].initial_state, dtype=float) for r in runs])
             began = time.perf_counter()
-            xs, infos, ends = first.integrate_many(times, x0s, ks, COMPILED_RTOL, COMPILED_ATOL)
+            xs, infos, ends = first.integrate_many(
+                times, x0s, ks, get_default("simulate.compiled_rtol"),
+                get_default("simulate.compiled_atol"))
             wall = (time.perf_counter() - began) / len(runs)
             for i, (task, rec, scenario, T, loop, caught) in enumerate(runs):
                 with warnings.catch_warnings(record=True) as later:

@@ -9,9 +9,9 @@ from collections.abc import Callable, Mapping
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..config import get_default
 from ..paper import cart_masses
 from ..plants import CART_PENDULUM
-from ..simulate import DEFAULT_NPOINTS
 from ._checks import check_names
 from ._distributions import Uniform
 from ._runs import load_factory
@@ -49,7 +49,8 @@ def cart_design_set(kw: dict, T: float, response=None) -> str:
     mc, mp = cart_masses(kw["cart_mass_mean"], kw["cart_mass_amplitude"],
                          kw["cart_mass_frequency"], kw["pole_mass_scale"])
     return CART_PENDULUM.check_design_set({"cart_mass": mc, "pole_mass": mp}, T,
-                                          m_max=kw["m_max"], samples=DEFAULT_NPOINTS)
+                                          m_max=kw["m_max"],
+                                          samples=get_default("simulate.npoints"))
 
 
 def gt_design_set(kw: dict, T: float, response=None) -> str:

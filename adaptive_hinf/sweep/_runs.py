@@ -10,14 +10,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from .._naming import DesignHintWarning
-from ..simulate import DEFAULT_NPOINTS, tracking_error
+from ..simulate import tracking_error
 
 # the package's ERROR_SAMPLES, METRICS and DEFAULT_MAX_EVALUATIONS (documented there)
 ERROR_SAMPLES = 201
 METRICS = ("max_abs_error_last_5s", "rms_error", "alpha_hat_final", "max_abs_u",
            "rhs_evaluations", "wall_time_s")
 DEFAULT_MAX_EVALUATIONS = 200_000
-_STEP = (DEFAULT_NPOINTS - 1) // (ERROR_SAMPLES - 1)
 
 
 @dataclass(frozen=True)
@@ -86,7 +85,7 @@ def conclude(task: Task, rec: dict, scenario, T: float, response, failure) -> No
             rec.update({k: m[k] for k in METRICS})
             rec["rhs_evaluations"] = int(m["rhs_evaluations"])
             rec["success"] = True
-            rec["error"] = e[:, ::_STEP].tolist()
+            rec["error"] = e[:, ::(e.shape[1] - 1) // (ERROR_SAMPLES - 1)].tolist()
         except Exception as exc:   # noqa: BLE001 - a failed run is recorded
             failure = exc
     if failure is not None:
