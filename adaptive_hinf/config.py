@@ -40,13 +40,21 @@ The keys of :func:`~adaptive_hinf.simulate` are:
 ``'simulate.npoints'`` : int, 2001
     The number of uniform samples on [0, T] when a continuous-time loop is
     given a horizon T (also the samples of
-    :meth:`adaptive_hinf.paper.Scenario.simulate`).
+    :meth:`adaptive_hinf.scenario.Scenario.simulate`).
 ``'simulate.max_evaluations'`` : int, 2,000,000
     The budget of right-hand-side evaluations (about half a minute): a solver
     grinding through a nearly discontinuous law is stopped with a
     :class:`~adaptive_hinf.SimulationError` naming the time, the cause and the
     remedy instead of running for hours.  The paper's scenarios need at most
     0.8 million for 1000 s.
+
+The key of :func:`~adaptive_hinf.sweep.monte_carlo` and
+:func:`~adaptive_hinf.sweep.grid` is:
+
+``'sweep.ensemble_chunk'`` : int, 128
+    The runs integrated per compiled call of ``engine='ensemble'`` (their
+    records are written when the chunk is done, so ``out=`` and ``resume``
+    lose at most this many runs).
 
 For example, fewer samples for every later horizon, until the defaults are
 reset:
@@ -89,6 +97,7 @@ _SIMULATE_DEFAULTS = {
     "simulate.integrator": "auto",
     "simulate.npoints": 2001,
     "simulate.max_evaluations": 2_000_000,
+    "sweep.ensemble_chunk": 128,
 }
 
 #: The toolbox's default settings, by key ``'<function>.<setting>'``.
@@ -152,6 +161,7 @@ _VALID: dict[str, tuple[Callable[[Any], bool], str]] = {
                             f"one of {INTEGRATORS}"),
     "simulate.npoints": (lambda v: _is_integer(v) and v >= 2, "an integer >= 2"),
     "simulate.max_evaluations": (lambda v: _is_integer(v) and v >= 1, "an integer >= 1"),
+    "sweep.ensemble_chunk": (lambda v: _is_integer(v) and v >= 1, "an integer >= 1"),
 }
 
 

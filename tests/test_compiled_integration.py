@@ -224,7 +224,7 @@ _KILLED = textwrap.dedent("""
     import adaptive_hinf as ah
     from adaptive_hinf import sweep
     from adaptive_hinf.sweep import _ensemble
-    _ensemble.ENSEMBLE_CHUNK = 2
+    ah.config.defaults['sweep.ensemble_chunk'] = 2
     calls = []
     original = _ensemble.conclude
     def conclude(*args):

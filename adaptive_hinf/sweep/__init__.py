@@ -42,17 +42,14 @@ from __future__ import annotations
 
 import inspect
 
-# the samples of every run's response, also read here by the design-set checks of
-# scenario families registered elsewhere in the toolbox
-from . import _checks, _ensemble, _families, _runs
+from . import _checks, _families, _runs
 from ._distributions import Normal, Uniform
 from ._families import register_family
 from ._store import SweepInterrupted, SweepResult
 from ._sweeps import grid, monte_carlo
 
 __all__ = ["monte_carlo", "grid", "SweepResult", "SweepInterrupted", "Uniform", "Normal",
-           "register_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES", "METRICS", "ENGINES",
-           "ENSEMBLE_CHUNK"]
+           "register_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES", "METRICS", "ENGINES"]
 
 #: Samples of the common time grid of ``SweepResult.errors`` (every 10th of
 #: the 2001 samples the metrics are computed on).
@@ -63,9 +60,6 @@ METRICS = _runs.METRICS
 DEFAULT_MAX_EVALUATIONS = _runs.DEFAULT_MAX_EVALUATIONS
 #: The engines of :func:`monte_carlo` and :func:`grid`.
 ENGINES = _checks.ENGINES
-#: runs integrated per compiled call of ``engine='ensemble'`` (their records are
-#: written when the chunk is done)
-ENSEMBLE_CHUNK = _ensemble.ENSEMBLE_CHUNK
 #: Default perturbation tables, by scenario factory.  Cart-pendulum (paper
 #: value in brackets): ``cart_mass_amplitude`` U(0, 0.25) kg [0.1],
 #: ``cart_mass_frequency`` U(0.5, 10) rad/s [2], ``pole_mass_scale`` U(0.5, 2)

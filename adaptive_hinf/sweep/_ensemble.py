@@ -16,9 +16,6 @@ from ..simulate import (
 )
 from ._runs import Task, begin, conclude, run
 
-# the package's ENSEMBLE_CHUNK (documented there)
-ENSEMBLE_CHUNK = 128
-
 
 def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
                  chunk: int | None = None) -> None:
@@ -27,7 +24,7 @@ def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
     BDF over all cores (``simulate(..., integrator='compiled')`` run by run,
     to the bit), the others one by one as :func:`run` does; each chunk's
     records emitted in run order."""
-    chunk = ENSEMBLE_CHUNK if chunk is None else chunk
+    chunk = get_default("sweep.ensemble_chunk") if chunk is None else chunk
     for start in range(0, len(tasks), chunk):
         batch = tasks[start:start + chunk]
         records: dict[int, dict] = {}

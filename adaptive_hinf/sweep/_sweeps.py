@@ -127,8 +127,9 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
         pool (``workers``) or on ``executor``.  ``'ensemble'`` (the ``fast``
         extra; implies ``integrator='compiled'``): in this process, the runs
         built one by one and those whose loops compile and share a structure
-        integrated together, :data:`ENSEMBLE_CHUNK` at a time, in one compiled
-        call over all cores, each to the bit as its own ``simulate(...,
+        integrated together, ``config.defaults['sweep.ensemble_chunk']``
+        (:mod:`adaptive_hinf.config`) at a time, in one compiled call over all
+        cores, each to the bit as its own ``simulate(...,
         integrator='compiled')`` (``wall_time_s`` is then the run's share of
         its chunk's integration); the other runs one by one as with
         ``'pool'``; the records written as each chunk finishes.  ``'auto'``
