@@ -98,6 +98,7 @@ import math
 import os
 import re
 import sys
+import tempfile
 import time
 import types
 import weakref
@@ -824,7 +825,6 @@ def _load(src: str, digest: str, callees: dict, key: str) -> Any:
     try:
         path = _write(cache_dir(), f"fused_{digest}.py", src)
     except OSError:                  # an unwritable cache: a private temporary one
-        import tempfile
         path = _write(Path(tempfile.mkdtemp(prefix="adaptive_hinf_")), f"fused_{digest}.py",
                       src)
     name = f"adaptive_hinf_fused_{key}"

@@ -1069,109 +1069,6 @@ def magnetic_levitation_bounds(*, mass: float = 0.1, length: float = 0.05,
                       else "input i^2"))
 
 
-def flexible_joint_bounds(*, link_inertia: float = 0.01, link_moment: float = 0.05,
-                          arm_length: float = 0.3, payload_mass: float = 0.1,
-                          payload_max: float = 0.12, stiffness: float = 1.0,
-                          motor_inertia: float = 0.01, gravity: float = 9.81
-                          ) -> UncertaintyBounds:
-    """Bounds for :func:`~adaptive_hinf.flexible_joint`: the arm known, the
-    payload only by its nominal value and its largest value.
-
-    In the coordinates ``Z = [q1, q1', q1'', q1''']`` the plant is
-    ``f = phi(Z)^T theta(t)`` with the regressor and ``theta(t)`` given in
-    :func:`~adaptive_hinf.flexible_joint`.  Split ``theta(t) = theta_0 +
-    (theta(t) - theta_0)`` with ``theta_0`` the value for the constant
-    nominal payload ``payload_mass``; then
-    ``|f| <= |phi^T theta_0| + ||phi|| ||theta(t) - theta_0||``::
-
-        L(Z)   = |phi(Z)^T theta_0|,
-        phi(Z) = [sin z1, cos z1 z2, sin z1 z2^2, cos z1 z3, z3, z4],
-        b(Z)   = k / (I_max J),   I_max = I_link + payload_max l^2
-
-    and the adaptation estimates ``alpha >= ||theta(t) - theta_0||``, small
-    when the payload varies little (the whole ``||theta(t)||`` is over 4000 for
-    the defaults).  The arm's arguments are those of
-    :func:`~adaptive_hinf.flexible_joint` (give the plant's).
-
-    Parameters
-    ----------
-    link_inertia : float, optional
-        I_link [kg m^2] about the joint, > 0; default 0.01.
-    link_moment : float, optional
-        ``m_l l_c`` [kg m], >= 0; default 0.05.
-    arm_length : float, optional
-        l [m], the payload's distance from the joint, > 0; default 0.3.
-    payload_mass : float, optional
-        Nominal payload M0 [kg] (``theta_0``), >= 0; default 0.1.
-    payload_max : float, optional
-        Largest payload [kg] (``b(Z)``), >= ``payload_mass``; default 0.12.
-    stiffness : float, optional
-        Joint stiffness k [N m/rad], > 0; default 1.0.
-    motor_inertia : float, optional
-        J [kg m^2], > 0; default 0.01.
-    gravity : float, optional
-        Gravitational acceleration [m/s^2], > 0; default 9.81.
-
-    Returns
-    -------
-    UncertaintyBounds
-        ``p = 6``; ``L`` in rad/s^4, ``b`` in rad/(s^4 N m).
-
-    Raises
-    ------
-    ValueError
-        If ``payload_mass`` or ``payload_max`` is not a finite number >= 0,
-        ``payload_max < payload_mass``, or an argument of the arm is refused
-        by :func:`~adaptive_hinf.flexible_joint_theta` (``link_inertia``,
-        ``arm_length``, ``stiffness``, ``motor_inertia`` or ``gravity`` not a
-        finite number > 0, ``link_moment`` not >= 0).
-
-    See Also
-    --------
-    adaptive_hinf.flexible_joint : The plant these bounds describe.
-    adaptive_hinf.flexible_joint_theta : Its ``theta(t)``, which gives ``theta_0``.
-    adaptive_hinf.gallery.flexible_joint_task : A task that closes the loop with them.
-    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
-
-    Examples
-    --------
-    >>> import adaptive_hinf as ah
-    >>> bd = ah.flexible_joint_bounds()
-    >>> round(bd.b([0.0, 0.0, 0.0, 0.0]), 1)         # 1 / ((0.01 + 0.12 * 0.09) 0.01)
-    4807.7
-    """
-    from .plants import flexible_joint_theta
-
-    M0 = check_positive(payload_mass, "payload_mass", allow_zero=True)
-    Mx = check_positive(payload_max, "payload_max", allow_zero=True)
-    if Mx < M0:
-        raise ValueError(f"payload_max must be >= payload_mass, got {payload_max!r} < "
-                         f"{payload_mass!r}")
-    th0 = flexible_joint_theta(link_inertia=link_inertia, link_moment=link_moment,
-                               arm_length=arm_length, payload_mass=M0, payload_swing=0.0,
-                               payload_frequency=0.0, stiffness=stiffness,
-                               motor_inertia=motor_inertia, gravity=gravity)(0.0)
-    I_max = float(link_inertia) + Mx * float(arm_length) ** 2
-    b0 = float(stiffness) / (I_max * float(motor_inertia))
-    t0, t1, t2, t3, t4, t5 = (float(v) for v in th0)
-    return template_bounds("flexible_joint", 6, f"""
-        z2 = X[1]
-        z3 = X[2]
-        z4 = X[3]
-        s = sin(X[0])
-        c = cos(X[0])
-        phi0 = s
-        phi1 = c * z2
-        phi2 = s * z2 * z2
-        phi3 = c * z3
-        phi4 = z3
-        phi5 = z4
-        L = fabs({t0!r} * phi0 + {t1!r} * phi1 + {t2!r} * phi2 + {t3!r} * phi3
-                 + {t4!r} * z3 + {t5!r} * z4)
-        b = {b0!r}""", squared_norm="dot",
-        description=f"flexible joint: nominal payload {M0} kg, at most {Mx} kg")
-
-
 def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float = 0.5,
                         c2: float = 0.05, forcing_max: float = 35.5) -> UncertaintyBounds:
     """Bounds for :func:`~adaptive_hinf.chaotic_gyro`: nominal coefficients
@@ -1247,7 +1144,7 @@ def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float =
 
 
 __all__ += ["template_bounds", "mass_spring_damper_bounds", "van_der_pol_bounds",
-            "duffing_holmes_bounds", "magnetic_levitation_bounds", "flexible_joint_bounds",
+            "duffing_holmes_bounds", "magnetic_levitation_bounds",
             "chaotic_gyro_bounds"]
 
 

@@ -228,6 +228,7 @@ from .plants import (
     paper_genesio_tesi_theta,
     paper_pole_mass,
 )
+from .simulate import output_signal
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -773,13 +774,6 @@ def _rhs_function(system, params):
     return lambda t, x: system._rhs(t, x, u0)
 
 
-def _signal(response, label):
-    labels = list(response.output_labels)
-    if label not in labels:
-        raise ValueError(f"the response has no output {label!r} (outputs: {labels})")
-    return np.asarray(response.outputs, dtype=float)[labels.index(label)]
-
-
 # --- smoothing terms and their integrals ---------------------------------
 
 def _printed_integral(delta, sigma, T):
@@ -1184,13 +1178,13 @@ def _run(scenario, response, roles=None) -> LoopRun:
                xs, xs, xs, xs)
     labels = list(response.output_labels)
     if all(f"yr[{k}]" in labels for k in range(n + 1)):
-        yr = np.array([_signal(response, f"yr[{k}]") for k in range(n + 1)])
+        yr = np.array([output_signal(response, f"yr[{k}]") for k in range(n + 1)])
     else:
         yr = np.array([run.inputs_of(ctrl)[ctrl.input_labels.index(f"yr[{k}]")]
                        for k in range(n + 1)])
     found, _ = _sources(system, plant, "d")
     if "d" in labels:
-        d, run.d_source = _signal(response, "d"), "the response's output d"
+        d, run.d_source = output_signal(response, "d"), "the response's output d"
     elif not found:
         d, run.d_source = np.zeros_like(t), "d = 0: the plant's input d is not connected"
     else:
@@ -2053,9 +2047,9 @@ def _mismatch(run: LoopRun, ctrl) -> tuple[np.ndarray, np.ndarray]:
     labels = list(run.response.output_labels)
     plant = run.blocks["plant"]
     if "u" in labels and "u_cmd" in labels:         # closed_loop's, with an actuator
-        u, uc = _signal(run.response, "u"), _signal(run.response, "u_cmd")
+        u, uc = output_signal(run.response, "u"), output_signal(run.response, "u_cmd")
     elif "u" in labels and _single_source(run.system, plant, "u") is ctrl:
-        u = uc = _signal(run.response, "u")
+        u = uc = output_signal(run.response, "u")
     else:                                           # what the plant and controller see
         u = run.inputs_of(plant)[plant.input_labels.index("u")]
         uc = run.outputs_of(ctrl)[ctrl.output_labels.index("u")]

@@ -48,7 +48,6 @@ from .adaptation import adaptation_law
 from .bounds import (
     chaotic_gyro_bounds,
     duffing_holmes_bounds,
-    flexible_joint_bounds,
     magnetic_levitation_bounds,
     mass_spring_damper_bounds,
     van_der_pol_bounds,
@@ -69,6 +68,7 @@ from .plants import (
     chaotic_gyro,
     duffing_holmes,
     flexible_joint,
+    flexible_joint_bounds,
     flexible_joint_theta,
     magnetic_levitation,
     magnetic_levitation_coefficient,

@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .simulate import _signal, tracking_error
+from .simulate import output_signal, tracking_error
 
 if TYPE_CHECKING:
     import control as ct
@@ -201,10 +201,10 @@ def plot_tracking(responses: Responses, *, output_unit: str | None = None,
         ls = linestyles[i % len(linestyles)]
         t = np.asarray(r.time)
         suffix = f" ({label})" if label else ""
-        ax_y.plot(t, _signal(r, r.output_labels[0]), ls, label=f"y{suffix}")
-        ax_u.plot(t, _signal(r, "u"), ls, label=label or None)
+        ax_y.plot(t, output_signal(r, r.output_labels[0]), ls, label=f"y{suffix}")
+        ax_u.plot(t, output_signal(r, "u"), ls, label=label or None)
         ax_e.plot(t, tracking_error(r, (0,))[0], ls, label=label or None)
-    ax_y.plot(np.asarray(first.time), _signal(first, "yr[0]"), color="0.5", lw=0.8,
+    ax_y.plot(np.asarray(first.time), output_signal(first, "yr[0]"), color="0.5", lw=0.8,
               label="reference y_r")
     ax_y.set_ylabel(f"(a) output y = x1{_units(output_unit)}")
     ax_u.set_ylabel(f"(b) control input u{_units(input_unit)}")
@@ -297,7 +297,7 @@ def plot_synchronization(response: ct.TimeResponseData, *, title: str | None = N
         fig = drawn[0].figure
     t = np.asarray(response.time)
     for i, a in enumerate(drawn):
-        a.plot(t, _signal(response, f"yr[{i}]"), ":", label=f"drive x{i + 1}")
+        a.plot(t, output_signal(response, f"yr[{i}]"), ":", label=f"drive x{i + 1}")
         a.plot(t, np.asarray(response.outputs)[i], "-", label=f"response y{i + 1}")
         a.set_ylabel(f"({'abcdefgh'[i % 8]}) x{i + 1}, y{i + 1}"
                      f"{_units(_state_unit(response, i))}")
@@ -433,7 +433,7 @@ def plot_control(response: ct.TimeResponseData, *, input_unit: str | None = None
         fig, ax = plt.subplots(figsize=(_WIDTH, 3.2), layout="constrained")
     else:
         fig = _given_ax(ax).figure
-    ax.plot(np.asarray(response.time), _signal(response, "u"), "-")
+    ax.plot(np.asarray(response.time), output_signal(response, "u"), "-")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel(f"control input u{_units(input_unit)}")
     ax.grid(True, alpha=0.3)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib
 import warnings
 from collections.abc import Callable, Iterator, MutableMapping
 from dataclasses import dataclass, field
@@ -250,8 +251,6 @@ class Scenario:
         factory, kwargs = self.recipe
         if not factory:
             raise ValueError(f"scenario {self.name!r} has no recipe to rebuild it from")
-        import importlib
-
         module, _, func = factory.partition(":")
         return getattr(importlib.import_module(module), func)(**{**kwargs, **changes})
 

@@ -671,7 +671,8 @@ def _python_control_path(system, params):
     return rhs, out, counter
 
 
-def _signal(response, label: str) -> np.ndarray:
+def output_signal(response, label: str) -> np.ndarray:
+    """The output ``label`` of ``response``, or a ValueError listing its outputs."""
     try:
         i = list(response.output_labels).index(label)
     except ValueError:
@@ -739,7 +740,7 @@ def tracking_error(response: ct.TimeResponseData,
                     or not 0 <= k < n:
                 raise ValueError(f"components must be indices in 0..{n - 1} (the error "
                                  f"E has {n} components), got {components!r}")
-    return np.array([np.asarray(response.outputs)[i] - _signal(response, f"yr[{i}]")
+    return np.array([np.asarray(response.outputs)[i] - output_signal(response, f"yr[{i}]")
                      for i in comps])
 
 
@@ -802,8 +803,8 @@ def tracking_metrics(response: ct.TimeResponseData,
         "T": T,
         "max_abs_error_last_5s": float(np.abs(e[:, late]).max()),
         "rms_error": float(np.sqrt(np.mean(np.sum(e * e, axis=0)))),
-        "alpha_hat_final": float(_signal(response, "alpha_hat")[-1]),
-        "max_abs_u": float(np.abs(_signal(response, "u")).max()),
+        "alpha_hat_final": float(output_signal(response, "alpha_hat")[-1]),
+        "max_abs_u": float(np.abs(output_signal(response, "u")).max()),
     }
     for key in ("rhs_evaluations", "wall_time_s"):
         if hasattr(response, key):
