@@ -27,7 +27,7 @@ from . import (
     scenario,
     sweep,
 )
-from ._naming import DesignHintWarning, SimulationError
+from ._errors import DesignHintWarning, SimulationError
 from ._symbolic import state_symbols
 from ._version import __version__
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise

@@ -110,9 +110,8 @@ from typing import Any
 import numpy as np
 
 from ._codegen import MATH, MATH_CONSTANTS, MATH_FUNCTIONS, ScalarFunction, _indent
-from ._errors import K_BUDGET, K_COUNT, K_ERROR, K_HEADER, K_TIME, budget_error
+from ._errors import K_BUDGET, K_COUNT, K_ERROR, K_HEADER, K_TIME, SimulationError, budget_error
 from ._fused import FusedParts, _inlined, block_code, python_constant
-from ._naming import SimulationError
 
 __all__ = ["CompiledLoop", "compile_loop", "cache_dir", "jit_function", "numba_available"]
 

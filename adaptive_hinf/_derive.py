@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import as_real_array, check_finite, check_integer, check_positive
 from ._interval import NoEnclosure, enclose, sign_over
-from ._naming import as_real_array, check_finite, check_integer, check_positive
 from .bounds import RIGOR, AuditResult, UncertaintyBounds, audit
 from .models import PlantFamily, TimeLaw, template_statements, value_at
 

@@ -1,4 +1,6 @@
-"""The errors a simulation stops with, written once for every integration path.
+"""The toolbox's exception and warning classes (:class:`SimulationError`,
+:class:`DesignHintWarning`), and the errors a simulation stops with, written
+once for every integration path.
 
 ``simulate`` (its ``solve_ivp`` and ``odeint`` paths, python-control's
 evaluation) and the fused right-hand side (``adaptive_hinf._fused``, Python or
@@ -17,11 +19,53 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from ._naming import SimulationError
-
 __all__ = ["describe", "causes", "budget_error", "nonfinite_error", "solver_stop_error",
            "size_error", "EvaluationCounter", "K_COUNT", "K_BUDGET", "K_ERROR", "K_TIME",
-           "K_HEADER"]
+           "K_HEADER", "SimulationError", "DesignHintWarning"]
+
+
+class SimulationError(RuntimeError):
+    """A simulation could not go on; the message names the time, the
+    offending quantity and the state.
+
+    See Also
+    --------
+    adaptive_hinf.simulate : Raises it when a run stops.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> plant = ah.magnetic_levitation()           # holds for gaps y = -x1 > 0
+    >>> try:
+    ...     plant.f([0.01, 0.0], 0.0)
+    ... except ah.SimulationError as exc:
+    ...     print(str(exc).split(":")[0])
+    the ball touches the coil face (gap y = -x1 = -0.01 m <= 0) at t = 0.0 s
+    """
+
+
+class DesignHintWarning(UserWarning):
+    """A loop of Theorem 1 or 2 built with a design that will track poorly,
+    found from its numbers when it is built (a sliding-surface root that does
+    not decay; ``|s(0)|`` far below the smoothing ``delta1``).
+    :func:`adaptive_hinf.design.design_report` says more and what to change;
+    ``warnings.simplefilter("ignore", ah.DesignHintWarning)`` silences it.
+
+    See Also
+    --------
+    adaptive_hinf.design.design_report : The report that explains the hint.
+    adaptive_hinf.scenario.SMALL_S_RATIO : The threshold on ``abs(s(0)) / delta1``.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import adaptive_hinf as ah
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always", ah.DesignHintWarning)
+    ...     task = ah.gallery.mass_spring_damper_task(Q=1.0)
+    >>> [w.category.__name__ for w in caught]
+    ['DesignHintWarning']
+    """
 
 #: Index in a compiled loop's constants ``k`` of the number of right-hand-side evaluations.
 K_COUNT = 0

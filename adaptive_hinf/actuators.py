@@ -10,16 +10,9 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import as_real_array, check_finite, check_integer, check_name, check_positive
 from ._codegen import BlockCode, FixedConstants, make_block
-from ._naming import (
-    as_real_array,
-    check_finite,
-    check_integer,
-    check_name,
-    check_positive,
-    param_keys,
-    state_names,
-)
+from ._names import param_keys, state_names
 
 __all__ = ["saturation", "noisy_sensor", "sinusoidal_noise", "rate_limiter"]
 

@@ -7,8 +7,9 @@ import math
 
 import control as ct
 
+from ._checks import check_name, check_positive
 from ._codegen import BlockCode, make_block
-from ._naming import check_name, check_positive, param_keys
+from ._names import param_keys
 
 __all__ = ["adaptation_law"]
 

@@ -41,8 +41,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import trapezoid
 
+from ._checks import as_real_array, check_integer, check_positive
 from ._derive import DerivedBounds
-from ._naming import DesignHintWarning, as_real_array, check_integer, check_positive
+from ._errors import DesignHintWarning
 from .adaptation import adaptation_law
 from .bounds import UncertaintyBounds
 from .closed_loop import closed_loop, initial_state

@@ -42,15 +42,10 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import check_name, check_positive
 from ._codegen import BlockCode, FixedConstants, block_functions, make_block
-from ._naming import (
-    SimulationError,
-    check_name,
-    check_positive,
-    param_keys,
-    reference_names,
-    state_names,
-)
+from ._errors import SimulationError
+from ._names import param_keys, reference_names, state_names
 from .bounds import UncertaintyBounds
 from .design import (
     as_gain,

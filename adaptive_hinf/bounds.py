@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import as_real_array, check_finite, check_integer, check_positive
 from ._codegen import ScalarFunction
-from ._naming import as_real_array, check_finite, check_integer, check_positive
 
 if TYPE_CHECKING:
     from .models import ControlAffinePlant

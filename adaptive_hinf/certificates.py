@@ -213,8 +213,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import cumulative_simpson, cumulative_trapezoid
 
+from ._checks import check_positive
 from ._fused import fuse
-from ._naming import check_positive
 from .design import (
     check_riccati_inequality,
     check_symmetric_positive_definite,

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import control as ct
 import numpy as np
 
-from ._naming import as_real_array
+from ._checks import as_real_array
 from .controllers import TrackingController
 from .signals import zero_disturbance
 

@@ -40,7 +40,8 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
-from ._naming import SimulationError, check_positive
+from ._checks import check_positive
+from ._errors import SimulationError
 from .actuators import saturation
 from .baselines import (
     Regressor,

@@ -41,19 +41,13 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import DOMAIN_ERRORS as _DOMAIN_ERRORS
+from ._checks import SHAPE_WORDS as _SHAPE_WORDS
+from ._checks import check_name, check_positive
+from ._checks import probe_states as _test_states
 from ._codegen import BlockCode, block_functions
-from ._naming import DOMAIN_ERRORS as _DOMAIN_ERRORS
-from ._naming import SHAPE_WORDS as _SHAPE_WORDS
-from ._naming import (
-    DesignHintWarning,
-    SimulationError,
-    check_name,
-    check_positive,
-    param_keys,
-    reference_names,
-    state_names,
-)
-from ._naming import probe_states as _test_states
+from ._errors import DesignHintWarning, SimulationError
+from ._names import param_keys, reference_names, state_names
 from .bounds import UncertaintyBounds
 from .design import (
     as_gain,
@@ -591,7 +585,7 @@ def _floor(smoothing_floor, strict) -> float:
 
 
 # The errors a bound may raise at one particular state without being wrong, and
-# the states it is tried at, are _naming's (the plants are probed the same way).
+# the states it is tried at, are _checks' (the plants are probed the same way).
 def _is_real_scalar(v) -> bool:
     return np.ndim(v) == 0 and np.asarray(v).dtype.kind in "iuf"
 

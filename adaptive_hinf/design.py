@@ -38,7 +38,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from ._naming import MAX_ORDER, as_real_array, check_integer, check_positive
+from ._checks import MAX_ORDER, as_real_array, check_integer, check_positive
 
 __all__ = ["companion", "closed_loop_matrix", "hurwitz_gain", "solve_lyapunov",
            "solve_riccati_inequality", "check_riccati_inequality",

@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from ._naming import as_real_array, check_positive
+from ._checks import as_real_array, check_positive
 from .adaptation import adaptation_law
 from .bounds import (
     chaotic_gyro_bounds,

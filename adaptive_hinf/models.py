@@ -47,6 +47,15 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
+from ._checks import (
+    MAX_ORDER,
+    check_finite,
+    check_integer,
+    check_name,
+    check_positive,
+    check_state_names,
+    probe_plant,
+)
 from ._codegen import (
     MATH,
     MATH_CONSTANTS,
@@ -57,17 +66,8 @@ from ._codegen import (
     block_functions,
     compiled_text,
 )
-from ._naming import (
-    MAX_ORDER,
-    SimulationError,
-    check_finite,
-    check_integer,
-    check_name,
-    check_positive,
-    check_state_names,
-    probe_plant,
-    state_names,
-)
+from ._errors import SimulationError
+from ._names import state_names
 
 if TYPE_CHECKING:
     from .bounds import UncertaintyBounds

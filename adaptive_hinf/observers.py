@@ -23,15 +23,9 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import as_real_array, check_finite, check_integer, check_name, check_positive
 from ._codegen import BlockCode, make_block
-from ._naming import (
-    as_real_array,
-    check_finite,
-    check_integer,
-    check_name,
-    check_positive,
-    param_keys,
-)
+from ._names import param_keys
 
 __all__ = ["high_gain_observer", "luenberger_observer", "DEFAULT_EPSILON"]
 

@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._naming import as_real_array, check_finite, check_positive
+from ._checks import as_real_array, check_finite, check_positive
 from .adaptation import adaptation_law
 from .bounds import cart_pendulum_bounds, genesio_tesi_bounds
 from .closed_loop import closed_loop

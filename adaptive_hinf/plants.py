@@ -20,8 +20,7 @@ from typing import Any, overload
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import ScalarFunction
-from ._naming import (
+from ._checks import (
     MAX_ORDER,
     as_real_array,
     check_finite,
@@ -30,8 +29,9 @@ from ._naming import (
     check_positive,
     check_state_names,
     probe_plant,
-    state_names,
 )
+from ._codegen import ScalarFunction
+from ._names import state_names
 from .bounds import (
     UncertaintyBounds,
     cart_pendulum_bounds,

@@ -15,18 +15,16 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._codegen import BlockCode, FixedConstants, ScalarFunction, make_block
-from ._naming import (
+from ._checks import (
     MAX_ORDER,
     as_real_array,
     check_finite,
     check_integer,
     check_name,
     check_positive,
-    param_keys,
-    reference_names,
-    state_names,
 )
+from ._codegen import BlockCode, FixedConstants, ScalarFunction, make_block
+from ._names import param_keys, reference_names, state_names
 
 __all__ = ["sinusoid_reference", "function_reference", "drive_reference",
            "genesio_tesi_drive"]

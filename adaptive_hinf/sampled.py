@@ -21,9 +21,10 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ._checks import check_positive
 from ._codegen import BlockCode, make_block, rename
+from ._errors import SimulationError
 from ._fused import fuse
-from ._naming import SimulationError, check_positive
 from .closed_loop import actuator_chain, closed_loop
 from .controllers import TrackingController
 from .signals import zero_disturbance

@@ -23,7 +23,8 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._naming import DesignHintWarning, as_real_array, check_finite
+from ._checks import as_real_array, check_finite
+from ._errors import DesignHintWarning
 from .config import get_default
 from .controllers import TrackingController
 from .simulate import simulate, tracking_metrics

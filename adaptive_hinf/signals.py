@@ -8,8 +8,9 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
+from ._checks import check_finite, check_name, check_positive
 from ._codegen import BlockCode, FixedConstants, make_block
-from ._naming import check_finite, check_name, check_positive, param_keys
+from ._names import param_keys
 
 __all__ = ["sinusoid_disturbance", "function_disturbance", "zero_disturbance",
            "random_disturbance", "chirp_disturbance", "multisine_frequencies", "check_seed"]

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import ODEintWarning, odeint, solve_ivp
 
+from ._checks import as_real_array, check_params, check_positive
 from ._errors import (
     K_COUNT,
     K_ERROR,
@@ -34,7 +35,6 @@ from ._errors import (
     solver_stop_error,
 )
 from ._fused import fuse
-from ._naming import as_real_array, check_params, check_positive
 from .config import INTEGRATORS, get_default
 
 __all__ = ["simulate", "tracking_error", "tracking_metrics"]

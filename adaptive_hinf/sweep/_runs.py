@@ -9,7 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .._naming import DesignHintWarning
+from .._errors import DesignHintWarning
 from ..simulate import tracking_error
 
 # the package's ERROR_SAMPLES, METRICS and DEFAULT_MAX_EVALUATIONS (documented there)

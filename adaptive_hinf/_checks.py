@@ -1,43 +1,19 @@
-"""Signal and parameter naming shared by every block of the toolbox."""
+"""Argument checks shared by the toolbox: each quantity refused where it is
+given, with a ValueError naming it; and the probes of a user's functions when a
+block is built."""
 
 from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Iterable
 
 import numpy as np
 
-__all__ = ["state_names", "reference_names", "param_key", "param_keys",
-           "check_positive", "check_finite", "check_name", "as_real_array",
-           "SimulationError", "DesignHintWarning"]
+from ._errors import SimulationError
 
-
-def state_names(n: int, prefix: str = "x") -> list[str]:
-    """Names of an n-dimensional state vector, ``['x[0]', ..., 'x[n-1]']``."""
-    return [f"{prefix}[{i}]" for i in range(n)]
-
-
-def reference_names(n: int) -> list[str]:
-    """Names of a reference and its derivatives up to order n,
-    ``['yr[0]', ..., 'yr[n]']`` where ``yr[k]`` is the k-th derivative."""
-    return [f"yr[{k}]" for k in range(n + 1)]
-
-
-def param_key(name: str, param: str) -> str:
-    """Key of a block parameter: ``'<block name>.<parameter>'``.
-
-    python-control 0.10.2 merges the parameters of all blocks of an
-    interconnection into one dictionary, the last block winning on a shared
-    key.  Prefixing every key with the block's name keeps each block's
-    values its own.
-    """
-    return f"{name}.{param}"
-
-
-def param_keys(name: str, params: Iterable[str]) -> dict[str, str]:
-    """Map each parameter to its block-prefixed key."""
-    return {p: param_key(name, p) for p in params}
+__all__ = ["check_integer", "check_positive", "check_finite", "check_name", "as_real_array",
+           "check_params", "check_state_names", "probe_states", "probe_plant",
+           "is_domain_error", "MAX_ORDER", "PARAM_RULES", "DOMAIN_ERRORS", "SHAPE_WORDS"]
 
 
 #: The largest order n of a plant, a reference or a design (a guard against a
@@ -167,58 +143,14 @@ def check_params(params, known) -> dict:
     return out
 
 
-class SimulationError(RuntimeError):
-    """A simulation could not go on; the message names the time, the
-    offending quantity and the state.
-
-    See Also
-    --------
-    adaptive_hinf.simulate : Raises it when a run stops.
-
-    Examples
-    --------
-    >>> import adaptive_hinf as ah
-    >>> plant = ah.magnetic_levitation()           # holds for gaps y = -x1 > 0
-    >>> try:
-    ...     plant.f([0.01, 0.0], 0.0)
-    ... except ah.SimulationError as exc:
-    ...     print(str(exc).split(":")[0])
-    the ball touches the coil face (gap y = -x1 = -0.01 m <= 0) at t = 0.0 s
-    """
-
-
-class DesignHintWarning(UserWarning):
-    """A loop of Theorem 1 or 2 built with a design that will track poorly,
-    found from its numbers when it is built (a sliding-surface root that does
-    not decay; ``|s(0)|`` far below the smoothing ``delta1``).
-    :func:`adaptive_hinf.design.design_report` says more and what to change;
-    ``warnings.simplefilter("ignore", ah.DesignHintWarning)`` silences it.
-
-    See Also
-    --------
-    adaptive_hinf.design.design_report : The report that explains the hint.
-    adaptive_hinf.scenario.SMALL_S_RATIO : The threshold on ``abs(s(0)) / delta1``.
-
-    Examples
-    --------
-    >>> import warnings
-    >>> import adaptive_hinf as ah
-    >>> with warnings.catch_warnings(record=True) as caught:
-    ...     warnings.simplefilter("always", ah.DesignHintWarning)
-    ...     task = ah.gallery.mass_spring_damper_task(Q=1.0)
-    >>> [w.category.__name__ for w in caught]
-    ['DesignHintWarning']
-    """
-
-
-# --- functions of a user probed when a block is built ---------------------------------
-
 #: Errors a user's function may raise at one particular state without being wrong:
 #: a division by zero, an overflow, a math domain error (ValueError), a
 #: SimulationError of its own.  ValueErrors that speak of shapes
 #: (:data:`SHAPE_WORDS`) are mistakes of signature all the same (numpy's
 #: broadcasting, unpacking X).
 DOMAIN_ERRORS = (ArithmeticError, ValueError, SimulationError)
+
+
 SHAPE_WORDS = ("broadcast", "shape", "dimension", "not aligned", "unpack",
                "array element with a sequence")
 
