@@ -25,12 +25,15 @@ def check_integer(value, what: str, minimum: int | None = None,
                   maximum: int | None = None) -> int:
     """``value`` as an ``int``: an integer (not a bool) within
     ``[minimum, maximum]``; a ValueError naming ``what`` otherwise."""
-    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer))
-            or (minimum is not None and value < minimum)):
+    integer = not isinstance(value, (bool, np.bool_)) and isinstance(value, (int, np.integer))
+    if minimum is not None and maximum is not None:
+        if not (integer and minimum <= value <= maximum):
+            raise ValueError(f"{what} must be an integer in {minimum}..{maximum}, got {value!r}")
+    elif not integer or (minimum is not None and value < minimum):
         bound = "" if minimum is None else f" >= {minimum}"
         raise ValueError(f"{what} must be an integer{bound}, got {value!r}")
-    if maximum is not None and value > maximum:
-        raise ValueError(f"{what} must be at most {maximum}, got {value!r}")
+    elif maximum is not None and value > maximum:
+        raise ValueError(f"{what} must be an integer <= {maximum}, got {value!r}")
     return int(value)
 
 

@@ -52,12 +52,12 @@ import functools
 import importlib
 import keyword
 import math
-import numbers
 import re
 import sys
 from collections.abc import Sequence
 from typing import Any, TypeAlias
 
+from ._checks import check_integer
 from ._codegen import MATH, MATH_FUNCTIONS, ScalarFunction
 
 __all__ = ["is_expression", "scalar_function", "state_symbols", "time_expression"]
@@ -131,9 +131,7 @@ def state_symbols(n: int) -> tuple[tuple[SympySymbol, ...], SympySymbol]:
     >>> state_symbols(2) == (X, t)
     True
     """
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"state_symbols: the number of states must be an integer >= 1, "
-                         f"got {n!r}")
+    check_integer(n, "state_symbols: the number of states", 1)
     sp = _sympy()
     states = tuple(sp.Symbol(f"x{i}", real=True) for i in range(1, int(n) + 1))
     return states, sp.Symbol("t", real=True)

@@ -42,7 +42,7 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._checks import check_name, check_positive
+from ._checks import check_integer, check_name, check_positive
 from ._codegen import BlockCode, FixedConstants, block_functions, make_block
 from ._errors import SimulationError
 from ._names import param_keys, reference_names, state_names
@@ -225,9 +225,7 @@ class Regressor:
             raise ValueError("Regressor.function must be callable function(X, v, sigma)")
         for what in ("n_params", "order"):
             v = getattr(self, what)
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) \
-                    or v < 1:
-                raise ValueError(f"Regressor.{what} must be an integer >= 1, got {v!r}")
+            check_integer(v, f"Regressor.{what}", 1)
 
 
 def _cart_pendulum_regressor(a: float, b: float, ell: float, g0: float, X, v: float,

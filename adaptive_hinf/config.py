@@ -78,6 +78,8 @@ import numbers
 from collections.abc import Callable
 from typing import Any
 
+from ._checks import check_integer
+
 __all__ = ["defaults", "reset_defaults", "get_default", "INTEGRATORS"]
 
 #: The integrators of :func:`~adaptive_hinf.simulate`: ``'auto'``
@@ -140,7 +142,11 @@ def reset_defaults() -> None:
 
 
 def _is_integer(value) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+    try:
+        check_integer(value, "value")
+    except ValueError:
+        return False
+    return True
 
 
 def _tolerance(value) -> bool:

@@ -26,6 +26,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._checks import check_integer
 from .simulate import output_signal, tracking_error
 
 if TYPE_CHECKING:
@@ -531,10 +532,7 @@ def plot_error_envelope(result: SweepResult, *,
         mag = np.sqrt(np.sum(errs[ok] ** 2, axis=1))
         ylab = "|e|" if ncomp == 1 else "||E||"
     else:
-        if isinstance(component, bool) or not isinstance(component, (int, np.integer)) \
-                or not 0 <= component < ncomp:
-            raise ValueError(f"component must be an index in 0..{ncomp - 1}, got "
-                             f"{component!r}")
+        check_integer(component, "component", 0, ncomp - 1)
         mag = np.abs(errs[ok, component])
         ylab = f"|e{component + 1}|"
     if unit is None:
@@ -636,8 +634,7 @@ def plot_metric_histograms(result: SweepResult,
     metrics = list(metrics)
     if not metrics:
         raise ValueError("metrics must name at least one field of the records")
-    if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 1:
-        raise ValueError(f"bins must be an integer >= 1, got {bins!r}")
+    check_integer(bins, "bins", 1)
     common = _common(result.error_units)
     units = {"max_abs_error_last_5s": common, "rms_error": common,
              "max_abs_u": result.input_unit or "", **dict(units or {})}

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ._checks import check_positive
+from ._checks import check_integer, check_positive
 from ._codegen import BlockCode, make_block, rename
 from ._errors import SimulationError
 from ._fused import fuse
@@ -39,10 +39,7 @@ def _check_dt(dt) -> float:
 
 
 def _check_substeps(substeps) -> int:
-    if (isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer))
-            or substeps < 1):
-        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-    return int(substeps)
+    return check_integer(substeps, "substeps", 1)
 
 
 def _rk4_constants(setup, h: float, params: dict) -> dict:

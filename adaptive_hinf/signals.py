@@ -8,7 +8,7 @@ from collections.abc import Callable
 import control as ct
 import numpy as np
 
-from ._checks import check_finite, check_name, check_positive
+from ._checks import check_finite, check_integer, check_name, check_positive
 from ._codegen import BlockCode, FixedConstants, make_block
 from ._names import param_keys
 
@@ -248,10 +248,7 @@ def check_seed(seed: object) -> int:
     >>> check_seed(np.int64(3))
     3
     """
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) \
-            or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    return int(seed)
+    return check_integer(seed, "seed", 0)
 
 
 def _random_constants(kA: str, scale: float, w: np.ndarray, phase: np.ndarray,
@@ -327,9 +324,7 @@ def random_disturbance(rms: float, corner_frequency: float, *, seed: int,
     A = check_positive(rms, "rms", allow_zero=True)
     wc = check_positive(corner_frequency, "corner_frequency")
     seed = check_seed(seed)
-    if isinstance(components, (bool, np.bool_)) or not isinstance(
-            components, (int, np.integer)) or not 1 <= components <= 10_000:
-        raise ValueError(f"components must be an integer in 1..10000, got {components!r}")
+    check_integer(components, "components", 1, 10_000)
     wmax = 10.0 * wc if max_frequency is None else check_positive(max_frequency,
                                                                    "max_frequency")
     if not wmax > wc:

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import ODEintWarning, odeint, solve_ivp
 
-from ._checks import as_real_array, check_params, check_positive
+from ._checks import as_real_array, check_integer, check_params, check_positive
 from ._errors import (
     K_COUNT,
     K_ERROR,
@@ -285,9 +285,7 @@ def _check_arguments(system, timepts, initial_state, params, method, rtol, atol,
     initial_state = as_real_array(initial_state, "initial_state")
     if max_evaluations is None:
         max_evaluations = get_default("simulate.max_evaluations")
-    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, (int, np.integer)) \
-            or max_evaluations < 1:
-        raise ValueError(f"max_evaluations must be an integer >= 1, got {max_evaluations!r}")
+    check_integer(max_evaluations, "max_evaluations", 1)
     for value, what in ((rtol, "rtol"), (atol, "atol")):
         if not (isinstance(value, str) and value == "auto"):
             check_positive(value, what)
@@ -736,10 +734,7 @@ def tracking_error(response: ct.TimeResponseData,
                              f"got {components!r}")
         comps = list(components)
         for k in comps:
-            if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) \
-                    or not 0 <= k < n:
-                raise ValueError(f"components must be indices in 0..{n - 1} (the error "
-                                 f"E has {n} components), got {components!r}")
+            check_integer(k, f"components (the {n} components of E): each", 0, n - 1)
     return np.array([np.asarray(response.outputs)[i] - output_signal(response, f"yr[{i}]")
                      for i in comps])
 

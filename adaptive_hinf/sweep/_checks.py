@@ -11,6 +11,7 @@ import control as ct
 import numpy as np
 
 from .. import _compiled
+from .._checks import check_integer
 from ..config import INTEGRATORS
 from ..paper import scenario as named_scenario
 from ..scenario import Scenario
@@ -71,8 +72,7 @@ def check_T(T, scenario) -> float | None:
 
 
 def check_budget(value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"max_evaluations must be an integer >= 1, got {value!r}")
+    check_integer(value, "max_evaluations", 1)
     return int(value)
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._checks import check_integer
 from ..scenario import Scenario
 from ._checks import (
     OWN_LOOP,
@@ -184,10 +185,8 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
     """
     scenario = as_scenario(scenario)
     factory, base = scenario.recipe
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n (the number of runs) must be an integer >= 1, got {n!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    check_integer(n, "n (the number of runs)", 1)
+    check_integer(seed, "seed", 0)
     T = check_T(T, scenario)
     check_executor(executor, workers)
     progress = check_flag(progress, "progress")
