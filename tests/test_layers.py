@@ -22,12 +22,12 @@ DOC = Path(__file__).resolve().parents[1] / "docs" / "architecture.md"
 
 
 def _layer_table() -> dict[int, tuple[str, ...]]:
-    """The table of docs/architecture.md: its rows ``| N name | `mod`, ... | ... |``."""
+    """The table of docs/architecture.md: its rows ``| N name | `mod.py`, `pkg/`, ... | ... |``."""
     layers = {}
     for line in DOC.read_text(encoding="utf-8").splitlines():
         m = re.match(r"\|\s*(\d+)\s[^|]*\|([^|]*)\|", line)
         if m:
-            layers[int(m.group(1))] = tuple(re.findall(r"`([\w.]+)`", m.group(2)))
+            layers[int(m.group(1))] = tuple(re.findall(r"`(\w+)(?:\.py|/)`", m.group(2)))
     return layers
 
 
