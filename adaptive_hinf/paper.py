@@ -268,7 +268,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
     -------
     Scenario
         Named ``'cart_pendulum_case<case>_rho<rho>'``, T = 20 s, error
-        component 0; its ``recipe`` rebuilds it (:meth:`Scenario.rebuild`).
+        component 0; its ``recipe`` rebuilds it (:meth:`~adaptive_hinf.scenario.Scenario.rebuild`).
 
     Raises
     ------

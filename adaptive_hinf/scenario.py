@@ -48,8 +48,8 @@ SMALL_S_RATIO = 0.1
 class Scenario:
     """A fully configured closed-loop experiment.
 
-    Built by the factories (:func:`cart_pendulum_scenario`,
-    :func:`genesio_tesi_scenario`, the tasks of :mod:`adaptive_hinf.gallery`),
+    Built by the factories (:func:`~adaptive_hinf.paper.cart_pendulum_scenario`,
+    :func:`~adaptive_hinf.paper.genesio_tesi_scenario`, the tasks of :mod:`adaptive_hinf.gallery`),
     or directly from blocks wired with :func:`adaptive_hinf.closed_loop`.
     Each parameter is kept as the attribute of the same name.
 
@@ -224,7 +224,7 @@ class Scenario:
         **changes
             Keyword arguments of the recipe's factory (e.g. ``rho``,
             ``gamma``, ``initial_state`` for
-            :func:`cart_pendulum_scenario`), replacing those of the recipe.
+            :func:`~adaptive_hinf.paper.cart_pendulum_scenario`), replacing those of the recipe.
 
         Returns
         -------
