@@ -287,8 +287,8 @@ def _api_pages(index: Path) -> list[tuple[str, str, str | None, list[tuple[str, 
     for line in block:
         if line.strip() and not line.startswith(" "):
             break
-        if line.strip() and not line.strip().startswith(":"):
-            docs.append(line.strip())
+        if line.strip() and not line.strip().startswith(":") and not line.strip().startswith("/"):
+            docs.append(line.strip())      # (an entry "/page" is a page outside the API's)
     result = []
     for doc in docs:
         lines = (index.parent / f"{doc}.rst").read_text(encoding="utf-8").splitlines()

@@ -33,7 +33,8 @@ def public_names() -> dict[str, object]:
     for m in modules:
         module = importlib.import_module(f"adaptive_hinf.{m}")
         for n in module.__all__:
-            key = f"adaptive_hinf.{n}" if n in ah.__all__ else f"adaptive_hinf.{m}.{n}"
+            top = n in ah.__all__ and getattr(ah, n) is getattr(module, n)
+            key = f"adaptive_hinf.{n}" if top else f"adaptive_hinf.{m}.{n}"
             names[key] = (module, n)
     for n in ah.__all__:
         if n not in modules and n != "__version__" and f"adaptive_hinf.{n}" not in names:
