@@ -34,16 +34,7 @@ from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
 from .adaptation import adaptation_law
 
 # The plant library and its bounds (the gallery's tasks are in adaptive_hinf.gallery).
-from .bounds import (
-    UncertaintyBounds,
-    cart_pendulum_bounds,
-    chaotic_gyro_bounds,
-    duffing_holmes_bounds,
-    genesio_tesi_bounds,
-    magnetic_levitation_bounds,
-    mass_spring_damper_bounds,
-    van_der_pol_bounds,
-)
+from .bounds import UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
 from .controllers import TrackingController, adaptive_controller, hinf_controller
 from .models import FAMILIES, Parameter, PlantFamily, TimeLaw, register_family, sinusoid_law
@@ -51,21 +42,28 @@ from .plants import (
     ControlAffinePlant,
     TransformedPlant,
     cart_pendulum,
+    cart_pendulum_bounds,
     chaotic_gyro,
+    chaotic_gyro_bounds,
     control_affine_plant,
     duffing_holmes,
+    duffing_holmes_bounds,
     flexible_joint,
     flexible_joint_bounds,
     flexible_joint_theta,
     genesio_tesi,
+    genesio_tesi_bounds,
     magnetic_levitation,
+    magnetic_levitation_bounds,
     magnetic_levitation_coefficient,
     mass_spring_damper,
+    mass_spring_damper_bounds,
     mass_spring_damper_load,
     paper_cart_mass,
     paper_genesio_tesi_theta,
     paper_pole_mass,
     van_der_pol,
+    van_der_pol_bounds,
     van_der_pol_mu,
 )
 from .references import drive_reference, function_reference, genesio_tesi_drive, sinusoid_reference

@@ -45,13 +45,6 @@ import numpy as np
 
 from ._checks import as_real_array, check_positive
 from .adaptation import adaptation_law
-from .bounds import (
-    chaotic_gyro_bounds,
-    duffing_holmes_bounds,
-    magnetic_levitation_bounds,
-    mass_spring_damper_bounds,
-    van_der_pol_bounds,
-)
 from .closed_loop import closed_loop, initial_state
 from .controllers import DEFAULT_SMOOTHING_FLOOR, adaptive_controller, hinf_controller
 from .design import (
@@ -66,14 +59,19 @@ from .design import (
 from .models import FAMILIES, TimeLaw
 from .plants import (
     chaotic_gyro,
+    chaotic_gyro_bounds,
     duffing_holmes,
+    duffing_holmes_bounds,
     flexible_joint,
     flexible_joint_bounds,
     flexible_joint_theta,
     magnetic_levitation,
+    magnetic_levitation_bounds,
     magnetic_levitation_coefficient,
     mass_spring_damper,
+    mass_spring_damper_bounds,
     van_der_pol,
+    van_der_pol_bounds,
 )
 from .references import drive_reference, sinusoid_reference
 from .scenario import Scenario, ScenarioTable

@@ -23,7 +23,6 @@ from numpy.typing import ArrayLike
 
 from ._checks import as_real_array, check_finite, check_positive
 from .adaptation import adaptation_law
-from .bounds import cart_pendulum_bounds, genesio_tesi_bounds
 from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
 from .controllers import (
@@ -46,7 +45,9 @@ from .plants import (
     PAPER_POLE_MASS,
     ControlAffinePlant,
     cart_pendulum,
+    cart_pendulum_bounds,
     genesio_tesi,
+    genesio_tesi_bounds,
 )
 from .references import genesio_tesi_drive, sinusoid_reference
 from .scenario import Scenario, ScenarioTable

@@ -34,14 +34,7 @@ from ._codegen import ScalarFunction
 from ._names import state_names
 from .bounds import (
     UncertaintyBounds,
-    cart_pendulum_bounds,
-    chaotic_gyro_bounds,
-    duffing_holmes_bounds,
-    genesio_tesi_bounds,
-    magnetic_levitation_bounds,
-    mass_spring_damper_bounds,
     template_bounds,
-    van_der_pol_bounds,
 )
 from .models import (
     ControlAffinePlant,
@@ -341,6 +334,72 @@ def _cart_design_set(values: dict, T: float, m_max: float = 1.1, samples: int = 
     return _masses_outside(t, mc, mp, m_max)
 
 
+def cart_pendulum_bounds(*, length: float = 0.3, gravity: float = 9.8,
+                         m_max: float = 1.1) -> UncertaintyBounds:
+    """Bounds (27) and ``b(X)`` of Section 4.1 for :func:`~adaptive_hinf.cart_pendulum`.
+
+    ::
+
+        L(X)   = 3 gravity/(4 l) |sin x1| + 3/4 x2^2 |sin x1 cos x1|
+        phi(X) = 9/4 |sin x1| cos^2 x1 (gravity/l + x2^2 |cos x1|)   (p = 1, theta = eta)
+        b(X)   = 3 cos x1 / (8 l m_max)
+
+    ``m_max`` bounds the cart mass (``m_p <= m_c <= m_max``); the paper
+    does not print it, and 1.1 kg is the largest value of
+    ``m_c(t) = 1 + 0.1 sin 2t``.
+
+    Parameters
+    ----------
+    length : float, optional
+        Half the pole length l [m], > 0; default 0.3 (as the plant's).
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], > 0; default 9.8.
+    m_max : float, optional
+        Upper bound of the cart mass [kg], > 0; default 1.1.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 1`` (``theta = eta(t) = m_p/(m_c + m_p)``, the plant's
+        ``theta``); ``L`` in rad/s^2, ``b`` in rad/(s^2 N).
+
+    Raises
+    ------
+    ValueError
+        If ``length``, ``gravity`` or ``m_max`` is not a finite number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.cart_pendulum : The plant these bounds describe.
+    adaptive_hinf.plants.CART_PENDULUM : Its family, whose default bounds these are.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> bounds = ah.cart_pendulum_bounds()
+    >>> round(bounds.b([0.0, 0.0]), 4)   # 3 / (8 * 0.3 * 1.1)
+    1.1364
+    """
+    ell = check_positive(length, "length")
+    grav = check_positive(gravity, "gravity")
+    m = check_positive(m_max, "m_max")
+    gl = grav / ell
+    L0 = 0.75 * gl
+    b0 = 3.0 / (8.0 * ell * m)
+
+    # L(X), phi(X) (p = 1) and b(X), sharing sin x1 and cos x1, as a template
+    # that the fused right-hand side inlines
+    return template_bounds("cart_pendulum", 1, f"""
+        s = sin(X[0])
+        c = cos(X[0])
+        abs_s = fabs(s)
+        x2sq = X[1] * X[1]
+        L = {L0!r} * abs_s + 0.75 * x2sq * fabs(s * c)
+        phi0 = 2.25 * abs_s * c * c * ({gl!r} + x2sq * fabs(c))
+        b = {b0!r} * c""", description=f"cart-pendulum (27): l={ell}, gravity={grav}, m_max={m}")
+
+
 #: The cart-pendulum (26) of Sect. 4.1.
 CART_PENDULUM = register_family(PlantFamily(
     "cart_pendulum", 2,
@@ -484,6 +543,41 @@ def paper_genesio_tesi_theta(t: ArrayLike) -> np.ndarray:
 
 def _genesio_tesi_theta(values: dict, t: float) -> np.ndarray:
     return np.array([float(value_at(values[k], t)) for k in "abc"])
+
+
+def genesio_tesi_bounds() -> UncertaintyBounds:
+    """Bounds of Section 4.2 for :func:`~adaptive_hinf.genesio_tesi`:
+    ``L(X) = x1^2``, ``phi(X) = [-x1, -x2, -x3]``, ``b(X) = 1``.
+
+    With ``theta(t) = [a(t), b(t), c(t)]`` (the plant's ``theta``),
+    ``f = L + phi^T theta`` exactly.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 3``; the bounds are dimensionless (as the model).
+
+    See Also
+    --------
+    adaptive_hinf.genesio_tesi : The plant these bounds describe.
+    adaptive_hinf.genesio_tesi_drive : The drive system it is synchronised with.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.genesio_tesi_bounds().L([2.0, 0.0, 0.0])
+    4.0
+    """
+    return template_bounds("genesio_tesi", 3, """
+        x1 = X[0]
+        x2 = X[1]
+        x3 = X[2]
+        L = x1 * x1
+        phi0 = -x1
+        phi1 = -x2
+        phi2 = -x3
+        b = 1.0""", description="Genesio-Tesi, Sect. 4.2")
 
 
 #: The Genesio-Tesi response system (29) of Sect. 4.2.
@@ -842,6 +936,72 @@ def _inverse_mass_theta(values: dict, t: float) -> np.ndarray:
     return np.array([-1.0 / value_at(values["mass"], t)])
 
 
+def mass_spring_damper_bounds(*, m_min: float = 1.0, m_max: float = 1.5,
+                              damping: float = 2.0, stiffness: float = 20.0,
+                              hardening: float = 5.0) -> UncertaintyBounds:
+    """Bounds for :func:`~adaptive_hinf.mass_spring_damper`: the spring and the
+    friction known, the mass only by its range ``m_min <= m(t) <= m_max``.
+
+    With ``h(X) = c x2 + k x1 + k3 x1^3`` (N), ``f = -h(X)/m(t)`` exactly, so
+    with ``theta(t) = -1/m(t)`` (1/kg, ``||theta|| <= 1/m_min = alpha``)::
+
+        L(X) = 0,   phi(X) = [h(X)],   b(X) = 1/m_max <= 1/m(t) = g
+
+    and ``|f| = ||phi|| |theta|`` (Assumption 2 with equality).
+
+    Parameters
+    ----------
+    m_min, m_max : float, optional
+        Range of the mass ``m(t)`` [kg], ``0 < m_min <= m_max``; defaults 1.0
+        and 1.5 (the range of :func:`~adaptive_hinf.mass_spring_damper_load`).
+    damping : float, optional
+        Viscous friction c [N s/m], >= 0; default 2.0.
+    stiffness : float, optional
+        Linear spring constant k [N/m], >= 0; default 20.0.
+    hardening : float, optional
+        Cubic spring constant k3 [N/m^3], >= 0; default 5.0.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 1``; ``phi`` in N, ``b`` in 1/kg (so that ``alpha = 1/m_min``).
+
+    Raises
+    ------
+    ValueError
+        If ``m_min`` or ``m_max`` is not a finite number > 0, ``m_max < m_min``,
+        or ``damping``, ``stiffness`` or ``hardening`` is not a finite number
+        >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.mass_spring_damper : The plant these bounds describe.
+    adaptive_hinf.gallery.mass_spring_damper_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> bd = ah.mass_spring_damper_bounds()
+    >>> bd.phi([0.1, 1.0]), round(bd.b([0.0, 0.0]), 4)   # 2 + 2 + 0.005
+    (array([4.005]), 0.6667)
+    """
+    lo = check_positive(m_min, "m_min")
+    hi = check_positive(m_max, "m_max")
+    if hi < lo:
+        raise ValueError(f"m_max must be >= m_min, got m_max = {m_max!r} < m_min = {m_min!r}")
+    c = check_positive(damping, "damping", allow_zero=True)
+    k = check_positive(stiffness, "stiffness", allow_zero=True)
+    k3 = check_positive(hardening, "hardening", allow_zero=True)
+    b0 = 1.0 / hi
+    return template_bounds("mass_spring_damper", 1, f"""
+        x1 = X[0]
+        L = 0.0
+        phi0 = {c!r} * X[1] + ({k!r} + {k3!r} * x1 * x1) * x1
+        b = {b0!r}""", description=f"mass-spring-damper: m in [{lo}, {hi}] kg, c = {c}, k = {k}, "
+                   f"k3 = {k3}")
+
+
 #: The mass-spring-damper with a hardening spring (Khalil, Sect. 1.2.3).
 MASS_SPRING_DAMPER = register_family(PlantFamily(
     "mass_spring_damper", 2,
@@ -972,6 +1132,56 @@ def _mu_theta(values: dict, t: float) -> np.ndarray:
     return np.array([float(value_at(values["mu"], t))])
 
 
+def van_der_pol_bounds(*, omega: float = 1.0, gain_min: float = 1.0) -> UncertaintyBounds:
+    """Bounds for :func:`~adaptive_hinf.van_der_pol`: omega known, the damping
+    ``mu(t)`` unknown.
+
+    ``f = mu(t) omega (1 - x1^2) x2 - omega^2 x1``, so with ``theta = mu(t)``::
+
+        L(X) = omega^2 |x1|,   phi(X) = [omega (1 - x1^2) x2],   b(X) = gain_min
+
+    and ``|f| <= L + |theta| ||phi||`` by the triangle inequality.
+
+    Parameters
+    ----------
+    omega : float, optional
+        Natural frequency [rad/s], > 0, as the plant's; default 1.0.
+    gain_min : float, optional
+        Lower bound of the plant's input gain (``b(X)``), > 0; default 1.0.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 1`` (``theta = mu(t)``, the plant's ``theta``); ``L`` and ``phi``
+        in V/s^2.
+
+    Raises
+    ------
+    ValueError
+        If ``omega`` or ``gain_min`` is not a finite number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.van_der_pol : The plant these bounds describe.
+    adaptive_hinf.gallery.van_der_pol_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.van_der_pol_bounds().phi([2.0, 1.0])          # 1 - 4
+    array([-3.])
+    """
+    w = check_positive(omega, "omega")
+    b0 = check_positive(gain_min, "gain_min")
+    w2 = w * w
+    return template_bounds("van_der_pol", 1, f"""
+        x1 = X[0]
+        L = {w2!r} * fabs(x1)
+        phi0 = {w!r} * (1.0 - x1 * x1) * X[1]
+        b = {b0!r}""", description=f"van der Pol: omega = {w}, gain >= {b0}")
+
+
 #: Van der Pol's oscillator with an input (Khalil, Sect. 1.2.4).
 VAN_DER_POL = register_family(PlantFamily(
     "van_der_pol", 2,
@@ -1046,6 +1256,59 @@ def van_der_pol(*, mu: TimeLaw | Callable[[float], float] | float = VAN_DER_POL_
 def _duffing_theta(values: dict, t: float) -> np.ndarray:
     return np.array([values["p1"], values["p2"],
                      values["q"] * math.cos(values["omega"] * t)])
+
+
+def duffing_holmes_bounds(*, cubic: float = 1.0) -> UncertaintyBounds:
+    """Bounds for :func:`~adaptive_hinf.duffing_holmes`: the cubic known, the
+    stiffness, the damping and the forcing unknown.
+
+    ``f = -x1^3 + phi(X)^T theta(t)`` with ``theta(t) = [p1, p2, q cos(omega t)]``
+    and, with ``cubic >= 1`` bounding the cubic stiffness (1 in the model)::
+
+        L(X) = cubic |x1|^3,   phi(X) = [-x1, -x2, 1],   b(X) = 1
+
+    The regressor's constant 1 carries the forcing: ``||phi(X)|| >= 1``
+    everywhere, so the adaptive term never vanishes where ``B^T P E`` does not.
+
+    Parameters
+    ----------
+    cubic : float, optional
+        Coefficient of ``|x1|^3`` in ``L(X)`` (dimensionless), >= 0; default 1.0,
+        the model's cubic stiffness.  Assumption 2 holds only for ``cubic >= 1``
+        (smaller values are accepted, and the audit then fails).
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 3`` (``theta = [p1, p2, q cos(omega t)]``, the plant's ``theta``).
+
+    Raises
+    ------
+    ValueError
+        If ``cubic`` is not a finite number >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.duffing_holmes : The plant these bounds describe.
+    adaptive_hinf.gallery.duffing_holmes_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.duffing_holmes_bounds().phi([0.5, -1.0])
+    array([-0.5,  1. ,  1. ])
+    """
+    k3 = check_positive(cubic, "cubic", allow_zero=True)
+
+    return template_bounds("duffing_holmes", 3, f"""
+        x1 = X[0]
+        L = {k3!r} * fabs(x1 * x1 * x1)
+        phi0 = -x1
+        phi1 = -X[1]
+        phi2 = 1.0
+        b = 1.0""", squared_norm="dot",
+        description=f"Duffing-Holmes: L = {k3} |x1|^3, theta = [p1, p2, q cos(omega t)]")
 
 
 #: The forced Duffing-Holmes oscillator (Holmes 1979).
@@ -1192,6 +1455,99 @@ def _levitation_current(mass, gravity, length, compensation, u, X):
         raise ValueError(f"u = {u} asks for i^2 = {i2} < 0: no current exists for it "
                          "(a magnet only pulls)")
     return np.sqrt(i2)
+
+
+def magnetic_levitation_bounds(*, mass: float = 0.1, length: float = 0.05,
+                               inductance_min: float = 0.009, gravity: float = 9.81,
+                               compensation: float | None = 0.01) -> UncertaintyBounds:
+    """Bounds for :func:`~adaptive_hinf.magnetic_levitation` (with the same
+    ``compensation``): the friction unknown, the inductance coefficient
+    ``L0(t)`` known only by its smallest value.
+
+    Compensated input (``compensation = Lc``):
+    ``f = gravity (L0(t)/Lc - 1) - (k/m) x2``, so with
+    ``theta(t) = [gravity (L0(t)/Lc - 1), -k/m]``::
+
+        L(X) = 0,   phi(X) = [1, x2]
+
+    Raw input ``u = i^2`` (``compensation=None``): ``f = -gravity - (k/m) x2``,
+    ``theta = -k/m``::
+
+        L(X) = gravity,   phi(X) = [x2]
+
+    In both cases ``g(X, t) = L0(t) a / (2 m (a - x1)^2)``, so::
+
+        b(X) = inductance_min a / (2 m (a - x1)^2)   (gaps y = -x1 > 0)
+
+    b(X) decreases as the ball moves away from the coil: over elevations
+    ``x1`` in ``[x_low, x_high]`` it falls by ``((a - x_high)/(a - x_low))^2``
+    from its largest to its smallest value.  It does not vanish for any gap:
+    the current-driven model's input gain is largest at the coil face.  (In
+    the voltage-driven third-order model, not built here, the voltage enters
+    the third derivative of y with a gain proportional to the current, which
+    vanishes with it.)
+
+    Parameters
+    ----------
+    mass : float, optional
+        Ball mass m [kg], > 0; default 0.1.
+    length : float, optional
+        Length scale a of the inductance [m], > 0; default 0.05.
+    inductance_min : float, optional
+        Smallest value of the coefficient ``L0(t)`` [H], > 0; default 0.009
+        (the final value of
+        :func:`~adaptive_hinf.magnetic_levitation_coefficient`).
+    gravity : float, optional
+        Gravitational acceleration [m/s^2], > 0; default 9.81.
+    compensation : float or None, optional
+        Lc [H], > 0, the nominal coefficient of the plant's gravity
+        compensation (give the plant's); default 0.01.  None: the raw input
+        ``u = i^2``.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 2`` with compensation, ``p = 1`` without; ``b`` in m/(s^2 A^2)
+        (0 for ``x1 >= a``, outside the model's domain).
+
+    Raises
+    ------
+    ValueError
+        If ``mass``, ``length``, ``inductance_min`` or ``gravity`` is not a
+        finite number > 0, or ``compensation`` is neither None nor a finite
+        number > 0.
+
+    See Also
+    --------
+    adaptive_hinf.magnetic_levitation : The plant these bounds describe.
+    adaptive_hinf.gallery.magnetic_levitation_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> bd = ah.magnetic_levitation_bounds()
+    >>> round(bd.b([-0.05, 0.0]), 6), bd.phi([-0.05, 0.1])   # 0.009*0.05/(0.2*0.01)
+    (0.225, array([1. , 0.1]))
+    """
+    m = check_positive(mass, "mass")
+    a = check_positive(length, "length")
+    L0 = check_positive(inductance_min, "inductance_min")
+    grav = check_positive(gravity, "gravity")
+    comp = compensation is not None
+    if comp:
+        check_positive(compensation, "compensation")
+    ca = L0 * a / (2.0 * m)
+
+    regressor = ("L = 0.0\nphi0 = 1.0\nphi1 = X[1]" if comp
+                 else f"L = {grav!r}\nphi0 = X[1]")
+    return template_bounds("magnetic_levitation", 2 if comp else 1, f"""
+        den = {a!r} - X[0]
+        b = {ca!r} / (den * den) if den > 0 else 0.0
+        {regressor}""", squared_norm="dot" if comp else "sum", description=
+                   f"magnetic levitation: m = {m} kg, a = {a} m, L0 >= {L0} H, "
+                   + (f"gravity compensated with Lc = {compensation} H" if comp
+                      else "input i^2"))
 
 
 #: The magnetic levitation of a steel ball, current as input (Khalil, Ex. 1.18).
@@ -1830,6 +2186,80 @@ def _gyro_theta(values: dict, t: float) -> np.ndarray:
     return np.array([-d["alpha2"], d["beta"], -d["c1"], -d["c2"]])
 
 
+def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float = 0.5,
+                        c2: float = 0.05, forcing_max: float = 35.5) -> UncertaintyBounds:
+    """Bounds for :func:`~adaptive_hinf.chaotic_gyro`: nominal coefficients
+    known, their deviations and the forcing's phase unknown.
+
+    With ``h(x1) = (1 - cos x1)^2/sin^3 x1`` and the nominal coefficients
+    (``alpha2, beta, c1, c2``), ``f = f_0(X) + F(t) sin(w t) + phi(X)^T theta(t)``
+    where ``f_0 = -alpha2 h + beta sin x1 - c1 x2 - c2 x2^3`` and
+    ``theta(t) = [-(alpha2(t) - alpha2), beta(t) - beta, -(c1(t) - c1),
+    -(c2(t) - c2)]``; with ``|F(t)| <= forcing_max``::
+
+        L(X) = |f_0(X)| + forcing_max,   phi(X) = [h(x1), sin x1, x2, x2^3],
+        b(X) = 1
+
+    Valid for ``|x1| < pi`` (h is singular at ``+-pi``; there ``L`` is ``inf``).
+
+    Parameters
+    ----------
+    alpha2, beta, c1, c2 : float, optional
+        Nominal coefficients of the model (finite; time scaled by the gyro's
+        inertia, so in 1/s^2, 1/s^2, 1/s and s/rad^2); defaults 100.0, 1.0,
+        0.5 and 0.05, the plant's.
+    forcing_max : float, optional
+        Bound on the forcing amplitude ``|F(t)|`` [rad/s^2], >= 0; default
+        35.5.
+
+    Returns
+    -------
+    UncertaintyBounds
+        ``p = 4`` (``theta`` the deviations from the nominal coefficients,
+        the plant's ``theta``); ``L`` in rad/s^2.
+
+    Raises
+    ------
+    ValueError
+        If ``alpha2``, ``beta``, ``c1`` or ``c2`` is not finite, or
+        ``forcing_max`` not a finite number >= 0.
+
+    See Also
+    --------
+    adaptive_hinf.chaotic_gyro : The plant these bounds describe.
+    adaptive_hinf.plants.gyro_h : The singular term ``h(x1)`` of the regressor.
+    adaptive_hinf.gallery.chaotic_gyro_task : A task that closes the loop with them.
+    adaptive_hinf.bounds.audit : Checks the bounds against the plant.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> bd = ah.chaotic_gyro_bounds()
+    >>> round(bd.L([0.0, 0.0]), 2)                   # the forcing alone
+    35.5
+    """
+    a2, be, k1, k2 = (check_finite(v, nm) for v, nm in
+                      ((alpha2, "alpha2"), (beta, "beta"), (c1, "c1"), (c2, "c2")))
+    Fm = check_positive(forcing_max, "forcing_max", allow_zero=True)
+
+    # h(x1) as gyro_h computes it, inf at and beyond +-pi
+    return template_bounds("chaotic_gyro", 4, f"""
+        x1 = X[0]
+        x2 = X[1]
+        ch = cos(0.5 * x1)
+        h = 0.5 * tan(0.5 * x1) / (ch * ch) if fabs(x1) < pi else inf
+        s = sin(x1)
+        x23 = x2 * x2 * x2
+        L = fabs({-a2!r} * h + {be!r} * s - {k1!r} * x2 - {k2!r} * x23) + {Fm!r}
+        phi0 = h
+        phi1 = s
+        phi2 = x2
+        phi3 = x23
+        b = 1.0""", squared_norm="dot",
+        description=f"chaotic gyro: nominal alpha2 = {a2}, beta = {be}, c1 = {k1}, "
+                    f"c2 = {k2}, |F| <= {Fm}")
+
+
 #: The symmetric gyro with linear-plus-cubic damping (Chen 2002).
 GYRO = register_family(PlantFamily(
     "chaotic_gyro", 2,
@@ -1890,7 +2320,9 @@ def gyro_h(x: float) -> float:
 __all__ += ["TransformedPlant", "mass_spring_damper", "mass_spring_damper_load",
             "van_der_pol", "van_der_pol_mu", "duffing_holmes", "magnetic_levitation",
             "magnetic_levitation_coefficient", "flexible_joint", "flexible_joint_theta",
-            "flexible_joint_bounds",
+            "flexible_joint_bounds", "cart_pendulum_bounds", "genesio_tesi_bounds",
+            "mass_spring_damper_bounds", "van_der_pol_bounds", "duffing_holmes_bounds",
+            "magnetic_levitation_bounds", "chaotic_gyro_bounds",
             "chaotic_gyro", "gyro_h", "MASS_SPRING_DAMPER", "MASS_SPRING_DAMPER_LOAD",
             "VAN_DER_POL", "VAN_DER_POL_MU", "DUFFING_HOLMES", "MAGNETIC_LEVITATION",
             "MAGNETIC_LEVITATION_COEFFICIENT", "FLEXIBLE_JOINT", "GYRO"]
