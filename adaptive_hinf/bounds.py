@@ -7,7 +7,7 @@ The controllers of the paper know the plant only through three functions:
   ``|f(X, t)| <= L(X) + phi(X)^T theta(t)``, ``||theta(t)|| <= alpha``
   (Assumption 2, read with the absolute value the proofs use).
 
-This module holds their description (:class:`UncertaintyBounds`, written as a
+This module holds their description (:class:`~adaptive_hinf.UncertaintyBounds`, written as a
 template by :func:`template_bounds`) and their audit against a plant
 (:func:`audit`); the bounds of the toolbox's plants sit beside their models in
 :mod:`adaptive_hinf.plants`, and :func:`derive` derives them from a model.
