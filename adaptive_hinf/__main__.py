@@ -159,7 +159,7 @@ def _gallery_figures(responses: dict, out: Path) -> list[Path]:
     written = []
     for name, (s, r) in responses.items():
         yu, uu = s.design["units"]
-        if s.blocks["controller"].theorem == 2:
+        if len(s.error_components) > 1:     # the whole state tracked: drive against response
             fig = plotting.plot_synchronization(r, title=f"{s.description}: drive (dotted) "
                                                 "and response (solid)")
         else:
