@@ -94,7 +94,7 @@ def pd_block(plant, name="controller"):
 def pd_certificate(run):
     """dV/dt = -1/2 E^T E + s w for V = 1/2 E^T P E, w = the model error and d."""
     s = P_PD[-1] @ run.E
-    Vdot = 0.5 * np.einsum("it,ij,jt->t", run.E, P_PD, run.Edot) * 2.0
+    Vdot = np.einsum("it,ij,jt->t", run.E, P_PD, run.Edot)
     w = run.Edot[1] - (A_PD @ run.E)[1]
     rhs = -0.5 * np.einsum("it,it->t", run.E, run.E) + s * w
     return {"Lyapunov identity": certificates.Certificate.from_sides(

@@ -124,3 +124,16 @@ def check_executor(executor, workers):
     if workers is not None and (isinstance(workers, bool) or not isinstance(
             workers, (int, np.integer)) or workers < 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+
+
+def check_run_options(scenario, T, executor, workers, progress, resume, max_evaluations,
+                      integrator, engine) -> tuple:
+    """The options :func:`monte_carlo` and :func:`grid` share, checked:
+    ``(T, progress, resume, budget, integrator, engine)``."""
+    T = check_T(T, scenario)
+    check_executor(executor, workers)
+    progress = check_flag(progress, "progress")
+    resume = check_flag(resume, "resume")
+    budget = check_budget(max_evaluations)
+    integrator, engine = check_engine(integrator, engine, executor, workers)
+    return T, progress, resume, budget, integrator, engine

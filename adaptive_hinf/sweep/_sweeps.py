@@ -17,12 +17,8 @@ from ..scenario import Scenario
 from ._checks import (
     OWN_LOOP,
     as_scenario,
-    check_budget,
-    check_engine,
-    check_executor,
-    check_flag,
     check_names,
-    check_T,
+    check_run_options,
 )
 from ._draws import draw, nominal_value, perturbation_table, stream
 from ._ensemble import run_ensemble
@@ -187,12 +183,8 @@ def monte_carlo(scenario: Scenario | str, n: int, seed: int, *, perturb: dict | 
     factory, base = scenario.recipe
     check_integer(n, "n (the number of runs)", 1)
     check_integer(seed, "seed", 0)
-    T = check_T(T, scenario)
-    check_executor(executor, workers)
-    progress = check_flag(progress, "progress")
-    resume = check_flag(resume, "resume")
-    budget = check_budget(max_evaluations)
-    integrator, engine = check_engine(integrator, engine, executor, workers)
+    T, progress, resume, budget, integrator, engine = check_run_options(
+        scenario, T, executor, workers, progress, resume, max_evaluations, integrator, engine)
     table = perturbation_table(factory, base, perturb, scenario)
     runs = []
     for child in np.random.SeedSequence(int(seed)).spawn(int(n)):
@@ -292,12 +284,8 @@ def grid(scenario: Scenario | str, values: dict, *, executor: cf.Executor | None
                 or len(list(vals)) == 0:
             raise ValueError(f"grid values of {name!r} must be a non-empty sequence, "
                              f"got {vals!r}")
-    T = check_T(T, scenario)
-    check_executor(executor, workers)
-    progress = check_flag(progress, "progress")
-    resume = check_flag(resume, "resume")
-    budget = check_budget(max_evaluations)
-    integrator, engine = check_engine(integrator, engine, executor, workers)
+    T, progress, resume, budget, integrator, engine = check_run_options(
+        scenario, T, executor, workers, progress, resume, max_evaluations, integrator, engine)
     names = tuple(values)
     runs = [dict(zip(names, plain(list(combo)), strict=True))
             for combo in itertools.product(*(list(v) for v in values.values()))]
