@@ -36,7 +36,7 @@ from .adaptation import adaptation_law
 # The plant library and its bounds (the gallery's tasks are in adaptive_hinf.gallery).
 from .bounds import UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
-from .controllers import TrackingController, adaptive_controller, hinf_controller
+from .controllers import Smoothing, TrackingController, adaptive_controller, hinf_controller
 from .models import FAMILIES, Parameter, PlantFamily, TimeLaw, register_family, sinusoid_law
 from .plants import (
     ControlAffinePlant,
@@ -92,7 +92,7 @@ __all__ = [
     "UncertaintyBounds", "cart_pendulum_bounds", "genesio_tesi_bounds",
     "sinusoid_reference", "function_reference", "drive_reference", "genesio_tesi_drive",
     "sinusoid_disturbance", "function_disturbance", "zero_disturbance",
-    "hinf_controller", "adaptive_controller", "TrackingController",
+    "hinf_controller", "adaptive_controller", "TrackingController", "Smoothing",
     "adaptation_law", "saturation", "noisy_sensor", "sinusoidal_noise",
     "closed_loop", "initial_state", "sampled_closed_loop", "sampled_controller",
     "sampled_adaptation_law", "sampled_plant", "sampled_observer",

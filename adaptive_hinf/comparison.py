@@ -64,7 +64,7 @@ from .paper import (
     theorem_theta,
 )
 from .plants import CART_PENDULUM, ControlAffinePlant, cart_pendulum, genesio_tesi
-from .scenario import Scenario
+from .scenario import Scenario, scenario_factory
 from .signals import check_seed, chirp_disturbance, multisine_frequencies, random_disturbance
 from .sweep import METRICS, SweepResult, Uniform, grid, register_family
 
@@ -803,6 +803,7 @@ def _choice(value, allowed, what):
     return value
 
 
+@scenario_factory
 def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem1", *,
                         omega: float | None = None, amplitude: float | None = None,
                         disturbance: str = "periodic", variation: str = "sinusoid",
@@ -939,7 +940,6 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
     mps = check_positive(pole_mass_scale, "pole_mass_scale")
     if not entry.pole_mass and mps != 1.0:
         raise ValueError(f"pole_mass_scale: {entry.title} has no pole mass, got {mps!r}")
-    u_max_given = u_max
     lag_corner = None if actuator_lag is None else check_positive(actuator_lag, "actuator_lag")
     if u_max is None:
         u_max = TUNED_LIMITS.get((plant, controller))
@@ -995,11 +995,6 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
     if chain:
         blocks["actuator"] = chain[0] if len(chain) == 1 else chain
     system = closed_loop(**blocks)
-    kwargs = {"plant": plant, "controller": controller, "omega": omega,
-              "amplitude": amplitude, "disturbance": disturbance, "variation": variation,
-              "seed": seed, "gain": None if gain_given is None else gain,
-              "pole_mass_scale": mps, "u_max": u_max_given, "actuator_lag": lag_corner,
-              "gains": gains}
     return Scenario(
         name=f"{plant}_{controller}", system=system,
         initial_state=initial_state_of(system, x0), T=base.T,
@@ -1012,8 +1007,7 @@ def comparison_scenario(plant: str = "cart_pendulum", controller: str = "theorem
                     f"{amplitude:g}, disturbance {disturbance}, variation {variation}"
                     + (f", pole mass x {mps:g}" if mps != 1.0 else "")
                     + (f", |u| <= {limit:g}" if limit is not None else "")
-                    + (f", actuator lag {lag_corner:g} rad/s" if lag_corner else ""),
-        recipe=(_FACTORY, kwargs))
+                    + (f", actuator lag {lag_corner:g} rad/s" if lag_corner else ""))
 
 
 #: The evaluation budget of each tuning run: a run that needs more (a boundary
@@ -1400,7 +1394,7 @@ def compare(plant: str, *, controllers: Sequence[str] | None = None,
                                actuator_lag=actuator_lag, gains=gains)
     if u_max is not None:
         u_max = float(base.recipe[1]["u_max"])
-    actuator_lag = base.recipe[1]["actuator_lag"]
+    actuator_lag = base.design["actuator_lag"]
     res = grid(base, {"controller": ctrls, "omega": omegas, "disturbance": dists,
                       "amplitude": amps, "variation": vars_, "pole_mass_scale": scales},
                T=T, workers=workers, executor=executor, progress=progress,

@@ -35,15 +35,15 @@ import functools
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ._checks import DOMAIN_ERRORS as _DOMAIN_ERRORS
+from ._checks import PARAM_RULES, check_name, check_positive
 from ._checks import SHAPE_WORDS as _SHAPE_WORDS
-from ._checks import check_name, check_positive
 from ._checks import probe_states as _test_states
 from ._codegen import BlockCode, block_functions
 from ._errors import DesignHintWarning, SimulationError
@@ -61,7 +61,7 @@ from .design import (
 )
 
 __all__ = ["TrackingController", "hinf_controller", "adaptive_controller", "TrackingLaw",
-           "register_law", "unregister_law", "tracking_laws"]
+           "register_law", "unregister_law", "tracking_laws", "Smoothing"]
 
 
 def _b_not_positive(t, X, b):
@@ -575,13 +575,106 @@ class TrackingController(ct.NonlinearIOSystem):
 DEFAULT_SMOOTHING_FLOOR = 1e-3
 
 
-def _floor(smoothing_floor, strict) -> float:
-    if strict:
-        return 0.0
-    fl = check_positive(smoothing_floor, "smoothing_floor", allow_zero=True)
-    if fl > 1:
-        raise ValueError(f"smoothing_floor must be in [0, 1], got {smoothing_floor!r}")
-    return fl
+@dataclass(frozen=True)
+class Smoothing:
+    """The smoothing terms of the robust control laws, checked once.
+
+    Theorems 1 and 2 smooth the robust terms of (9) and (19) with
+    ``delta_i e^{-sigma_i t}``; the toolbox holds ``e^{-sigma_i t}`` above a
+    floor, so the terms are ``delta_i max(e^{-sigma_i t}, smoothing_floor)``
+    unless ``strict``.  The controllers, the paper's scenarios and the
+    gallery's tasks take their smoothing keywords through this record, so a
+    value is checked by one rule (the rule of the block parameter of the same
+    name) wherever it is given.  Each field is kept as the attribute of the
+    same name.
+
+    Parameters
+    ----------
+    delta1, delta2 : float, optional
+        Amplitudes ``delta_i`` of the smoothing terms, > 0; default 0.5.
+    sigma1, sigma2 : float, optional
+        Decay rates ``sigma_i`` (1/s), >= 0; default 0.1.
+    smoothing_floor : float, optional
+        Floor in [0, 1] under ``e^{-sigma_i t}``; default 1e-3 (see
+        :func:`adaptive_hinf.hinf_controller`).
+    strict : bool, optional
+        The paper's law exactly: no floor (:attr:`floor` is 0); default False.
+
+    Raises
+    ------
+    ValueError
+        Naming the field: a ``delta_i`` not > 0, a ``sigma_i`` not >= 0, a
+        ``smoothing_floor`` outside [0, 1], a ``strict`` that is not a bool.
+
+    See Also
+    --------
+    adaptive_hinf.hinf_controller : the controller of Theorem 1.
+    adaptive_hinf.adaptive_controller : the controller of Theorem 2.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> sm = ah.Smoothing(delta1=2.0, delta2=2.0)
+    >>> sm.terms, sm.floor
+    ((2.0, 0.1, 2.0, 0.1), 0.001)
+    >>> ah.Smoothing(strict=True).floor
+    0.0
+    >>> ah.Smoothing(sigma1=-1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma1 must be finite and >= 0, got -1.0
+    """
+
+    delta1: float = 0.5
+    sigma1: float = 0.1
+    delta2: float = 0.5
+    sigma2: float = 0.1
+    smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR
+    strict: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("delta1", "sigma1", "delta2", "sigma2", "smoothing_floor"):
+            object.__setattr__(self, name, PARAM_RULES[name](getattr(self, name), name))
+        if not isinstance(self.strict, (bool, np.bool_)):
+            raise ValueError(f"strict must be True or False, got {self.strict!r}")
+        object.__setattr__(self, "strict", bool(self.strict))
+
+    @property
+    def terms(self) -> tuple[float, float, float, float]:
+        """``(delta1, sigma1, delta2, sigma2)``, the order of the block's parameters."""
+        return (self.delta1, self.sigma1, self.delta2, self.sigma2)
+
+    @property
+    def floor(self) -> float:
+        """The floor the law uses: ``smoothing_floor``, or 0 when ``strict``."""
+        return 0.0 if self.strict else self.smoothing_floor
+
+    def design_entries(self) -> dict:
+        """The entries a scenario's ``design`` holds for the smoothing.
+
+        Returns
+        -------
+        dict
+            ``'delta'`` ``(delta1, delta2)``, ``'sigma'`` ``(sigma1, sigma2)``,
+            ``'smoothing_floor'`` and ``'strict'``.
+        """
+        return {"delta": (self.delta1, self.delta2), "sigma": (self.sigma1, self.sigma2),
+                "smoothing_floor": self.smoothing_floor, "strict": self.strict}
+
+
+def _smoothing(smoothing, *values) -> tuple | Smoothing:
+    """The controllers' smoothing: the record ``smoothing`` (the six keywords
+    then left at their defaults), or the keywords' values (made a record in
+    :func:`_prepare`, in the order the arguments are checked)."""
+    if smoothing is None:
+        return values
+    if not isinstance(smoothing, Smoothing):
+        raise ValueError(f"smoothing must be a Smoothing, got {type(smoothing).__name__}")
+    given = [f.name for f, v in zip(fields(Smoothing), values, strict=True) if v != f.default]
+    if given:
+        raise ValueError("give the smoothing either as smoothing= or as its keywords, not "
+                         f"both (also given: {', '.join(given)})")
+    return smoothing
 
 
 # The errors a bound may raise at one particular state without being wrong, and
@@ -711,9 +804,7 @@ def _prepare(bounds, K, P, smoothing, validate, name):
         raise ValueError(f"bounds must be an UncertaintyBounds, got {type(bounds).__name__}")
     K, P = gain_and_P(K, P)
     n = K.shape[0]
-    names = ("delta1", "sigma1", "delta2", "sigma2")
-    vals = tuple(check_positive(v, nm, allow_zero=nm.startswith("sigma"))
-                 for v, nm in zip(smoothing, names, strict=True))
+    smoothing = smoothing if isinstance(smoothing, Smoothing) else Smoothing(*smoothing)
     A = closed_loop_matrix(K)
     if validate:
         eig = np.linalg.eigvals(A)
@@ -722,7 +813,7 @@ def _prepare(bounds, K, P, smoothing, validate, name):
                              f"(eigenvalues {np.round(eig, 6)})")
         check_symmetric_positive_definite(P, "P")
     _probe_bounds(bounds, n)
-    return K, P, vals, A
+    return K, P, smoothing, A
 
 
 def _check_6(P, A, K, r, rho, Q) -> None:
@@ -756,6 +847,7 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
                     delta1: float = 0.5, sigma1: float = 0.1,
                     delta2: float = 0.5, sigma2: float = 0.1,
                     smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+                    smoothing: Smoothing | None = None,
                     validate: bool = True, check: bool = True, name: str = "controller"
                     ) -> TrackingController:
     """Robust adaptive H-infinity controller of Theorem 1, (7)-(9).
@@ -797,6 +889,10 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         convergence to zero.
     strict : bool, optional
         The paper's law exactly (``smoothing_floor = 0``); default False.
+    smoothing : Smoothing, optional
+        The six smoothing values above as one record
+        (:class:`~adaptive_hinf.Smoothing`), instead of the keywords (which
+        are then left at their defaults).
     validate : bool, optional
         Check that A is Hurwitz and P symmetric positive definite, and (with
         ``check``) that P can satisfy (6) (default).  ``False`` builds the
@@ -838,7 +934,8 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         signature), that return other than real scalars for L and b, a phi of
         other than ``n_params`` entries, or an ``evaluate`` that disagrees
         with them; a ``check`` that is not a bool; a ``smoothing_floor``
-        outside [0, 1].
+        outside [0, 1] (the rules of :class:`~adaptive_hinf.Smoothing`); a
+        ``smoothing`` given together with a smoothing keyword.
 
     See Also
     --------
@@ -870,14 +967,15 @@ def hinf_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *, r:
         rho = check_positive(rho, "rho")
     if not isinstance(check, (bool, np.bool_)):
         raise ValueError(f"check must be True or False, got {check!r}")
-    K, P, sm, A = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
+    K, P, sm, A = _prepare(bounds, K, P, _smoothing(
+        smoothing, delta1, sigma1, delta2, sigma2, smoothing_floor, strict), validate,
                            name)
     Qm = None
     if Q is not None:
         Qm = check_symmetric_positive_definite(square_matrix(Q, A.shape[0], "Q"), "Q")
     if validate and check:
         _check_6(P, A, K, r, rho, Qm)
-    ctrl = TrackingController(1, bounds, K, P, r, sm, _floor(smoothing_floor, strict),
+    ctrl = TrackingController(1, bounds, K, P, r, sm.terms, sm.floor,
                               name=name)
     ctrl.rho, ctrl.Q = rho, Qm
     return ctrl
@@ -887,7 +985,7 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
                         delta1: float = 0.5, sigma1: float = 0.1,
                         delta2: float = 0.5, sigma2: float = 0.1,
                         smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR,
-                        strict: bool = False,
+                        strict: bool = False, smoothing: Smoothing | None = None,
                         validate: bool = True, name: str = "controller"
                         ) -> TrackingController:
     """Adaptive controller of Theorem 2: (7) with ``u_r = 0`` and (19).
@@ -914,6 +1012,10 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
         :func:`hinf_controller`; default 1e-3.
     strict : bool, optional
         The paper's law exactly (``smoothing_floor = 0``); default False.
+    smoothing : Smoothing, optional
+        The six smoothing values above as one record
+        (:class:`~adaptive_hinf.Smoothing`), instead of the keywords (which
+        are then left at their defaults).
     validate : bool, optional
         Check that A is Hurwitz and P symmetric positive definite (default);
         ``False`` builds the block with any P (``B^T P`` is P's last row).
@@ -948,7 +1050,8 @@ def adaptive_controller(bounds: UncertaintyBounds, K: ArrayLike, P: ArrayLike, *
     >>> ctrl.theorem
     2
     """
-    K, P, sm, _ = _prepare(bounds, K, P, (delta1, sigma1, delta2, sigma2), validate,
+    K, P, sm, _ = _prepare(bounds, K, P, _smoothing(
+        smoothing, delta1, sigma1, delta2, sigma2, smoothing_floor, strict), validate,
                            name)
-    return TrackingController(2, bounds, K, P, None, sm, _floor(smoothing_floor, strict),
+    return TrackingController(2, bounds, K, P, None, sm.terms, sm.floor,
                               name=name)

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import fields
 from typing import Any
 
 import numpy as np
@@ -46,7 +47,12 @@ import numpy as np
 from ._checks import as_real_array, check_positive
 from .adaptation import adaptation_law
 from .closed_loop import closed_loop, initial_state
-from .controllers import DEFAULT_SMOOTHING_FLOOR, adaptive_controller, hinf_controller
+from .controllers import (
+    DEFAULT_SMOOTHING_FLOOR,
+    Smoothing,
+    adaptive_controller,
+    hinf_controller,
+)
 from .design import (
     check_lyapunov_inequality,
     check_riccati_inequality,
@@ -74,7 +80,7 @@ from .plants import (
     van_der_pol_bounds,
 )
 from .references import drive_reference, sinusoid_reference
-from .scenario import Scenario, ScenarioTable
+from .scenario import Scenario, ScenarioTable, scenario_factory
 from .signals import sinusoid_disturbance, zero_disturbance
 
 __all__ = ["SCENARIOS", "scenario", "mass_spring_damper_task", "van_der_pol_task",
@@ -107,13 +113,12 @@ def _poles(poles, n: int) -> list:
                          f"got {poles!r}") from None
     if arr.shape != (n,):
         raise ValueError(f"poles must hold {n} values, got {poles!r}")
-    # plain, picklable values for the recipe
+    # plain values for the design record
     return [complex(p) if p.imag else float(p.real) for p in arr]
 
 
-def _weight(Q, n: int):
-    """Q from a number (times I), n diagonal weights or an n x n matrix;
-    returns (matrix, plain value for the recipe)."""
+def _weight(Q, n: int) -> np.ndarray:
+    """Q from a number (times I), n diagonal weights or an n x n matrix."""
     arr = as_real_array(Q, "Q")
     if arr.ndim == 0:
         M = float(arr) * np.eye(n)
@@ -127,7 +132,7 @@ def _weight(Q, n: int):
     if not np.all(np.isfinite(M)) or not np.allclose(M, M.T) \
             or np.linalg.eigvalsh(0.5 * (M + M.T)).min() <= 0:
         raise ValueError(f"Q must be finite, symmetric and positive definite, got {Q!r}")
-    return M, (float(arr) if arr.ndim == 0 else arr.tolist())
+    return M
 
 
 def _rho_r(rho, r) -> tuple[float, float]:
@@ -136,22 +141,6 @@ def _rho_r(rho, r) -> tuple[float, float]:
     if not (0 < r < math.inf and 0 < 1.0 / r < math.inf and 0 < 1.0 / (rho * rho) < math.inf):
         raise ValueError(f"rho = {rho!r}, r = {r!r} out of range: 1/rho^2 or 1/r overflows")
     return rho, r
-
-
-def _smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict):
-    vals = {}
-    for nm, v in (("delta1", delta1), ("delta2", delta2)):
-        vals[nm] = check_positive(v, nm)
-    for nm, v in (("sigma1", sigma1), ("sigma2", sigma2)):
-        vals[nm] = check_positive(v, nm, allow_zero=True)
-    if not isinstance(strict, (bool, np.bool_)):
-        raise ValueError(f"strict must be True or False, got {strict!r}")
-    fl = check_positive(smoothing_floor, "smoothing_floor", allow_zero=True)
-    if fl > 1:
-        raise ValueError(f"smoothing_floor must be in [0, 1], got {smoothing_floor!r}")
-    vals["smoothing_floor"] = fl
-    vals["strict"] = bool(strict)
-    return vals
 
 
 def _x0(x0, n: int, what: str = "x0") -> list:
@@ -163,19 +152,17 @@ def _x0(x0, n: int, what: str = "x0") -> list:
 
 def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, box,
               description, extra=None, physical=None):
-    """Validate a task's keywords (``given``: ``dict(locals())`` at its top, kept
-    as the recipe with the validated values); design K, P; check (6); wire the
-    loop; the Scenario.  ``physical``: maps ``x0`` (a physical state) to the
-    plant's state; ``description`` may name ``{rho}``."""
+    """Check a task's keywords (``given``: ``dict(locals())`` at its top); design
+    K, P; check (6); wire the loop; the Scenario (its recipe is recorded by
+    :func:`~adaptive_hinf.scenario.scenario_factory`).  ``physical``: maps
+    ``x0`` (a physical state) to the plant's state; ``description`` may name
+    ``{rho}``."""
     rho, r = _rho_r(given["rho"], given["r"])
-    smoothing = _smoothing(given["delta1"], given["sigma1"], given["delta2"], given["sigma2"],
-                           given["smoothing_floor"], given["strict"])
+    smoothing = Smoothing(**{f.name: given[f.name] for f in fields(Smoothing)})
     poles = _poles(given["poles"], n)
-    Q, Qv = _weight(given["Q"], n)
+    Q = _weight(given["Q"], n)
     x0 = _x0(given["x0"], n)
     T = check_positive(given["T"], "T")
-    recipe = (f"{__name__}:{name}_task",
-              {**given, "rho": rho, "Q": Qv, "poles": poles, "T": T, "x0": x0})
     X0 = x0 if physical is None else list(physical(x0))
     gamma = given["gamma"]
     gamma = check_positive(gamma, "gamma")
@@ -188,15 +175,13 @@ def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, b
         raise ValueError(f"P does not satisfy (6) for rho = {rho:g}, r = {r:g}: {check.reason}")
     blocks = {
         "plant": plant, "reference": reference, "disturbance": disturbance,
-        "controller": hinf_controller(bounds, K, P, r=r, **smoothing),
+        "controller": hinf_controller(bounds, K, P, r=r, smoothing=smoothing),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
     x0_full = initial_state(system, {"plant": X0, "adaptation": 0.0})
     design = {"K": K, "P": P, "Q": Q, "rho": rho, "r": r, "gamma": gamma, "poles": poles,
-              "delta": (smoothing["delta1"], smoothing["delta2"]),
-              "sigma": (smoothing["sigma1"], smoothing["sigma2"]),
-              "smoothing_floor": smoothing["smoothing_floor"], "strict": smoothing["strict"],
+              **smoothing.design_entries(), "smoothing": smoothing,
               "bounds": bounds, "check": check, "theta": theta, "box": box,
               "amplitude": REFERENCE_AMPLITUDE[name], "units": UNITS[name]}
     design.update(extra or {})
@@ -204,11 +189,12 @@ def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, b
         design["x0_physical"] = x0
     return Scenario(name=name, system=system, initial_state=x0_full, T=float(T),
                     error_components=(0,), blocks=blocks, design=design,
-                    description=description.format(rho=rho), recipe=recipe)
+                    description=description.format(rho=rho))
 
 
 # --- mass-spring-damper ------------------------------------------------------------
 
+@scenario_factory
 def mass_spring_damper_task(
         *, rho: float = 0.5, Q: float | Sequence = 10.0,
         r: float | None = None, gamma: float = 2.0, delta1: float = 0.5,
@@ -297,6 +283,7 @@ def mass_spring_damper_task(
 
 # --- van der Pol ----------------------------------------------------------------
 
+@scenario_factory
 def van_der_pol_task(
         *, rho: float = 0.5, Q: float | Sequence = 100.0,
         r: float | None = None, gamma: float = 1.0, delta1: float = 0.5,
@@ -380,6 +367,7 @@ def van_der_pol_task(
 
 # --- Duffing-Holmes ---------------------------------------------------------------
 
+@scenario_factory
 def duffing_holmes_task(
         *, rho: float = 0.5, Q: float | Sequence = 10.0,
         r: float | None = None, gamma: float = 1.0, delta1: float = 0.5,
@@ -463,6 +451,7 @@ def duffing_holmes_task(
 
 # --- magnetic levitation ------------------------------------------------------------
 
+@scenario_factory
 def magnetic_levitation_task(
         *, rho: float = 0.5, Q: float | Sequence = 1.0e4,
         r: float | None = None, gamma: float = 1.0, delta1: float = 0.05,
@@ -553,6 +542,7 @@ def magnetic_levitation_task(
 
 # --- flexible-joint arm -------------------------------------------------------------
 
+@scenario_factory
 def flexible_joint_task(
         *, rho: float = 0.5, Q: float | Sequence = (27.0, 9.0, 3.0, 1.0),
         r: float | None = None, gamma: float = 1.0, delta1: float = 0.5,
@@ -649,6 +639,7 @@ _GYRO_ALPHA2 = TimeLaw("100.0 * (1.0 + 0.05 * sin(0.5 * t))")
 _GYRO_C1 = TimeLaw("0.5 * (1.0 + 0.2 * cos(t))")
 
 
+@scenario_factory
 def chaotic_gyro_task(
         *, gamma: float = 0.5, delta1: float = 0.5, sigma1: float = 0.2,
         delta2: float = 0.5, sigma2: float = 0.2, poles: Sequence = (-2.0, -3.0),
@@ -716,7 +707,7 @@ def chaotic_gyro_task(
     (True, (0, 1))
     """
     gamma = check_positive(gamma, "gamma")
-    sm = _smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
+    sm = Smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
     pl = _poles(poles, 2)
     X0 = _x0(x0, 2)
     D0 = _x0(drive_x0, 2, "drive_x0")
@@ -735,7 +726,7 @@ def chaotic_gyro_task(
         "plant": plant,
         "reference": drive,
         "disturbance": sinusoid_disturbance(0.5, 3.0),
-        "controller": adaptive_controller(bounds, K, P, **sm),
+        "controller": adaptive_controller(bounds, K, P, smoothing=sm),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
@@ -744,17 +735,12 @@ def chaotic_gyro_task(
         name="chaotic_gyro", system=system, initial_state=x0_full, T=float(T),
         error_components=(0, 1), blocks=blocks,
         design={"K": K, "P": P, "W": W, "gamma": gamma, "poles": pl,
-                "delta": (sm["delta1"], sm["delta2"]), "sigma": (sm["sigma1"], sm["sigma2"]),
-                "smoothing_floor": sm["smoothing_floor"], "strict": sm["strict"],
+                **sm.design_entries(), "smoothing": sm,
                 "bounds": bounds, "check": check, "theta": plant.theta,
                 "box": [(-2.0, 2.0), (-8.0, 8.0)],
                 "amplitude": REFERENCE_AMPLITUDE["chaotic_gyro"],
                 "units": UNITS["chaotic_gyro"]},
-        description="chaotic gyro synchronisation, Theorem 2",
-        recipe=(f"{__name__}:chaotic_gyro_task",
-                {"gamma": gamma, "delta1": delta1, "sigma1": sigma1, "delta2": delta2,
-                 "sigma2": sigma2, "poles": pl, "smoothing_floor": smoothing_floor,
-                 "strict": strict, "T": T, "x0": X0, "drive_x0": D0}))
+        description="chaotic gyro synchronisation, Theorem 2")
 
 
 #: The gallery's tasks, by name: ``SCENARIOS[name](**design)`` builds one (as

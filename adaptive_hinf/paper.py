@@ -27,6 +27,7 @@ from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
 from .controllers import (
     DEFAULT_SMOOTHING_FLOOR,
+    Smoothing,
     adaptive_controller,
     hinf_controller,
 )
@@ -50,7 +51,7 @@ from .plants import (
     genesio_tesi_bounds,
 )
 from .references import genesio_tesi_drive, sinusoid_reference
-from .scenario import Scenario, ScenarioTable
+from .scenario import Scenario, ScenarioTable, scenario_factory
 from .signals import sinusoid_disturbance
 
 __all__ = ["cart_pendulum_scenario", "genesio_tesi_scenario", "SCENARIOS", "scenario",
@@ -72,7 +73,7 @@ def _check_rho(rho, what: str = "rho") -> float:
 
 
 def _plain_vector(value, n: int, what: str) -> tuple:
-    """``value`` as a tuple of n finite floats (plain data for the recipe)."""
+    """``value`` as a tuple of n finite floats, checked (naming ``what``)."""
     if isinstance(value, (str, bytes, dict)) or value is None:
         raise ValueError(f"{what} must be {n} finite numbers, got {value!r}")
     arr = as_real_array(value, what)
@@ -83,25 +84,22 @@ def _plain_vector(value, n: int, what: str) -> tuple:
     return tuple(float(v) for v in arr)
 
 
-def _gain(n: int, poles, K, default: np.ndarray) -> tuple[np.ndarray, object, object]:
-    """K from ``poles`` or ``K`` (at most one), Hurwitz-tested; and both as plain data."""
+def _gain(n: int, poles, K, default: np.ndarray) -> np.ndarray:
+    """K from ``poles`` or ``K`` (at most one), Hurwitz-tested."""
     if poles is not None and K is not None:
         raise ValueError("give poles or K, not both")
     if poles is not None:
         if isinstance(poles, (str, bytes)) or not hasattr(poles, "__len__"):
             raise ValueError(f"poles must be {n} numbers, got {poles!r}")
-        Kv = hurwitz_gain(n, poles)
-        plain = tuple(complex(p) if complex(p).imag else float(complex(p).real)
-                      for p in poles)
-        return Kv, plain, None
+        return hurwitz_gain(n, poles)
     if K is not None:
         Kv = np.asarray(_plain_vector(K, n, "K"))
         eig = np.linalg.eigvals(closed_loop_matrix(Kv))
         if np.max(eig.real) >= 0:
             raise ValueError(f"K = {Kv} fails the Hurwitz test: A = Lambda - B K^T has "
                              f"eigenvalues {np.round(eig, 6)}")
-        return Kv, None, tuple(float(v) for v in Kv)
-    return default.copy(), None, None
+        return Kv
+    return default.copy()
 
 
 def cart_masses(mean: float = 1.0, amplitude: float = 0.1, frequency: float = 2.0,
@@ -186,21 +184,7 @@ def theorem_theta(plant: ControlAffinePlant) -> Callable[[float], np.ndarray] | 
     return getattr(plant, "theta", None)
 
 
-def _design_keywords(gamma, delta1, sigma1, delta2, sigma2, smoothing_floor, strict):
-    """The controller's and adaptation law's design values, checked, as floats."""
-    gamma = check_positive(gamma, "gamma")
-    d1 = check_positive(delta1, "delta1")
-    s1 = check_positive(sigma1, "sigma1", allow_zero=True)
-    d2 = check_positive(delta2, "delta2")
-    s2 = check_positive(sigma2, "sigma2", allow_zero=True)
-    fl = check_positive(smoothing_floor, "smoothing_floor", allow_zero=True)
-    if fl > 1:
-        raise ValueError(f"smoothing_floor must be in [0, 1], got {smoothing_floor!r}")
-    if not isinstance(strict, (bool, np.bool_)):
-        raise ValueError(f"strict must be True or False, got {strict!r}")
-    return gamma, d1, s1, d2, s2, fl, bool(strict)
-
-
+@scenario_factory
 def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None = None,
                            gamma: float = 0.5, delta1: float = 0.5, sigma1: float = 0.1,
                            delta2: float = 0.5, sigma2: float = 0.1,
@@ -307,9 +291,9 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
     r = rho * rho if r is None else check_positive(r, "r")
     if not 0 < 1.0 / r < np.inf:
         raise ValueError(f"r = {r_given!r} is out of range: 1/r overflows")
-    gamma, d1, s1, d2, s2, fl, strict = _design_keywords(
-        gamma, delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
-    K, poles_plain, K_plain = _gain(2, poles, K, np.array([2.0, 2.0]))
+    gamma = check_positive(gamma, "gamma")
+    sm = Smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
+    K = _gain(2, poles, K, np.array([2.0, 2.0]))
     m_max = check_positive(m_max, "m_max")
     mc0 = check_positive(cart_mass_mean, "cart_mass_mean")
     mca = check_finite(cart_mass_amplitude, "cart_mass_amplitude")
@@ -329,19 +313,18 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
     A = closed_loop_matrix(K)
     _, B = companion(2)
     if isinstance(P, str) and P == "paper":
-        Pm, P_plain = CART_P, "paper"
+        Pm = CART_P
     elif isinstance(P, str) and P == "riccati":
-        Pm, P_plain = solve_riccati_inequality(A, B, Q, rho, r), "riccati"
+        Pm = solve_riccati_inequality(A, B, Q, rho, r)
     elif isinstance(P, str):
         raise ValueError(f"P must be 'paper', 'riccati' or a 2 x 2 matrix, got {P!r}")
     else:
         Pm = as_real_array(P, "P")
         if Pm.shape != (2, 2) or not np.all(np.isfinite(Pm)):
             raise ValueError(f"P must be a finite 2 x 2 matrix, got shape {Pm.shape}")
-        P_plain = Pm.tolist()
     check = check_riccati_inequality(Pm, A, B, Q, rho, r)
     if not check.holds:
-        which = "the paper's P" if P_plain == "paper" else "P"
+        which = "the paper's P" if isinstance(P, str) and P == "paper" else "P"
         raise ValueError(f"{which} does not satisfy (6) for rho = {rho:g}, "
                          f"r = {r:g}, K = {K}: {check.reason}")
     cart_mass, pole_mass = cart_masses(mc0, mca, mcw, mps)
@@ -351,9 +334,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
                                pole_mass=pole_mass),
         "reference": sinusoid_reference(0.12, np.pi / 3.0, 2),
         "disturbance": sinusoid_disturbance(dA, dw, decay=0.0 if case == 1 else 0.5),
-        "controller": hinf_controller(bounds, K, Pm, r=r, delta1=d1, sigma1=s1,
-                                      delta2=d2, sigma2=s2, smoothing_floor=fl,
-                                      strict=strict),
+        "controller": hinf_controller(bounds, K, Pm, r=r, smoothing=sm),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
@@ -363,17 +344,9 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
         name=f"cart_pendulum_case{case}_rho{rho:g}", system=system, initial_state=x0_full,
         T=20.0, error_components=(0,), blocks=blocks,
         design={"K": K, "P": Pm, "Q": Q, "rho": rho, "r": r, "gamma": gamma,
-                "delta": (d1, d2), "sigma": (s1, s2), "smoothing_floor": fl,
+                **sm.design_entries(), "smoothing": sm,
                 "bounds": bounds, "check": check, "theta": theorem_theta(blocks["plant"])},
-        description=f"cart-pendulum, Theorem 1, case {case} (d = {dist}), rho = {rho:g}",
-        recipe=(f"{__name__}:cart_pendulum_scenario",
-                {"case": case, "rho": rho, "r": None if r_given is None else r,
-                 "gamma": gamma, "delta1": d1, "sigma1": s1, "delta2": d2, "sigma2": s2,
-                 "smoothing_floor": fl, "strict": strict, "poles": poles_plain,
-                 "K": K_plain, "P": P_plain, "m_max": m_max, "cart_mass_mean": mc0,
-                 "cart_mass_amplitude": mca, "cart_mass_frequency": mcw,
-                 "pole_mass_scale": mps, "disturbance_amplitude": dA,
-                 "disturbance_frequency": dw, "initial_state": x0}))
+        description=f"cart-pendulum, Theorem 1, case {case} (d = {dist}), rho = {rho:g}")
 
 
 #: theta(t) = mean + amplitude sin(frequency t + phase) of Sect. 4.2, by component.
@@ -381,6 +354,7 @@ _GT_THETA = {"theta_mean": (0.0, 2.0, 1.2), "theta_amplitude": (6.0, 2.0, 1.0),
              "theta_frequency": (1.0, 1.0, 1.0), "theta_phase": (0.0, np.pi / 2, np.pi)}
 
 
+@scenario_factory
 def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = True, *,
                           strict: bool = False, gamma: float = 0.2, delta1: float = 2.0,
                           sigma1: float = 0.1, delta2: float = 2.0, sigma2: float = 0.1,
@@ -472,11 +446,11 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
     >>> ah.paper.genesio_tesi_scenario(theta_amplitude=(9, 2, 1)).name
     'genesio_tesi'
     """
-    gamma, d1, s1, d2, s2, fl, strict = _design_keywords(
-        gamma, delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
+    gamma = check_positive(gamma, "gamma")
+    sm = Smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
     if not isinstance(validate, (bool, np.bool_)):
         raise ValueError(f"validate must be True or False, got {validate!r}")
-    K, poles_plain, K_plain = _gain(3, poles, K, np.array([2.0, 2.0, 2.0]))
+    K = _gain(3, poles, K, np.array([2.0, 2.0, 2.0]))
     theta = {nm: _plain_vector(v, 3, nm) for nm, v in (
         ("theta_mean", theta_mean), ("theta_amplitude", theta_amplitude),
         ("theta_frequency", theta_frequency), ("theta_phase", theta_phase))}
@@ -487,7 +461,6 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
     y0 = _plain_vector(initial_state, 3, "initial_state")
     xd0 = _plain_vector(drive_initial_state, 3, "drive_initial_state")
     A = closed_loop_matrix(K)
-    W_plain = None
     if isinstance(P, str):
         if P == "lyapunov":
             if W is None:
@@ -496,7 +469,6 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
                 Wm = as_real_array(W, "W")
                 if Wm.shape != (3, 3) or not np.all(np.isfinite(Wm)):
                     raise ValueError(f"W must be a finite 3 x 3 matrix, got shape {Wm.shape}")
-                W_plain = Wm.tolist()
             Pm, label = solve_lyapunov(A, Wm), "lyapunov"
         elif P == "paper":
             Pm, label = GENESIO_TESI_PRINTED_P.copy(), "paper"
@@ -526,9 +498,7 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         "plant": plant,
         "reference": genesio_tesi_drive(a=6.0, b=2.92, c=1.2),
         "disturbance": sinusoid_disturbance(dA, dw),
-        "controller": adaptive_controller(bounds, K, Pm, delta1=d1, sigma1=s1,
-                                          delta2=d2, sigma2=s2, smoothing_floor=fl,
-                                          strict=strict, validate=False),
+        "controller": adaptive_controller(bounds, K, Pm, smoothing=sm, validate=False),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
@@ -540,19 +510,10 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         name=name, system=system, initial_state=x0, T=60.0,
         error_components=(0, 1, 2), blocks=blocks,
         design={"K": K, "P": Pm,
-                "W": (np.eye(3) if W is None else np.asarray(W_plain))
-                if label == "lyapunov" else None,
-                "gamma": gamma, "delta": (d1, d2), "sigma": (s1, s2),
-                "smoothing_floor": fl, "bounds": bounds, "check": check,
-                "theta": theorem_theta(blocks["plant"])},
-        description=f"Genesio-Tesi synchronisation, Theorem 2, P = {label}",
-        recipe=(f"{__name__}:genesio_tesi_scenario",
-                {"P": P if isinstance(P, str) else Pm.tolist(), "validate": bool(validate),
-                 "strict": strict, "gamma": gamma, "delta1": d1, "sigma1": s1,
-                 "delta2": d2, "sigma2": s2, "smoothing_floor": fl,
-                 "poles": poles_plain, "K": K_plain, "W": W_plain, **theta,
-                 "disturbance_amplitude": dA, "disturbance_frequency": dw,
-                 "initial_state": y0, "drive_initial_state": xd0}))
+                "W": Wm if label == "lyapunov" else None,
+                "gamma": gamma, **sm.design_entries(), "smoothing": sm,
+                "bounds": bounds, "check": check, "theta": theorem_theta(blocks["plant"])},
+        description=f"Genesio-Tesi synchronisation, Theorem 2, P = {label}")
 
 
 def _gt_paper() -> Scenario:

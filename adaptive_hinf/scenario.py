@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import importlib
+import inspect
 import warnings
 from collections.abc import Callable, Iterator, MutableMapping
 from dataclasses import dataclass, field
@@ -30,7 +31,7 @@ from .controllers import TrackingController
 from .simulate import simulate, tracking_metrics
 
 __all__ = ["Scenario", "ScenarioTable", "SMALL_S_RATIO", "initial_reference",
-           "initial_sliding_variable"]
+           "initial_sliding_variable", "scenario_factory"]
 
 #: ``|s(0)|`` below ``SMALL_S_RATIO * delta1`` (with a nonzero initial error) is
 #: a design hint: the robust terms act on ``s`` in their smoothed, linear
@@ -489,3 +490,67 @@ def _call_text(factory) -> str:
         args += [f"{k}={v!r}" for k, v in factory.keywords.items()]
         return f"{getattr(factory.func, '__name__', 'factory')}({', '.join(args)})"
     return f"{getattr(factory, '__name__', type(factory).__name__)}(...)"
+
+
+def _plain(value: Any) -> Any:
+    """A recipe's value as plain Python data: lists for arrays, Python numbers for
+    numpy's, containers element by element (what pickles small and reads back)."""
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return type(value)(_plain(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario]:
+    """Make a function a scenario factory: its scenarios' recipe is the call.
+
+    The returned function calls ``factory`` and sets the scenario's
+    :attr:`~Scenario.recipe` to ``('module:name', arguments)``, the arguments
+    the call bound to ``factory``'s parameters with the defaults filled in
+    (arrays as lists, numpy numbers as Python's), so that
+    :meth:`Scenario.rebuild`, the sweeps and a worker process build the same
+    scenario again.  The factory must be a module-level function (the recipe
+    names it), and its arguments plain values.
+
+    Parameters
+    ----------
+    factory : callable
+        A module-level function of plain arguments returning a
+        :class:`Scenario`.
+
+    Returns
+    -------
+    callable
+        The factory, with the same name, signature and docstring.
+
+    See Also
+    --------
+    Scenario.rebuild : builds the scenario again from its recipe.
+    adaptive_hinf.sweep.grid : studies that rebuild a scenario with changes.
+
+    Examples
+    --------
+    The toolbox's factories are made with it:
+
+    >>> import adaptive_hinf as ah
+    >>> s = ah.gallery.van_der_pol_task(rho=0.3)
+    >>> s.recipe[0], s.recipe[1]["rho"], s.recipe[1]["gamma"]
+    ('adaptive_hinf.gallery:van_der_pol_task', 0.3, 1.0)
+    """
+    signature = inspect.signature(factory)
+    path = f"{factory.__module__}:{factory.__qualname__}"
+
+    @functools.wraps(factory)
+    def build(*args: Any, **kwargs: Any) -> Scenario:
+        scenario = factory(*args, **kwargs)
+        bound = signature.bind(*args, **kwargs)
+        bound.apply_defaults()
+        scenario.recipe = (path, _plain(dict(bound.arguments)))
+        return scenario
+
+    return build

@@ -643,6 +643,28 @@ def test_adaptive_controller_refuses_bad_input(arg):
 
 
 @FAST
+@given(arg=bad_controller_argument(2).filter(lambda a: a[0] not in ("bounds", "K", "P")),
+       strict=st.sampled_from([None, "yes", 1, 0.0]))
+def test_smoothing_refuses_bad_input(arg, strict):
+    which, v = arg
+    refused(lambda: ah.Smoothing(**{which: v}), which)
+    refused(lambda: ah.Smoothing(strict=strict), "strict")
+
+
+@FEW
+@given(fn=st.sampled_from([ah.hinf_controller, ah.adaptive_controller]),
+       which=st.sampled_from(["delta1", "sigma2", "smoothing_floor", "strict"]),
+       smoothing=st.sampled_from([None, 0.5, {"delta1": 0.5}]))
+def test_controllers_refuse_smoothing_twice_or_not_a_record(fn, which, smoothing):
+    kwargs = {"r": 0.09} if fn is ah.hinf_controller else {}
+    value = {"delta1": 0.3, "sigma2": 0.3, "smoothing_floor": 0.01, "strict": True}[which]
+    refused(lambda: fn(_bounds(), K2, P2, smoothing=ah.Smoothing(), **{which: value},
+                       **kwargs), which)
+    if smoothing is not None:
+        refused(lambda: fn(_bounds(), K2, P2, smoothing=smoothing, **kwargs), "smoothing")
+
+
+@FAST
 @given(P=nonsymmetric_pd(2), fn=st.sampled_from([ah.hinf_controller, ah.adaptive_controller]))
 def test_controllers_refuse_a_nonsymmetric_P(P, fn):
     kwargs = {"r": 0.09} if fn is ah.hinf_controller else {}
