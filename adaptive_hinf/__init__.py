@@ -37,7 +37,15 @@ from .adaptation import adaptation_law
 from .bounds import UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
 from .controllers import TrackingController, adaptive_controller, hinf_controller
-from .models import FAMILIES, Parameter, PlantFamily, TimeLaw, register_family, sinusoid_law
+from .models import (
+    FAMILIES,
+    Parameter,
+    PlantFamily,
+    TimeLaw,
+    register_family,
+    sinusoid_law,
+    unregister_family,
+)
 from .plants import (
     ControlAffinePlant,
     TransformedPlant,
@@ -109,7 +117,7 @@ __all__ = [
     "baselines", "comparison", "random_disturbance", "chirp_disturbance",
     # one model, written once
     "PlantFamily", "Parameter", "TimeLaw", "sinusoid_law", "FAMILIES", "register_family",
-    "state_symbols",
+    "unregister_family", "state_symbols",
 ]
 
 _CITATION = """\

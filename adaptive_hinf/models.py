@@ -73,7 +73,7 @@ if TYPE_CHECKING:
     from .bounds import UncertaintyBounds
 
 __all__ = ["TimeLaw", "Parameter", "PlantFamily", "sinusoid_law", "FAMILIES",
-           "register_family"]
+           "register_family", "unregister_family"]
 
 _NUMPY = {**{name: getattr(np, {"fabs": "abs", "asin": "arcsin", "acos": "arccos",
                                 "atan": "arctan", "atan2": "arctan2"}.get(name, name))
@@ -1009,28 +1009,36 @@ def value_at(value: Any, t: Any) -> Any:
 FAMILIES: dict[str, PlantFamily] = {}
 
 
-def register_family(family: PlantFamily) -> PlantFamily:
+def register_family(family: PlantFamily, *, replace: bool = False) -> PlantFamily:
     """Add a family to :data:`FAMILIES` (by its name) and return it.
 
-    A family already registered under the same name is replaced, silently.
+    A family equal (``==``) to the one registered under its name is left as
+    it is, so that running a definition twice registers it once; a different
+    family of a name already registered is refused unless ``replace``.
 
     Parameters
     ----------
     family : PlantFamily
         The family to register.
+    replace : bool, optional
+        Replace a different family registered under the same name; default
+        False.
 
     Returns
     -------
     PlantFamily
-        ``family`` itself (so that the call can decorate a definition).
+        The family registered under its name: ``family``, or the equal one
+        registered already (so that the call can decorate a definition).
 
     Raises
     ------
     ValueError
-        If ``family`` is not a :class:`PlantFamily`.
+        If ``family`` is not a :class:`PlantFamily`, or a different family
+        of its name is registered already (without ``replace``).
 
     See Also
     --------
+    adaptive_hinf.unregister_family : Removes a family.
     adaptive_hinf.PlantFamily : The description of a family.
     adaptive_hinf.FAMILIES : The registry it adds to.
 
@@ -1042,12 +1050,56 @@ def register_family(family: PlantFamily) -> PlantFamily:
     ...     body="f = 0.0\\ng = gain"))
     >>> ah.FAMILIES["double_integrator"] is fam
     True
-    >>> del ah.FAMILIES["double_integrator"]
+    >>> ah.unregister_family("double_integrator") is fam
+    True
     """
     if not isinstance(family, PlantFamily):
         raise ValueError(f"family must be a PlantFamily, got {type(family).__name__}")
+    registered = FAMILIES.get(family.name)
+    if registered is not None and not replace:
+        if registered == family:
+            return registered
+        raise ValueError(f"a different plant family {family.name!r} is registered already; "
+                         "pass replace=True to replace it")
     FAMILIES[family.name] = family
     return family
+
+
+def unregister_family(name: str) -> PlantFamily:
+    """Remove a family from :data:`FAMILIES` and return it.
+
+    Parameters
+    ----------
+    name : str
+        The name of a registered family.
+
+    Returns
+    -------
+    PlantFamily
+        The family removed.
+
+    Raises
+    ------
+    ValueError
+        If no family of that name is registered (the message lists those
+        that are).
+
+    See Also
+    --------
+    adaptive_hinf.register_family : Adds a family.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.unregister_family("no_such_family")   # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: no plant family 'no_such_family' is registered (registered: 'cart_pendulum', ...
+    """
+    if not isinstance(name, str) or name not in FAMILIES:
+        known = ", ".join(repr(k) for k in FAMILIES)
+        raise ValueError(f"no plant family {name!r} is registered (registered: {known})")
+    return FAMILIES.pop(name)
 
 
 ScalarFn = Callable[[np.ndarray, float], float]

@@ -44,12 +44,13 @@ import inspect
 
 from . import _checks, _families, _runs
 from ._distributions import Normal, Uniform
-from ._families import register_family
+from ._families import register_family, unregister_family
 from ._store import SweepInterrupted, SweepResult
 from ._sweeps import grid, monte_carlo
 
 __all__ = ["monte_carlo", "grid", "SweepResult", "SweepInterrupted", "Uniform", "Normal",
-           "register_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES", "METRICS", "ENGINES"]
+           "register_family", "unregister_family", "DEFAULT_PERTURBATIONS", "ERROR_SAMPLES",
+           "METRICS", "ENGINES"]
 
 #: Samples of the common time grid of ``SweepResult.errors`` (every 10th of
 #: the 2001 samples the metrics are computed on).
@@ -72,7 +73,8 @@ ENGINES = _checks.ENGINES
 DEFAULT_PERTURBATIONS = _families.DEFAULT_PERTURBATIONS
 
 # The public objects are this namespace's: their pages, doctests and pickles name it.
-for _obj in (monte_carlo, grid, register_family, SweepResult, SweepInterrupted, Uniform, Normal):
+for _obj in (monte_carlo, grid, register_family, unregister_family, SweepResult,
+             SweepInterrupted, Uniform, Normal):
     _obj.__module__ = __name__
     for _member in vars(_obj).values() if inspect.isclass(_obj) else ():
         if inspect.isfunction(_member):

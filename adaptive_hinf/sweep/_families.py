@@ -86,9 +86,14 @@ def gt_design_set(kw: dict, T: float, response=None) -> str:
 DESIGN_SETS = {CART: cart_design_set, GT: gt_design_set}
 
 
-def register_family(factory: str, perturbations: dict, design_set: Callable | None = None
-                    ) -> None:
+def register_family(factory: str, perturbations: dict, design_set: Callable | None = None,
+                    *, replace: bool = False) -> tuple[dict, Callable | None]:
     """Give a scenario family its default perturbations and design-set check.
+
+    A family registered already with an equal table (``==``) and the same
+    check (or ``design_set`` None) is left as it is, so that running a
+    definition twice registers it once; a family registered already with a
+    different table or check is refused unless ``replace``.
 
     Parameters
     ----------
@@ -103,16 +108,27 @@ def register_family(factory: str, perturbations: dict, design_set: Callable | No
         in the worker with the factory's keyword values, the horizon and the
         response (None when the run failed).  A module-level function, so that
         it pickles.  Default: keep the family's check, if it has one.
+    replace : bool, optional
+        Replace the table and the check of a family registered already with
+        different ones; default False.
+
+    Returns
+    -------
+    tuple
+        ``(perturbations, design_set)``, the family's entry as registered: its
+        table and its check (None if it has none).
 
     Raises
     ------
     ValueError
         If ``factory`` is not ``'module:function'`` naming an importable
-        callable, ``perturbations`` is not a dict of its keywords, or
-        ``design_set`` is not callable.
+        callable, ``perturbations`` is not a dict of its keywords,
+        ``design_set`` is not callable, or the family is registered already
+        with a different table or check (without ``replace``).
 
     See Also
     --------
+    adaptive_hinf.sweep.unregister_family : removes a family's entry.
     adaptive_hinf.sweep.monte_carlo : uses the registered table by default.
     adaptive_hinf.sweep.DEFAULT_PERTURBATIONS : the tables, by factory.
     adaptive_hinf.register_family : registers a plant family (not a scenario family).
@@ -122,11 +138,12 @@ def register_family(factory: str, perturbations: dict, design_set: Callable | No
     >>> import adaptive_hinf as ah
     >>> cart = "adaptive_hinf.paper:cart_pendulum_scenario"
     >>> saved = ah.sweep.DEFAULT_PERTURBATIONS[cart]
-    >>> ah.sweep.register_family(cart, {"initial_state": ah.sweep.Uniform([-1, -1], [1, 1])})
+    >>> table, check = ah.sweep.register_family(
+    ...     cart, {"initial_state": ah.sweep.Uniform([-1, -1], [1, 1])}, replace=True)
     >>> ah.sweep.monte_carlo("cart_pendulum_case1_rho1", 1, seed=0, T=0.5,
     ...                      progress=False).parameters
     ('initial_state',)
-    >>> ah.sweep.register_family(cart, saved)   # back to the defaults
+    >>> table, check = ah.sweep.register_family(cart, saved, replace=True)   # the defaults
     """
     if not isinstance(factory, str) or ":" not in factory:
         raise ValueError(f"factory must be 'module:function', got {factory!r}")
@@ -143,6 +160,52 @@ def register_family(factory: str, perturbations: dict, design_set: Callable | No
     if design_set is not None and not callable(design_set):
         raise ValueError(f"design_set must be a function (kwargs, T, response) -> str, got "
                          f"{design_set!r}")
-    DEFAULT_PERTURBATIONS[factory] = dict(perturbations)
-    if design_set is not None:
-        DESIGN_SETS[factory] = design_set
+    if factory in DEFAULT_PERTURBATIONS and not replace:
+        if not (DEFAULT_PERTURBATIONS[factory] == dict(perturbations)
+                and design_set in (None, DESIGN_SETS.get(factory))):
+            raise ValueError(f"a different sweep family {factory!r} is registered already; "
+                             "pass replace=True to replace it")
+    else:
+        DEFAULT_PERTURBATIONS[factory] = dict(perturbations)
+        if design_set is not None:
+            DESIGN_SETS[factory] = design_set
+    return DEFAULT_PERTURBATIONS[factory], DESIGN_SETS.get(factory)
+
+
+def unregister_family(factory: str) -> tuple[dict, Callable | None]:
+    """Remove a scenario family's default perturbations and design-set check.
+
+    Parameters
+    ----------
+    factory : str
+        A registered family's factory, ``'module:function'``.
+
+    Returns
+    -------
+    tuple
+        ``(perturbations, design_set)``, the entry removed: the family's
+        table and its check (None if it had none); pass them to
+        :func:`register_family` to restore it.
+
+    Raises
+    ------
+    ValueError
+        If no family of that factory is registered (the message lists those
+        that are).
+
+    See Also
+    --------
+    adaptive_hinf.sweep.register_family : registers a family.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.sweep.unregister_family("mymodule:my_scenario")   # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: no sweep family 'mymodule:my_scenario' is registered (registered: ...
+    """
+    if not isinstance(factory, str) or factory not in DEFAULT_PERTURBATIONS:
+        known = ", ".join(repr(k) for k in DEFAULT_PERTURBATIONS)
+        raise ValueError(f"no sweep family {factory!r} is registered (registered: {known})")
+    return DEFAULT_PERTURBATIONS.pop(factory), DESIGN_SETS.pop(factory, None)
