@@ -2305,7 +2305,10 @@ def register(kind: str, certificate: Callable[..., Any], *, options: Sequence[st
     and ``'E'``.  The kinds of the toolbox are registered: ``'hinf'``
     (Theorem 1), ``'adaptive'`` (Theorem 2) and the baselines'
     (``'certainty_equivalence'``, ``'sliding_mode'``,
-    ``'feedback_linearizing'``, ``'linear_hinf'``).
+    ``'feedback_linearizing'``, ``'linear_hinf'``).  Registering a kind
+    again with the fields it has (every one ``==``) leaves its entry there,
+    so that running a definition twice registers it once; other fields for
+    a kind already registered are refused unless ``replace``.
 
     Parameters
     ----------
@@ -2335,19 +2338,22 @@ def register(kind: str, certificate: Callable[..., Any], *, options: Sequence[st
         ``label -> hypotheses``: certificates that stay inside the design
         though those hypotheses fail; default none.
     replace : bool, optional
-        Replace the entry of a kind already registered; default False.
+        Replace the entry of a kind already registered with other fields;
+        default False.
 
     Returns
     -------
     ControllerKind
-        The entry registered.
+        The entry registered (the one registered already, if its fields are
+        these).
 
     Raises
     ------
     ValueError
         For a ``kind`` that is not a non-empty string, a ``certificate``
         that is not callable, an option that :func:`check` does not have,
-        or a kind already registered (without ``replace``).
+        or a kind already registered with other fields (without
+        ``replace``).
 
     See Also
     --------
@@ -2397,12 +2403,14 @@ def register(kind: str, certificate: Callable[..., Any], *, options: Sequence[st
     if bad:
         raise ValueError(f"options {bad} are not options of check (its options: "
                          f"{list(_OPTIONS)})")
-    if kind in _KINDS and not replace:
-        raise ValueError(f"a certificate of kind {kind!r} is registered already; pass "
-                         "replace=True to replace it")
     entry = ControllerKind(kind, certificate, options, tuple(requires),
                            design if design is not None else f"the {kind} controller's design",
                            {label: tuple(h) for label, h in (absorbs or {}).items()})
+    if kind in _KINDS and not replace:
+        if vars(_KINDS[kind]) == vars(entry):
+            return _KINDS[kind]
+        raise ValueError(f"a different certificate of kind {kind!r} is registered already; "
+                         "pass replace=True to replace it")
     _KINDS[kind] = entry
     return entry
 

@@ -283,27 +283,43 @@ def _gains(values, what: str) -> dict[str, float]:
     return {k: check_positive(v, f"{what}[{k!r}]") for k, v in values.items()}
 
 
+def _same_fields(a, b) -> bool:
+    """Whether two entries of a registry have equal fields (``==``); fields
+    holding distinct arrays count as different."""
+    try:
+        return bool(vars(a) == vars(b))
+    except ValueError:      # an array of several values has no truth value
+        return False
+
+
 def _controller_names() -> set[str]:
     return {n for e in PLANTS.values() for n in (e.theorem, e.theorem + "_frozen")}
 
 
-def register_plant(entry: ComparisonPlant) -> ComparisonPlant:
+def register_plant(entry: ComparisonPlant, *, replace: bool = False) -> ComparisonPlant:
     """Add a plant to the comparison (:data:`PLANTS`, by its name) and return it.
 
-    An entry already registered under the same name is replaced.  The plant
-    is then a ``plant=`` of :func:`comparison_scenario`, :func:`compare` and
-    :func:`tune`, with its theorem, the theorem frozen and every baseline of
-    :data:`BASELINES` whose required fields it has (:data:`CONTROLLERS`).
+    An entry equal to the one registered under its name (every field
+    ``==``) leaves that one there, so that running a definition twice
+    registers it once; a different entry of a name already registered is
+    refused unless ``replace``.  The plant is then a ``plant=`` of
+    :func:`comparison_scenario`, :func:`compare` and :func:`tune`, with its
+    theorem, the theorem frozen and every baseline of :data:`BASELINES`
+    whose required fields it has (:data:`CONTROLLERS`).
 
     Parameters
     ----------
     entry : ComparisonPlant
         The plant.
+    replace : bool, optional
+        Replace a different entry registered under the same name; default
+        False.
 
     Returns
     -------
     ComparisonPlant
-        ``entry`` itself.
+        The entry registered under its name: ``entry``, or the equal one
+        registered already.
 
     Raises
     ------
@@ -311,7 +327,9 @@ def register_plant(entry: ComparisonPlant) -> ComparisonPlant:
         If ``entry`` is not a :class:`ComparisonPlant`, its name or its
         theorem's name is not a valid identifier or is a baseline's name,
         ``scenario`` or a field meant to be callable is not, ``disturbances``
-        lacks one of :data:`DISTURBANCES`, or ``omega``, ``amplitude`` is < 0.
+        lacks one of :data:`DISTURBANCES`, ``omega``, ``amplitude`` is < 0,
+        or a different plant of its name is registered already (without
+        ``replace``).
 
     See Also
     --------
@@ -343,7 +361,8 @@ def register_plant(entry: ComparisonPlant) -> ComparisonPlant:
     >>> s = comparison.comparison_scenario("msd", "theorem1_msd_frozen", disturbance="chirp")
     >>> s.name, s.T, s.recipe[0]
     ('msd_theorem1_msd_frozen', 5.0, 'adaptive_hinf.comparison:comparison_scenario')
-    >>> comparison.unregister_plant("msd")
+    >>> comparison.unregister_plant("msd") is msd
+    True
     """
     if not isinstance(entry, ComparisonPlant):
         raise ValueError(f"entry must be a ComparisonPlant, got {type(entry).__name__}")
@@ -372,25 +391,38 @@ def register_plant(entry: ComparisonPlant) -> ComparisonPlant:
                          f"{entry.initial_state!r}")
     check_positive(entry.omega, "omega", allow_zero=True)
     check_positive(entry.amplitude, "amplitude", allow_zero=True)
+    if entry.name in PLANTS and not replace:
+        if _same_fields(PLANTS[entry.name], entry):
+            return PLANTS[entry.name]
+        raise ValueError(f"a different comparison plant {entry.name!r} is registered "
+                         "already; pass replace=True to replace it")
     PLANTS[entry.name] = entry
     return entry
 
 
-def register_baseline(entry: ComparisonBaseline) -> ComparisonBaseline:
+def register_baseline(entry: ComparisonBaseline, *, replace: bool = False
+                      ) -> ComparisonBaseline:
     """Add a baseline to the comparison (:data:`BASELINES`, by its name) and return it.
 
-    An entry already registered under the same name is replaced (and keeps
-    its place in the order); a new one is compared after the others.
+    An entry equal to the one registered under its name (every field
+    ``==``) leaves that one there, so that running a definition twice
+    registers it once; a different entry of a name already registered is
+    refused unless ``replace`` (and then keeps its place in the order).  A
+    new one is compared after the others.
 
     Parameters
     ----------
     entry : ComparisonBaseline
         The baseline.
+    replace : bool, optional
+        Replace a different entry registered under the same name; default
+        False.
 
     Returns
     -------
     ComparisonBaseline
-        ``entry`` itself.
+        The entry registered under its name: ``entry``, or the equal one
+        registered already.
 
     Raises
     ------
@@ -400,7 +432,8 @@ def register_baseline(entry: ComparisonBaseline) -> ComparisonBaseline:
         ``design_set`` is not callable, ``requires`` names no field of
         :class:`ComparisonPlant` the baselines use, ``knob`` is not None or a
         str, the tuned gains or limits are not dicts ``{plant: value > 0}``,
-        or there are tuned gains without a ``knob``.
+        there are tuned gains without a ``knob``, or a different baseline of
+        its name is registered already (without ``replace``).
 
     See Also
     --------
@@ -429,7 +462,8 @@ def register_baseline(entry: ComparisonBaseline) -> ComparisonBaseline:
     (4.0, array([4., 4.]))
     >>> comparison.TUNED_GAINS[("cart_pendulum", "fast_feedback_linearizing")]
     4.0
-    >>> comparison.unregister_baseline("fast_feedback_linearizing")
+    >>> comparison.unregister_baseline("fast_feedback_linearizing") is fl
+    True
     """
     if not isinstance(entry, ComparisonBaseline):
         raise ValueError(f"entry must be a ComparisonBaseline, got {type(entry).__name__}")
@@ -452,22 +486,33 @@ def register_baseline(entry: ComparisonBaseline) -> ComparisonBaseline:
              for what in ("tuned_gains", "tuned_gains_lagged", "tuned_limits")}
     if entry.knob is None and (tuned["tuned_gains"] or tuned["tuned_gains_lagged"]):
         raise ValueError(f"tuned_gains: the baseline {entry.name!r} has no knob")
+    if entry.name in BASELINES and not replace:
+        if _same_fields(BASELINES[entry.name], entry):
+            return BASELINES[entry.name]
+        raise ValueError(f"a different comparison baseline {entry.name!r} is registered "
+                         "already; pass replace=True to replace it")
     BASELINES[entry.name] = entry
     return entry
 
 
-def unregister_plant(name: str) -> None:
-    """Remove a plant from the comparison (:data:`PLANTS`).
+def unregister_plant(name: str) -> ComparisonPlant:
+    """Remove a plant from the comparison (:data:`PLANTS`) and return it.
 
     Parameters
     ----------
     name : str
         The plant's name.
 
+    Returns
+    -------
+    ComparisonPlant
+        The entry removed.
+
     Raises
     ------
     ValueError
-        If no plant of that name is registered.
+        If no plant of that name is registered (the message lists those
+        that are).
 
     See Also
     --------
@@ -476,26 +521,35 @@ def unregister_plant(name: str) -> None:
     Examples
     --------
     >>> from adaptive_hinf import comparison
-    >>> comparison.unregister_plant("no_such_plant")
+    >>> comparison.unregister_plant("no_such_plant")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
-    ValueError: name must be one of ['cart_pendulum', 'genesio_tesi'], got 'no_such_plant'
+    ValueError: no comparison plant 'no_such_plant' is registered (registered: 'cart_pendulum', ...
     """
-    del PLANTS[_choice(name, PLANTS, "name")]
+    if not isinstance(name, str) or name not in PLANTS:
+        known = ", ".join(repr(k) for k in PLANTS)
+        raise ValueError(f"no comparison plant {name!r} is registered (registered: {known})")
+    return PLANTS.pop(name)
 
 
-def unregister_baseline(name: str) -> None:
-    """Remove a baseline from the comparison (:data:`BASELINES`).
+def unregister_baseline(name: str) -> ComparisonBaseline:
+    """Remove a baseline from the comparison (:data:`BASELINES`) and return it.
 
     Parameters
     ----------
     name : str
         The baseline's name.
 
+    Returns
+    -------
+    ComparisonBaseline
+        The entry removed.
+
     Raises
     ------
     ValueError
-        If no baseline of that name is registered.
+        If no baseline of that name is registered (the message lists those
+        that are).
 
     See Also
     --------
@@ -507,9 +561,12 @@ def unregister_baseline(name: str) -> None:
     >>> comparison.unregister_baseline("theorem1")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
-    ValueError: name must be one of ['certainty_equivalence', ...], got 'theorem1'
+    ValueError: no comparison baseline 'theorem1' is registered (registered: ...
     """
-    del BASELINES[_choice(name, BASELINES, "name")]
+    if not isinstance(name, str) or name not in BASELINES:
+        known = ", ".join(repr(k) for k in BASELINES)
+        raise ValueError(f"no comparison baseline {name!r} is registered (registered: {known})")
+    return BASELINES.pop(name)
 
 
 def _applies(baseline: ComparisonBaseline, plant: ComparisonPlant) -> bool:

@@ -162,23 +162,30 @@ _LAWS: dict[str, TrackingLaw] = {}
 def register_law(law: TrackingLaw, *, replace: bool = False) -> TrackingLaw:
     """Register a control law of the form (7) under its ``kind``.
 
+    A law equal to the one registered under its kind (every field ``==``)
+    leaves that one there, so that running a definition twice registers it
+    once; a different law of a kind already registered is refused unless
+    ``replace``.
+
     Parameters
     ----------
     law : TrackingLaw
         The law; its ``kind`` is the key.
     replace : bool, optional
-        Replace a law already registered under that kind; default False.
+        Replace a different law registered under that kind; default False.
 
     Returns
     -------
     TrackingLaw
-        ``law``.
+        The law registered under its kind: ``law``, or the equal one
+        registered already.
 
     Raises
     ------
     ValueError
         For a ``law`` that is not a :class:`TrackingLaw`, a ``kind`` that is
-        not a name, or a kind already registered (without ``replace``).
+        not a name, or a kind already registered with a different law
+        (without ``replace``).
 
     See Also
     --------
@@ -212,7 +219,9 @@ def register_law(law: TrackingLaw, *, replace: bool = False) -> TrackingLaw:
         raise ValueError(f"the law's kind must be a name (letters, digits, _), "
                          f"got {law.kind!r}")
     if law.kind in _LAWS and not replace:
-        raise ValueError(f"a law of kind {law.kind!r} is registered already; pass "
+        if vars(_LAWS[law.kind]) == vars(law):
+            return _LAWS[law.kind]
+        raise ValueError(f"a different law of kind {law.kind!r} is registered already; pass "
                          "replace=True to replace it")
     _LAWS[law.kind] = law
     return law

@@ -1461,6 +1461,7 @@ def test_register_family_refuses_bad_input():
     refused(lambda: ah.sweep.register_family(cart, [1]), "perturbations")
     refused(lambda: ah.sweep.register_family(cart, {"gama": 1.0}), "gama")
     refused(lambda: ah.sweep.register_family(cart, {}, design_set=5), "design_set")
+    refused(lambda: ah.sweep.unregister_family("nowhere.mod:f"), "nowhere.mod:f")
 
 
 # --- baselines and the non-periodic disturbances -------------------------------------------
@@ -1574,8 +1575,8 @@ def test_comparison_registries_refuse_bad_entries():
             "tuned_gains['cart_pendulum']")
     refused(lambda: reg_b(like(smc, base, name="x", knob=None)), "tuned_gains")
     refused(lambda: reg_b(like(smc, base, name="x", design_set=1)), "design_set")
-    refused(lambda: ah.comparison.unregister_plant("pendulum"), "name")
-    refused(lambda: ah.comparison.unregister_baseline("pid"), "name")
+    refused(lambda: ah.comparison.unregister_plant("pendulum"), "pendulum")
+    refused(lambda: ah.comparison.unregister_baseline("pid"), "pid")
     assert set(ah.comparison.PLANTS) == {"cart_pendulum", "genesio_tesi"}
     assert "x" not in ah.comparison.BASELINES
 
@@ -1756,6 +1757,7 @@ def test_sinusoid_law_refuses(args, names):
 
 def test_register_family_refuses_what_is_not_a_family():
     refused(lambda: ah.register_family("cart_pendulum"), "family")
+    refused(lambda: ah.unregister_family("cart_pendulums"), "cart_pendulums")
 
 
 @pytest.mark.parametrize("n", [0, -1, 1.5, True, "2"])

@@ -112,7 +112,6 @@ def extension():
     ah.register_family(FAMILY)
     ah.gallery.SCENARIOS["ext_pendulum"] = ext_pendulum_task
     certificates.register("ext_pd", pd_certificate, design="the PD design")
-    saved = ah.sweep.DEFAULT_PERTURBATIONS.get(f"{__name__}:ext_pendulum_task")
     ah.sweep.register_family(f"{__name__}:ext_pendulum_task",
                              {"damping_amplitude": ah.sweep.Uniform(0.0, 0.25),
                               "x0": ah.sweep.Uniform([-0.2, -0.2], [0.2, 0.2])},
@@ -127,11 +126,10 @@ def extension():
         design_set=lambda kw, T: ext_design_set({"damping_amplitude": kw["amplitude"]}, T)))
     yield
     comparison.unregister_plant("ext_pendulum")
-    if saved is None:
-        ah.sweep.DEFAULT_PERTURBATIONS.pop(f"{__name__}:ext_pendulum_task")
+    ah.sweep.unregister_family(f"{__name__}:ext_pendulum_task")
     certificates.unregister("ext_pd")
     del ah.gallery.SCENARIOS["ext_pendulum"]
-    del ah.FAMILIES["ext_pendulum"]
+    ah.unregister_family("ext_pendulum")
 
 
 def test_the_plant_is_its_equations_and_its_bounds_hold(extension):

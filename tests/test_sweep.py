@@ -18,7 +18,6 @@ import pytest
 
 import adaptive_hinf as ah
 from adaptive_hinf import sweep
-from adaptive_hinf.sweep import _families
 
 CART = "cart_pendulum_case1_rho0.3"
 
@@ -391,13 +390,12 @@ def _no_heavy_masses(kwargs, T, response):
 
 def test_register_family_gives_defaults_and_a_design_set_check():
     factory = f"{__name__}:killer_scenario"
+    sweep.register_family(factory, {"gamma": sweep.Uniform(1.0, 5.0)},
+                          design_set=_no_heavy_masses)
     try:
-        sweep.register_family(factory, {"gamma": sweep.Uniform(1.0, 5.0)},
-                              design_set=_no_heavy_masses)
         res = sweep.monte_carlo(killer_scenario(), 6, seed=0, T=0.5, progress=False)
     finally:
-        sweep.DEFAULT_PERTURBATIONS.pop(factory, None)
-        _families.DESIGN_SETS.pop(factory, None)
+        sweep.unregister_family(factory)
     g = res.column("gamma")
     flags = res.column("outside_design_set").astype(bool)
     assert np.array_equal(flags, g > 3) and 0 < flags.sum() < 6
