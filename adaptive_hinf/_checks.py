@@ -11,7 +11,8 @@ import numpy as np
 
 from ._errors import SimulationError
 
-__all__ = ["check_integer", "check_positive", "check_finite", "check_name", "as_real_array",
+__all__ = ["add_entry", "remove_entry", "same_entry", "check_integer", "check_positive",
+           "check_finite", "check_name", "as_real_array",
            "check_params", "check_state_names", "probe_states", "probe_plant",
            "is_domain_error", "MAX_ORDER", "PARAM_RULES", "DOMAIN_ERRORS", "SHAPE_WORDS"]
 
@@ -207,3 +208,42 @@ def check_state_names(states, n: int) -> list[str]:
     if len(set(states)) != n:
         raise ValueError(f"states must be distinct, got {states!r}")
     return states
+
+
+# --- the registries: one rule for adding and removing an entry -------------------------
+
+def same_entry(a, b) -> bool:
+    """Whether two entries of a registry are equal: ``==``, or for entries of one
+    type with attributes (dataclasses that compare by identity), equal
+    attributes; attributes holding distinct arrays count as different."""
+    if a is b:
+        return True
+    try:
+        if a == b:
+            return True
+        return type(a) is type(b) and hasattr(a, "__dict__") and bool(vars(a) == vars(b))
+    except ValueError:          # an array of several values has no truth value
+        return False
+
+
+def add_entry(registry: dict, name: str, entry, what: str, replace: bool):
+    """Register ``entry`` under ``name``: a different entry registered already is
+    refused unless ``replace`` (which keeps its place in the order); an equal one
+    is kept and returned, so that running a definition twice changes nothing."""
+    if name in registry and not replace:
+        if same_entry(registry[name], entry):
+            return registry[name]
+        raise ValueError(f"a different {what} {name!r} is registered already; pass "
+                         "replace=True to replace it")
+    registry[name] = entry
+    return entry
+
+
+def remove_entry(registry: dict, name, what: str):
+    """Remove and return the entry registered under ``name``; a ValueError listing
+    the registered names when there is none."""
+    if not isinstance(name, str) or name not in registry:
+        known = ", ".join(repr(k) for k in registry)
+        raise ValueError(f"no {what} {name!r} is registered (registered: {known})")
+    return registry.pop(name)
+

@@ -213,7 +213,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import cumulative_simpson, cumulative_trapezoid
 
-from ._checks import check_positive
+from ._checks import add_entry, check_positive
 from ._fused import fuse
 from .design import (
     check_riccati_inequality,
@@ -2406,13 +2406,7 @@ def register(kind: str, certificate: Callable[..., Any], *, options: Sequence[st
     entry = ControllerKind(kind, certificate, options, tuple(requires),
                            design if design is not None else f"the {kind} controller's design",
                            {label: tuple(h) for label, h in (absorbs or {}).items()})
-    if kind in _KINDS and not replace:
-        if vars(_KINDS[kind]) == vars(entry):
-            return _KINDS[kind]
-        raise ValueError(f"a different certificate of kind {kind!r} is registered already; "
-                         "pass replace=True to replace it")
-    _KINDS[kind] = entry
-    return entry
+    return add_entry(_KINDS, kind, entry, "certificate of kind", replace)
 
 
 def unregister(kind: str) -> ControllerKind:

@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 import control as ct
 import numpy as np
 
-from ._checks import check_positive
+from ._checks import add_entry, check_positive, remove_entry
 from ._errors import SimulationError
 from .actuators import saturation
 from .baselines import (
@@ -283,15 +283,6 @@ def _gains(values, what: str) -> dict[str, float]:
     return {k: check_positive(v, f"{what}[{k!r}]") for k, v in values.items()}
 
 
-def _same_fields(a, b) -> bool:
-    """Whether two entries of a registry have equal fields (``==``); fields
-    holding distinct arrays count as different."""
-    try:
-        return bool(vars(a) == vars(b))
-    except ValueError:      # an array of several values has no truth value
-        return False
-
-
 def _controller_names() -> set[str]:
     return {n for e in PLANTS.values() for n in (e.theorem, e.theorem + "_frozen")}
 
@@ -391,13 +382,7 @@ def register_plant(entry: ComparisonPlant, *, replace: bool = False) -> Comparis
                          f"{entry.initial_state!r}")
     check_positive(entry.omega, "omega", allow_zero=True)
     check_positive(entry.amplitude, "amplitude", allow_zero=True)
-    if entry.name in PLANTS and not replace:
-        if _same_fields(PLANTS[entry.name], entry):
-            return PLANTS[entry.name]
-        raise ValueError(f"a different comparison plant {entry.name!r} is registered "
-                         "already; pass replace=True to replace it")
-    PLANTS[entry.name] = entry
-    return entry
+    return add_entry(PLANTS, entry.name, entry, "comparison plant", replace)
 
 
 def register_baseline(entry: ComparisonBaseline, *, replace: bool = False
@@ -486,13 +471,7 @@ def register_baseline(entry: ComparisonBaseline, *, replace: bool = False
              for what in ("tuned_gains", "tuned_gains_lagged", "tuned_limits")}
     if entry.knob is None and (tuned["tuned_gains"] or tuned["tuned_gains_lagged"]):
         raise ValueError(f"tuned_gains: the baseline {entry.name!r} has no knob")
-    if entry.name in BASELINES and not replace:
-        if _same_fields(BASELINES[entry.name], entry):
-            return BASELINES[entry.name]
-        raise ValueError(f"a different comparison baseline {entry.name!r} is registered "
-                         "already; pass replace=True to replace it")
-    BASELINES[entry.name] = entry
-    return entry
+    return add_entry(BASELINES, entry.name, entry, "comparison baseline", replace)
 
 
 def unregister_plant(name: str) -> ComparisonPlant:
@@ -526,10 +505,7 @@ def unregister_plant(name: str) -> ComparisonPlant:
         ...
     ValueError: no comparison plant 'no_such_plant' is registered (registered: 'cart_pendulum', ...
     """
-    if not isinstance(name, str) or name not in PLANTS:
-        known = ", ".join(repr(k) for k in PLANTS)
-        raise ValueError(f"no comparison plant {name!r} is registered (registered: {known})")
-    return PLANTS.pop(name)
+    return remove_entry(PLANTS, name, "comparison plant")
 
 
 def unregister_baseline(name: str) -> ComparisonBaseline:
@@ -563,10 +539,7 @@ def unregister_baseline(name: str) -> ComparisonBaseline:
         ...
     ValueError: no comparison baseline 'theorem1' is registered (registered: ...
     """
-    if not isinstance(name, str) or name not in BASELINES:
-        known = ", ".join(repr(k) for k in BASELINES)
-        raise ValueError(f"no comparison baseline {name!r} is registered (registered: {known})")
-    return BASELINES.pop(name)
+    return remove_entry(BASELINES, name, "comparison baseline")
 
 
 def _applies(baseline: ComparisonBaseline, plant: ComparisonPlant) -> bool:

@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._checks import DOMAIN_ERRORS as _DOMAIN_ERRORS
-from ._checks import PARAM_RULES, check_name, check_positive
+from ._checks import PARAM_RULES, add_entry, check_name, check_positive
 from ._checks import SHAPE_WORDS as _SHAPE_WORDS
 from ._checks import probe_states as _test_states
 from ._codegen import BlockCode, block_functions
@@ -218,13 +218,7 @@ def register_law(law: TrackingLaw, *, replace: bool = False) -> TrackingLaw:
     if not isinstance(law.kind, str) or not law.kind.isidentifier():
         raise ValueError(f"the law's kind must be a name (letters, digits, _), "
                          f"got {law.kind!r}")
-    if law.kind in _LAWS and not replace:
-        if vars(_LAWS[law.kind]) == vars(law):
-            return _LAWS[law.kind]
-        raise ValueError(f"a different law of kind {law.kind!r} is registered already; pass "
-                         "replace=True to replace it")
-    _LAWS[law.kind] = law
-    return law
+    return add_entry(_LAWS, law.kind, law, "law of kind", replace)
 
 
 def unregister_law(kind: str) -> TrackingLaw:

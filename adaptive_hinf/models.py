@@ -49,12 +49,14 @@ import numpy as np
 
 from ._checks import (
     MAX_ORDER,
+    add_entry,
     check_finite,
     check_integer,
     check_name,
     check_positive,
     check_state_names,
     probe_plant,
+    remove_entry,
 )
 from ._codegen import (
     MATH,
@@ -1055,14 +1057,7 @@ def register_family(family: PlantFamily, *, replace: bool = False) -> PlantFamil
     """
     if not isinstance(family, PlantFamily):
         raise ValueError(f"family must be a PlantFamily, got {type(family).__name__}")
-    registered = FAMILIES.get(family.name)
-    if registered is not None and not replace:
-        if registered == family:
-            return registered
-        raise ValueError(f"a different plant family {family.name!r} is registered already; "
-                         "pass replace=True to replace it")
-    FAMILIES[family.name] = family
-    return family
+    return add_entry(FAMILIES, family.name, family, "plant family", replace)
 
 
 def unregister_family(name: str) -> PlantFamily:
@@ -1096,10 +1091,7 @@ def unregister_family(name: str) -> PlantFamily:
     ...
     ValueError: no plant family 'no_such_family' is registered (registered: 'cart_pendulum', ...
     """
-    if not isinstance(name, str) or name not in FAMILIES:
-        known = ", ".join(repr(k) for k in FAMILIES)
-        raise ValueError(f"no plant family {name!r} is registered (registered: {known})")
-    return FAMILIES.pop(name)
+    return remove_entry(FAMILIES, name, "plant family")
 
 
 ScalarFn = Callable[[np.ndarray, float], float]

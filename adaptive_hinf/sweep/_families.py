@@ -9,6 +9,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .._checks import add_entry, remove_entry
 from ..config import get_default
 from ..paper import cart_masses
 from ..plants import CART_PENDULUM
@@ -160,16 +161,16 @@ def register_family(factory: str, perturbations: dict, design_set: Callable | No
     if design_set is not None and not callable(design_set):
         raise ValueError(f"design_set must be a function (kwargs, T, response) -> str, got "
                          f"{design_set!r}")
-    if factory in DEFAULT_PERTURBATIONS and not replace:
-        if not (DEFAULT_PERTURBATIONS[factory] == dict(perturbations)
-                and design_set in (None, DESIGN_SETS.get(factory))):
-            raise ValueError(f"a different sweep family {factory!r} is registered already; "
-                             "pass replace=True to replace it")
-    else:
-        DEFAULT_PERTURBATIONS[factory] = dict(perturbations)
-        if design_set is not None:
-            DESIGN_SETS[factory] = design_set
-    return DEFAULT_PERTURBATIONS[factory], DESIGN_SETS.get(factory)
+    # the entry is the pair (table, check); design_set=None keeps the check registered
+    entries = {name: (table, DESIGN_SETS.get(name))
+               for name, table in DEFAULT_PERTURBATIONS.items()}
+    entry = (dict(perturbations),
+             design_set if design_set is not None else DESIGN_SETS.get(factory))
+    table, check = add_entry(entries, factory, entry, "sweep family", replace)
+    DEFAULT_PERTURBATIONS[factory] = table
+    if check is not None:
+        DESIGN_SETS[factory] = check
+    return table, check
 
 
 def unregister_family(factory: str) -> tuple[dict, Callable | None]:
@@ -205,7 +206,5 @@ def unregister_family(factory: str) -> tuple[dict, Callable | None]:
     ...
     ValueError: no sweep family 'mymodule:my_scenario' is registered (registered: ...
     """
-    if not isinstance(factory, str) or factory not in DEFAULT_PERTURBATIONS:
-        known = ", ".join(repr(k) for k in DEFAULT_PERTURBATIONS)
-        raise ValueError(f"no sweep family {factory!r} is registered (registered: {known})")
-    return DEFAULT_PERTURBATIONS.pop(factory), DESIGN_SETS.pop(factory, None)
+    return remove_entry(DEFAULT_PERTURBATIONS, factory, "sweep family"), DESIGN_SETS.pop(
+        factory, None)
