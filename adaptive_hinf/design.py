@@ -44,7 +44,7 @@ __all__ = ["companion", "closed_loop_matrix", "hurwitz_gain", "solve_lyapunov",
            "solve_riccati_inequality", "check_riccati_inequality",
            "check_lyapunov_inequality", "check_symmetric_positive_definite",
            "InequalityCheck", "hinf_norm", "lmi_synthesis", "smallest_attenuation",
-           "sliding_surface_roots"]
+           "sliding_surface_roots", "HinfDesign", "check_poles"]
 
 
 
@@ -1256,4 +1256,151 @@ def sliding_surface_roots(P: ArrayLike) -> np.ndarray:
     order = np.argsort(np.abs(roots.real), kind="stable")
     roots = roots[order]
     return roots.real if np.all(roots.imag == 0) else roots
+
+
+# --- the design values of a Theorem 1 loop, as one record -----------------------------
+
+def _plain_numbers(arr: np.ndarray):
+    """An array as nested tuples of Python numbers (a record's plain value)."""
+    if arr.ndim == 0:
+        v = arr.item()
+        return float(v.real) if isinstance(v, complex) and v.imag == 0 else v
+    return tuple(_plain_numbers(a) for a in arr)
+
+
+def check_poles(poles: ArrayLike, n: int | None = None) -> tuple:
+    """Closed-loop poles checked: numbers with negative real part (n of them).
+
+    Parameters
+    ----------
+    poles : sequence of complex
+        Eigenvalues of ``A = Lambda - B K^T`` (1/s).
+    n : int, optional
+        The order they are for: then exactly n values.
+
+    Returns
+    -------
+    tuple
+        The poles as Python numbers (floats where real).
+
+    Raises
+    ------
+    ValueError
+        Naming ``poles``: not numbers, a real part >= 0, or not n of them.
+
+    See Also
+    --------
+    hurwitz_gain : the gain that places them.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.design.check_poles([-1 + 1j, -1 - 1j])
+    ((-1+1j), (-1-1j))
+    """
+    message = f"poles must be {'' if n is None else f'{n} '}numbers with negative real " \
+              f"part, got {poles!r}"
+    if poles is None or isinstance(poles, (str, bytes)):
+        raise ValueError(message)
+    try:
+        arr = np.atleast_1d(np.asarray(poles, dtype=complex))
+    except (TypeError, ValueError):
+        raise ValueError(message) from None
+    if arr.ndim != 1 or not arr.size or not np.all(np.isfinite(arr)) \
+            or not np.all(arr.real < 0):
+        raise ValueError(message)
+    if n is not None and arr.shape != (n,):
+        raise ValueError(f"poles must hold {n} values, got {poles!r}")
+    return tuple(complex(p) if p.imag else float(p.real) for p in arr)
+
+
+@dataclass(frozen=True)
+class HinfDesign:
+    """The design values of a Theorem 1 loop, checked once.
+
+    K places the eigenvalues of ``A = Lambda - B K^T`` at ``poles``
+    (:func:`hurwitz_gain`), P is the smallest solution of (6) for the weight
+    ``Q``, ``rho`` and ``r`` (:func:`solve_riccati_inequality`), and ``gamma``
+    is the gain of the adaptation law (10).  The gallery's Theorem 1 tasks take
+    their design as this record.  What does not depend on the plant's order is
+    checked here; the task checks the lengths against its order.  Each field
+    is kept as the attribute of the same name, as plain data (floats, tuples).
+
+    Parameters
+    ----------
+    rho : float, optional
+        Attenuation level of (8), > 0; default 0.5.
+    Q : float or array_like, optional
+        Weight of (6): a number (times I), n diagonal weights or an n x n
+        symmetric positive definite matrix; default 1.
+    r : float, optional
+        H-infinity gain of (8), > 0; default None, meaning ``rho^2``
+        (:attr:`r_value`).
+    gamma : float, optional
+        Adaptation gain of (10), > 0; default 1.
+    poles : sequence of complex, optional
+        Eigenvalues of ``A`` (1/s), real part < 0; default ``(-2, -3)``.
+
+    Raises
+    ------
+    ValueError
+        Naming the field: ``rho``, ``r`` or ``gamma`` not > 0 (or ``1/rho^2``,
+        ``1/r`` overflowing); a ``Q`` that is not a positive number, positive
+        weights or a symmetric positive definite matrix; ``poles`` that are
+        not numbers with negative real part.
+
+    See Also
+    --------
+    adaptive_hinf.gallery.mass_spring_damper_task : a task that takes it.
+    adaptive_hinf.Smoothing : the record of the smoothing terms.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> d = ah.design.HinfDesign(rho=0.3, Q=[27, 9, 3, 1], poles=[-1.5, -2, -2.5, -3])
+    >>> d.Q, d.r_value
+    ((27.0, 9.0, 3.0, 1.0), 0.09)
+    >>> ah.design.HinfDesign(poles=(-1.0, 2.0))
+    Traceback (most recent call last):
+    ...
+    ValueError: poles must be numbers with negative real part, got (-1.0, 2.0)
+    """
+
+    rho: float = 0.5
+    Q: float | tuple = 1.0
+    r: float | None = None
+    gamma: float = 1.0
+    poles: tuple = (-2.0, -3.0)
+
+    def __post_init__(self) -> None:
+        rho = check_positive(self.rho, "rho")
+        r = None if self.r is None else check_positive(self.r, "r")
+        rr = rho * rho if r is None else r
+        if not (0 < rr < np.inf and 0 < 1.0 / rr < np.inf and 0 < 1.0 / (rho * rho) < np.inf):
+            raise ValueError(f"rho = {self.rho!r}, r = {self.r!r} out of range: 1/rho^2 or "
+                             "1/r overflows")
+        object.__setattr__(self, "rho", rho)
+        object.__setattr__(self, "r", r)
+        object.__setattr__(self, "gamma", check_positive(self.gamma, "gamma"))
+        object.__setattr__(self, "Q", self._weight(self.Q))
+        object.__setattr__(self, "poles", check_poles(self.poles))
+
+    @staticmethod
+    def _weight(Q):
+        arr = as_real_array(Q, "Q")
+        ok = np.all(np.isfinite(arr)) and arr.ndim <= 2
+        if ok and arr.ndim < 2:
+            ok = bool(np.all(arr > 0))
+        elif ok:
+            ok = arr.shape[0] == arr.shape[1] and np.allclose(arr, arr.T) \
+                and np.linalg.eigvalsh(0.5 * (arr + arr.T)).min() > 0
+        if not ok:
+            raise ValueError("Q must be a number > 0, positive diagonal weights or a "
+                             f"symmetric positive definite matrix, got {Q!r}")
+        return _plain_numbers(arr.astype(float))
+
+    @property
+    def r_value(self) -> float:
+        """The H-infinity gain used: ``r``, or ``rho^2`` when ``r`` is None."""
+        return self.rho * self.rho if self.r is None else self.r
 

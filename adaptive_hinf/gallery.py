@@ -30,16 +30,19 @@ built.  The Theorem 2 task solves ``A^T P + P A = -W``.  Each scenario's
 ``'theta'``, what the certificates use for ``alpha``) and the operating box
 over which the bounds are audited (key ``'box'``).
 
-All factories are module-level functions of keyword design values with
-plain values, recorded in ``Scenario.recipe``, so that
-``Scenario.rebuild(**changes)`` (and a worker process) can build them again.
+A Theorem 1 task takes its design values as one
+:class:`~adaptive_hinf.design.HinfDesign` (``design=``) and its smoothing
+terms as one :class:`~adaptive_hinf.Smoothing` (``smoothing=``), each checked
+once; their fields may also be given by name (``rho=0.3``, ``delta1=0.2``),
+which is how studies vary them.  The factories are made with
+:func:`~adaptive_hinf.scenario.scenario_factory`, so each call is recorded in
+``Scenario.recipe`` and ``Scenario.rebuild(**changes)`` (and a worker process)
+builds the task again.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-from dataclasses import fields
 from typing import Any
 
 import numpy as np
@@ -48,13 +51,14 @@ from ._checks import as_real_array, check_positive
 from .adaptation import adaptation_law
 from .closed_loop import closed_loop, initial_state
 from .controllers import (
-    DEFAULT_SMOOTHING_FLOOR,
     Smoothing,
     adaptive_controller,
     hinf_controller,
 )
 from .design import (
+    HinfDesign,
     check_lyapunov_inequality,
+    check_poles,
     check_riccati_inequality,
     closed_loop_matrix,
     companion,
@@ -103,44 +107,18 @@ REFERENCE_AMPLITUDE = {name: fam.reference_amplitude for name, fam in _FAMILIES.
 UNITS = {name: (fam.state_units[0], fam.input_unit) for name, fam in _FAMILIES.items()}
 
 
-def _poles(poles, n: int) -> list:
-    if poles is None or isinstance(poles, str):
-        raise ValueError(f"poles must be {n} numbers with negative real part, got {poles!r}")
-    try:
-        arr = np.atleast_1d(np.asarray(poles, dtype=complex))
-    except (TypeError, ValueError):
-        raise ValueError(f"poles must be {n} numbers with negative real part, "
-                         f"got {poles!r}") from None
-    if arr.shape != (n,):
-        raise ValueError(f"poles must hold {n} values, got {poles!r}")
-    # plain values for the design record
-    return [complex(p) if p.imag else float(p.real) for p in arr]
-
-
 def _weight(Q, n: int) -> np.ndarray:
-    """Q from a number (times I), n diagonal weights or an n x n matrix."""
-    arr = as_real_array(Q, "Q")
+    """The record's Q (checked there: a number times I, diagonal weights or a
+    matrix) as the n x n matrix."""
+    arr = np.asarray(Q, dtype=float)
     if arr.ndim == 0:
-        M = float(arr) * np.eye(n)
-    elif arr.shape == (n,):
-        M = np.diag(arr)
-    elif arr.shape == (n, n):
-        M = arr.copy()
-    else:
-        raise ValueError(f"Q must be a number, {n} diagonal weights or an {n} x {n} matrix, "
-                         f"got shape {arr.shape}")
-    if not np.all(np.isfinite(M)) or not np.allclose(M, M.T) \
-            or np.linalg.eigvalsh(0.5 * (M + M.T)).min() <= 0:
-        raise ValueError(f"Q must be finite, symmetric and positive definite, got {Q!r}")
-    return M
-
-
-def _rho_r(rho, r) -> tuple[float, float]:
-    rho = check_positive(rho, "rho")
-    r = rho * rho if r is None else check_positive(r, "r")
-    if not (0 < r < math.inf and 0 < 1.0 / r < math.inf and 0 < 1.0 / (rho * rho) < math.inf):
-        raise ValueError(f"rho = {rho!r}, r = {r!r} out of range: 1/rho^2 or 1/r overflows")
-    return rho, r
+        return float(arr) * np.eye(n)
+    if arr.shape == (n,):
+        return np.diag(arr)
+    if arr.shape == (n, n):
+        return arr.copy()
+    raise ValueError(f"Q must be a number, {n} diagonal weights or an {n} x {n} matrix, "
+                     f"got shape {arr.shape}")
 
 
 def _x0(x0, n: int, what: str = "x0") -> list:
@@ -150,22 +128,19 @@ def _x0(x0, n: int, what: str = "x0") -> list:
     return [float(v) for v in arr]
 
 
-def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, box,
-              description, extra=None, physical=None):
-    """Check a task's keywords (``given``: ``dict(locals())`` at its top); design
-    K, P; check (6); wire the loop; the Scenario (its recipe is recorded by
+def _theorem1(name, values: HinfDesign, smoothing: Smoothing, T, x0, *, n, plant, bounds,
+              reference, disturbance, theta, box, description, extra=None, physical=None):
+    """The task from its checked records: design K, P; check (6); wire the loop;
+    the Scenario (its recipe is recorded by
     :func:`~adaptive_hinf.scenario.scenario_factory`).  ``physical``: maps
     ``x0`` (a physical state) to the plant's state; ``description`` may name
     ``{rho}``."""
-    rho, r = _rho_r(given["rho"], given["r"])
-    smoothing = Smoothing(**{f.name: given[f.name] for f in fields(Smoothing)})
-    poles = _poles(given["poles"], n)
-    Q = _weight(given["Q"], n)
-    x0 = _x0(given["x0"], n)
-    T = check_positive(given["T"], "T")
+    rho, r, gamma = values.rho, values.r_value, values.gamma
+    poles = list(check_poles(values.poles, n))
+    Q = _weight(values.Q, n)
+    x0 = _x0(x0, n)
+    T = check_positive(T, "T")
     X0 = x0 if physical is None else list(physical(x0))
-    gamma = given["gamma"]
-    gamma = check_positive(gamma, "gamma")
     K = hurwitz_gain(n, poles)
     A = closed_loop_matrix(K)
     _, B = companion(n)
@@ -181,7 +156,7 @@ def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, b
     system = closed_loop(**blocks)
     x0_full = initial_state(system, {"plant": X0, "adaptation": 0.0})
     design = {"K": K, "P": P, "Q": Q, "rho": rho, "r": r, "gamma": gamma, "poles": poles,
-              **smoothing.design_entries(), "smoothing": smoothing,
+              **smoothing.design_entries(), "smoothing": smoothing, "hinf_design": values,
               "bounds": bounds, "check": check, "theta": theta, "box": box,
               "amplitude": REFERENCE_AMPLITUDE[name], "units": UNITS[name]}
     design.update(extra or {})
@@ -196,11 +171,8 @@ def _theorem1(name, given, *, n, plant, bounds, reference, disturbance, theta, b
 
 @scenario_factory
 def mass_spring_damper_task(
-        *, rho: float = 0.5, Q: float | Sequence = 10.0,
-        r: float | None = None, gamma: float = 2.0, delta1: float = 0.5,
-        sigma1: float = 0.2, delta2: float = 0.5, sigma2: float = 0.2,
-        poles: Sequence = (-2.0, -3.0),
-        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+        *, design: HinfDesign = HinfDesign(Q=10.0, gamma=2.0),
+        smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
         T: float = 20.0, x0: Sequence[float] = (0.05, 0.0),
 ) -> Scenario:
     """Theorem 1: the mass-spring-damper tracks ``0.2 sin t`` m while it picks
@@ -215,28 +187,17 @@ def mass_spring_damper_task(
 
     Parameters
     ----------
-    rho : float, optional
-        Attenuation level of (8), > 0; default 0.5.
-    Q : float or sequence, optional
-        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
-        symmetric positive definite matrix; default ``10 I``.  It sets the size
-        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
-        of the sliding surface ``s = 0``.
-    r : float, optional
-        H-infinity gain of (8), > 0; default ``rho^2``.
-    gamma : float, optional
-        Adaptation gain of (10), > 0; default 2.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
-        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
-    poles : sequence of 2 complex, optional
-        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
-        real part < 0; default ``(-2, -3)``.
-    smoothing_floor : float, optional
-        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
-        :func:`adaptive_hinf.hinf_controller`).
-    strict : bool, optional
-        The paper's control law exactly, without the floor; default False.
+    design : HinfDesign, optional
+        ``rho``, ``Q`` (n = 2), ``r``, ``gamma`` and ``poles``
+        (:class:`~adaptive_hinf.design.HinfDesign`): K by pole placement, P the smallest solution of
+        (6); default ``HinfDesign(Q=10.0, gamma=2.0)``: rho 0.5, Q = 10 I, r = rho^2, gamma 2, poles
+        (-2, -3) (1/s). Q sets the size of P, so of ``s = B^T P E`` against the smoothing terms, and
+        the roots of the sliding surface ``s = 0``.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^(-sigma_i t), smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing(sigma1=0.2, sigma2=0.2)``: delta_i
+        0.5, sigma_i 0.2 1/s, floor 1e-3. Each field of ``design`` and ``smoothing`` may also be
+        given by name (``rho=0.3``, ``delta1=0.2``), as studies vary them.
     T : float, optional
         Default horizon (s), > 0; default 20.
     x0 : sequence of 2 float, optional
@@ -270,10 +231,9 @@ def mass_spring_damper_task(
     >>> s.design["K"], s.design["check"].holds
     (array([6., 5.]), True)
     """
-    given = dict(locals())
     plant = mass_spring_damper()
     return _theorem1(
-        "mass_spring_damper", given, plant=plant,
+        "mass_spring_damper", design, smoothing, T, x0, plant=plant,
         bounds=mass_spring_damper_bounds(m_min=1.0, m_max=1.5),
         reference=sinusoid_reference(0.2, 1.0, 2),
         disturbance=sinusoid_disturbance(0.5, 3.0), n=2, theta=plant.theta,
@@ -285,11 +245,8 @@ def mass_spring_damper_task(
 
 @scenario_factory
 def van_der_pol_task(
-        *, rho: float = 0.5, Q: float | Sequence = 100.0,
-        r: float | None = None, gamma: float = 1.0, delta1: float = 0.5,
-        sigma1: float = 0.2, delta2: float = 0.5, sigma2: float = 0.2,
-        poles: Sequence = (-2.0, -3.0),
-        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+        *, design: HinfDesign = HinfDesign(Q=100.0),
+        smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
         T: float = 20.0, x0: Sequence[float] = (2.0, 0.0),
 ) -> Scenario:
     """Theorem 1: van der Pol's oscillator leaves its limit cycle to track
@@ -302,28 +259,17 @@ def van_der_pol_task(
 
     Parameters
     ----------
-    rho : float, optional
-        Attenuation level of (8), > 0; default 0.5.
-    Q : float or sequence, optional
-        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
-        symmetric positive definite matrix; default ``100 I``.  It sets the size
-        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
-        of the sliding surface ``s = 0``.
-    r : float, optional
-        H-infinity gain of (8), > 0; default ``rho^2``.
-    gamma : float, optional
-        Adaptation gain of (10), > 0; default 1.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
-        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
-    poles : sequence of 2 complex, optional
-        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
-        real part < 0; default ``(-2, -3)``.
-    smoothing_floor : float, optional
-        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
-        :func:`adaptive_hinf.hinf_controller`).
-    strict : bool, optional
-        The paper's control law exactly, without the floor; default False.
+    design : HinfDesign, optional
+        ``rho``, ``Q`` (n = 2), ``r``, ``gamma`` and ``poles``
+        (:class:`~adaptive_hinf.design.HinfDesign`): K by pole placement, P the smallest solution of
+        (6); default ``HinfDesign(Q=100.0)``: rho 0.5, Q = 100 I, r = rho^2, gamma 1, poles (-2, -3)
+        (1/s). Q sets the size of P, so of ``s = B^T P E`` against the smoothing terms, and the
+        roots of the sliding surface ``s = 0``.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^(-sigma_i t), smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing(sigma1=0.2, sigma2=0.2)``: delta_i
+        0.5, sigma_i 0.2 1/s, floor 1e-3. Each field of ``design`` and ``smoothing`` may also be
+        given by name (``rho=0.3``, ``delta1=0.2``), as studies vary them.
     T : float, optional
         Default horizon (s), > 0; default 20.
     x0 : sequence of 2 float, optional
@@ -355,10 +301,9 @@ def van_der_pol_task(
     >>> ah.gallery.van_der_pol_task(rho=1.0).design["r"]
     1.0
     """
-    given = dict(locals())
     plant = van_der_pol()
     return _theorem1(
-        "van_der_pol", given, plant=plant, bounds=van_der_pol_bounds(omega=1.0),
+        "van_der_pol", design, smoothing, T, x0, plant=plant, bounds=van_der_pol_bounds(omega=1.0),
         reference=sinusoid_reference(1.5, 0.5, 2),
         disturbance=sinusoid_disturbance(0.2, 2.0), n=2, theta=plant.theta,
         box=[(-3.0, 3.0), (-4.0, 4.0)],
@@ -369,11 +314,8 @@ def van_der_pol_task(
 
 @scenario_factory
 def duffing_holmes_task(
-        *, rho: float = 0.5, Q: float | Sequence = 10.0,
-        r: float | None = None, gamma: float = 1.0, delta1: float = 0.5,
-        sigma1: float = 0.2, delta2: float = 0.5, sigma2: float = 0.2,
-        poles: Sequence = (-2.0, -3.0),
-        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+        *, design: HinfDesign = HinfDesign(Q=10.0),
+        smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
         T: float = 20.0, x0: Sequence[float] = (1.0, 0.0),
 ) -> Scenario:
     """Theorem 1: the chaotic Duffing-Holmes oscillator tracks ``sin 0.5t``.
@@ -386,28 +328,17 @@ def duffing_holmes_task(
 
     Parameters
     ----------
-    rho : float, optional
-        Attenuation level of (8), > 0; default 0.5.
-    Q : float or sequence, optional
-        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
-        symmetric positive definite matrix; default ``10 I``.  It sets the size
-        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
-        of the sliding surface ``s = 0``.
-    r : float, optional
-        H-infinity gain of (8), > 0; default ``rho^2``.
-    gamma : float, optional
-        Adaptation gain of (10), > 0; default 1.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
-        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
-    poles : sequence of 2 complex, optional
-        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
-        real part < 0; default ``(-2, -3)``.
-    smoothing_floor : float, optional
-        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
-        :func:`adaptive_hinf.hinf_controller`).
-    strict : bool, optional
-        The paper's control law exactly, without the floor; default False.
+    design : HinfDesign, optional
+        ``rho``, ``Q`` (n = 2), ``r``, ``gamma`` and ``poles``
+        (:class:`~adaptive_hinf.design.HinfDesign`): K by pole placement, P the smallest solution of
+        (6); default ``HinfDesign(Q=10.0)``: rho 0.5, Q = 10 I, r = rho^2, gamma 1, poles (-2, -3)
+        (1/s). Q sets the size of P, so of ``s = B^T P E`` against the smoothing terms, and the
+        roots of the sliding surface ``s = 0``.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^(-sigma_i t), smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing(sigma1=0.2, sigma2=0.2)``: delta_i
+        0.5, sigma_i 0.2 1/s, floor 1e-3. Each field of ``design`` and ``smoothing`` may also be
+        given by name (``rho=0.3``, ``delta1=0.2``), as studies vary them.
     T : float, optional
         Default horizon (s), > 0; default 20.
     x0 : sequence of 2 float, optional
@@ -439,10 +370,9 @@ def duffing_holmes_task(
     >>> ah.gallery.duffing_holmes_task().design["theta"](0.0)
     array([-1.  ,  0.25,  0.3 ])
     """
-    given = dict(locals())
     plant = duffing_holmes()
     return _theorem1(
-        "duffing_holmes", given, plant=plant, bounds=duffing_holmes_bounds(),
+        "duffing_holmes", design, smoothing, T, x0, plant=plant, bounds=duffing_holmes_bounds(),
         reference=sinusoid_reference(1.0, 0.5, 2),
         disturbance=sinusoid_disturbance(0.1, 2.0), n=2, theta=plant.theta,
         box=[(-2.0, 2.0), (-2.0, 2.0)],
@@ -453,11 +383,8 @@ def duffing_holmes_task(
 
 @scenario_factory
 def magnetic_levitation_task(
-        *, rho: float = 0.5, Q: float | Sequence = 1.0e4,
-        r: float | None = None, gamma: float = 1.0, delta1: float = 0.05,
-        sigma1: float = 0.3, delta2: float = 0.05, sigma2: float = 0.3,
-        poles: Sequence = (-4.0, -5.0),
-        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+        *, design: HinfDesign = HinfDesign(Q=10000.0, poles=(-4.0, -5.0)),
+        smoothing: Smoothing = Smoothing(delta1=0.05, sigma1=0.3, delta2=0.05, sigma2=0.3),
         T: float = 20.0, x0: Sequence[float] = (-0.055, 0.0),
 ) -> Scenario:
     """Theorem 1: the levitated ball follows ``y = 5 + 5 sin t`` mm under the
@@ -473,28 +400,18 @@ def magnetic_levitation_task(
 
     Parameters
     ----------
-    rho : float, optional
-        Attenuation level of (8), > 0; default 0.5.
-    Q : float or sequence, optional
-        Weight of (6): a number (times I), 2 diagonal weights or a 2 x 2
-        symmetric positive definite matrix; default ``10000 I``.  It sets the size
-        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
-        of the sliding surface ``s = 0``.
-    r : float, optional
-        H-infinity gain of (8), > 0; default ``rho^2``.
-    gamma : float, optional
-        Adaptation gain of (10), > 0; default 1.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
-        > 0, ``sigma_i`` >= 0; default 0.05, 0.3, 0.05, 0.3.
-    poles : sequence of 2 complex, optional
-        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
-        real part < 0; default ``(-4, -5)``.
-    smoothing_floor : float, optional
-        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
-        :func:`adaptive_hinf.hinf_controller`).
-    strict : bool, optional
-        The paper's control law exactly, without the floor; default False.
+    design : HinfDesign, optional
+        ``rho``, ``Q`` (n = 2), ``r``, ``gamma`` and ``poles``
+        (:class:`~adaptive_hinf.design.HinfDesign`): K by pole placement, P the smallest solution of
+        (6); default ``HinfDesign(Q=10000.0, poles=(-4.0, -5.0))``: rho 0.5, Q = 10^4 I, r = rho^2,
+        gamma 1, poles (-4, -5) (1/s). Q sets the size of P, so of ``s = B^T P E`` against the
+        smoothing terms, and the roots of the sliding surface ``s = 0``.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^(-sigma_i t), smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing(delta1=0.05, sigma1=0.3,
+        delta2=0.05, sigma2=0.3)``: delta_i 0.05, sigma_i 0.3 1/s, floor 1e-3. Each field of
+        ``design`` and ``smoothing`` may also be given by name (``rho=0.3``, ``delta1=0.2``), as
+        studies vary them.
     T : float, optional
         Default horizon (s), > 0; default 20.
     x0 : sequence of 2 float, optional
@@ -528,10 +445,9 @@ def magnetic_levitation_task(
     >>> s.blocks["plant"].physical_states
     ['y (m)', "y' (m/s)"]
     """
-    given = dict(locals())
     plant = magnetic_levitation(compensation=0.01)
     return _theorem1(
-        "magnetic_levitation", given, plant=plant,
+        "magnetic_levitation", design, smoothing, T, x0, plant=plant,
         bounds=magnetic_levitation_bounds(inductance_min=0.009, compensation=0.01),
         reference=sinusoid_reference(-0.005, 1.0, 2, offset=-0.05),
         disturbance=zero_disturbance(), n=2, theta=plant.theta,
@@ -544,11 +460,8 @@ def magnetic_levitation_task(
 
 @scenario_factory
 def flexible_joint_task(
-        *, rho: float = 0.5, Q: float | Sequence = (27.0, 9.0, 3.0, 1.0),
-        r: float | None = None, gamma: float = 1.0, delta1: float = 0.5,
-        sigma1: float = 0.2, delta2: float = 0.5, sigma2: float = 0.2,
-        poles: Sequence = (-1.5, -2.0, -2.5, -3.0),
-        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+        *, design: HinfDesign = HinfDesign(Q=(27.0, 9.0, 3.0, 1.0), poles=(-1.5, -2.0, -2.5, -3.0)),
+        smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
         T: float = 20.0, x0: Sequence[float] = (0.1, 0.0, 0.1, 0.0),
 ) -> Scenario:
     """Theorem 1 with n = 4: the flexible-joint arm's link tracks
@@ -565,28 +478,18 @@ def flexible_joint_task(
 
     Parameters
     ----------
-    rho : float, optional
-        Attenuation level of (8), > 0; default 0.5.
-    Q : float or sequence, optional
-        Weight of (6): a number (times I), 4 diagonal weights or a 4 x 4
-        symmetric positive definite matrix; default ``diag(27, 9, 3, 1)``.  It sets the size
-        of P, so of ``s = B^T P E`` against the smoothing terms, and the roots
-        of the sliding surface ``s = 0``.
-    r : float, optional
-        H-infinity gain of (8), > 0; default ``rho^2``.
-    gamma : float, optional
-        Adaptation gain of (10), > 0; default 1.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
-        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
-    poles : sequence of 4 complex, optional
-        Eigenvalues of ``A = Lambda - B K^T`` (1/s; K by pole placement),
-        real part < 0; default ``(-1.5, -2, -2.5, -3)``.
-    smoothing_floor : float, optional
-        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
-        :func:`adaptive_hinf.hinf_controller`).
-    strict : bool, optional
-        The paper's control law exactly, without the floor; default False.
+    design : HinfDesign, optional
+        ``rho``, ``Q`` (n = 4), ``r``, ``gamma`` and ``poles``
+        (:class:`~adaptive_hinf.design.HinfDesign`): K by pole placement, P the smallest solution of
+        (6); default ``HinfDesign(Q=(27.0, 9.0, 3.0, 1.0), poles=(-1.5, -2.0, -2.5, -3.0))``: rho
+        0.5, Q = diag(27, 9, 3, 1), r = rho^2, gamma 1, poles (-1.5, -2, -2.5, -3) (1/s). Q sets the
+        size of P, so of ``s = B^T P E`` against the smoothing terms, and the roots of the sliding
+        surface ``s = 0``.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^(-sigma_i t), smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing(sigma1=0.2, sigma2=0.2)``: delta_i
+        0.5, sigma_i 0.2 1/s, floor 1e-3. Each field of ``design`` and ``smoothing`` may also be
+        given by name (``rho=0.3``, ``delta1=0.2``), as studies vary them.
     T : float, optional
         Default horizon (s), > 0; default 20.
     x0 : sequence of 4 float, optional
@@ -620,10 +523,9 @@ def flexible_joint_task(
     >>> s.blocks["plant"].order, s.design["check"].holds
     (4, True)
     """
-    given = dict(locals())
     plant = flexible_joint()
     return _theorem1(
-        "flexible_joint", given, plant=plant, bounds=flexible_joint_bounds(),
+        "flexible_joint", design, smoothing, T, x0, plant=plant, bounds=flexible_joint_bounds(),
         reference=sinusoid_reference(0.5, 1.0, 4), disturbance=zero_disturbance(), n=4,
         theta=plant.theta,
         physical=lambda q: plant.from_physical(q, 0.0),
@@ -641,9 +543,8 @@ _GYRO_C1 = TimeLaw("0.5 * (1.0 + 0.2 * cos(t))")
 
 @scenario_factory
 def chaotic_gyro_task(
-        *, gamma: float = 0.5, delta1: float = 0.5, sigma1: float = 0.2,
-        delta2: float = 0.5, sigma2: float = 0.2, poles: Sequence = (-2.0, -3.0),
-        smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR, strict: bool = False,
+        *, gamma: float = 0.5, poles: Sequence = (-2.0, -3.0),
+        smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
         T: float = 30.0, x0: Sequence[float] = (-1.0, 1.0),
         drive_x0: Sequence[float] = (1.0, -1.0),
 ) -> Scenario:
@@ -663,17 +564,14 @@ def chaotic_gyro_task(
     ----------
     gamma : float, optional
         Adaptation gain ``gamma_a`` of (20), > 0; default 0.5.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^(-sigma_i t)`` (sigma in 1/s), ``delta_i``
-        > 0, ``sigma_i`` >= 0; default 0.5, 0.2, 0.5, 0.2.
     poles : sequence of 2 complex, optional
         Eigenvalues of ``A = Lambda - B K^T`` (1/s), real part < 0; default
         ``(-2, -3)``.
-    smoothing_floor : float, optional
-        Floor in [0, 1] under ``e^(-sigma_i t)``, default 1e-3 (see
-        :func:`adaptive_hinf.adaptive_controller`).
-    strict : bool, optional
-        The paper's control law exactly, without the floor; default False.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^(-sigma_i t), smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing(sigma1=0.2, sigma2=0.2)``: delta_i
+        0.5, sigma_i 0.2 1/s, floor 1e-3. Each of its fields may also be given by name
+        (``delta1=0.2``), as studies vary them.
     T : float, optional
         Default horizon (s), > 0; default 30.
     x0, drive_x0 : sequence of 2 float, optional
@@ -688,9 +586,10 @@ def chaotic_gyro_task(
     Raises
     ------
     ValueError
-        Naming the quantity: a design value out of range, ``poles`` not 2
-        numbers with negative real part, ``x0`` or ``drive_x0`` not 2 finite
-        numbers, ``T`` not > 0.
+        Naming the quantity: a design value out of range (the rules of
+        :class:`~adaptive_hinf.Smoothing`), ``poles`` not 2 numbers with
+        negative real part, ``x0`` or ``drive_x0`` not 2 finite numbers, ``T``
+        not > 0.
 
     See Also
     --------
@@ -707,8 +606,7 @@ def chaotic_gyro_task(
     (True, (0, 1))
     """
     gamma = check_positive(gamma, "gamma")
-    sm = Smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
-    pl = _poles(poles, 2)
+    pl = list(check_poles(poles, 2))
     X0 = _x0(x0, 2)
     D0 = _x0(drive_x0, 2, "drive_x0")
     T = check_positive(T, "T")
@@ -726,7 +624,7 @@ def chaotic_gyro_task(
         "plant": plant,
         "reference": drive,
         "disturbance": sinusoid_disturbance(0.5, 3.0),
-        "controller": adaptive_controller(bounds, K, P, smoothing=sm),
+        "controller": adaptive_controller(bounds, K, P, smoothing=smoothing),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
@@ -735,7 +633,7 @@ def chaotic_gyro_task(
         name="chaotic_gyro", system=system, initial_state=x0_full, T=float(T),
         error_components=(0, 1), blocks=blocks,
         design={"K": K, "P": P, "W": W, "gamma": gamma, "poles": pl,
-                **sm.design_entries(), "smoothing": sm,
+                **smoothing.design_entries(), "smoothing": smoothing,
                 "bounds": bounds, "check": check, "theta": plant.theta,
                 "box": [(-2.0, 2.0), (-8.0, 8.0)],
                 "amplitude": REFERENCE_AMPLITUDE["chaotic_gyro"],

@@ -26,7 +26,6 @@ from .adaptation import adaptation_law
 from .closed_loop import closed_loop
 from .closed_loop import initial_state as initial_state_of
 from .controllers import (
-    DEFAULT_SMOOTHING_FLOOR,
     Smoothing,
     adaptive_controller,
     hinf_controller,
@@ -186,10 +185,8 @@ def theorem_theta(plant: ControlAffinePlant) -> Callable[[float], np.ndarray] | 
 
 @scenario_factory
 def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None = None,
-                           gamma: float = 0.5, delta1: float = 0.5, sigma1: float = 0.1,
-                           delta2: float = 0.5, sigma2: float = 0.1,
-                           smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR,
-                           strict: bool = False, poles: ArrayLike | None = None,
+                           gamma: float = 0.5, smoothing: Smoothing = Smoothing(),
+                           poles: ArrayLike | None = None,
                            K: ArrayLike | None = None,
                            P: str | np.ndarray = "paper", m_max: float = 1.1,
                            cart_mass_mean: float = 1.0, cart_mass_amplitude: float = 0.1,
@@ -218,13 +215,13 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
         H-infinity gain of (8); default ``rho^2`` (the paper's choice).
     gamma : float, optional
         Adaptation gain of (10), default 0.5.
-    delta1, sigma1, delta2, sigma2 : float, optional
-        Smoothing terms ``delta_i e^{-sigma_i t}``, default 0.5 and 0.1.
-    smoothing_floor : float, optional
-        Floor under ``e^{-sigma_i t}`` (see :func:`adaptive_hinf.hinf_controller`;
-        the default 1e-3 acts only after 69 s, beyond the paper's horizon).
-    strict : bool, optional
-        The paper's control law exactly: no floor under the smoothing terms.
+    smoothing : Smoothing, optional
+        The smoothing terms ``delta_i max(e^{-sigma_i t}, smoothing_floor)``
+        (:class:`~adaptive_hinf.Smoothing`); default ``Smoothing()``: the
+        paper's ``delta_i = 0.5``, ``sigma_i = 0.1``, and the floor 1e-3, which
+        acts only after 69 s, beyond the paper's horizon (``strict=True``: the
+        paper's law exactly, no floor).  Its fields may also be given by name
+        (``delta1=0.3``, ``strict=True``), as studies vary them.
     poles, K : optional
         The eigenvalues of ``A = Lambda - B K^T`` (K by pole placement) or K
         itself; default ``K = [2, 2]`` (poles ``-1 +- 1j``).  A K for which A is
@@ -292,7 +289,6 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
     if not 0 < 1.0 / r < np.inf:
         raise ValueError(f"r = {r_given!r} is out of range: 1/r overflows")
     gamma = check_positive(gamma, "gamma")
-    sm = Smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
     K = _gain(2, poles, K, np.array([2.0, 2.0]))
     m_max = check_positive(m_max, "m_max")
     mc0 = check_positive(cart_mass_mean, "cart_mass_mean")
@@ -334,7 +330,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
                                pole_mass=pole_mass),
         "reference": sinusoid_reference(0.12, np.pi / 3.0, 2),
         "disturbance": sinusoid_disturbance(dA, dw, decay=0.0 if case == 1 else 0.5),
-        "controller": hinf_controller(bounds, K, Pm, r=r, smoothing=sm),
+        "controller": hinf_controller(bounds, K, Pm, r=r, smoothing=smoothing),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
@@ -344,7 +340,7 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
         name=f"cart_pendulum_case{case}_rho{rho:g}", system=system, initial_state=x0_full,
         T=20.0, error_components=(0,), blocks=blocks,
         design={"K": K, "P": Pm, "Q": Q, "rho": rho, "r": r, "gamma": gamma,
-                **sm.design_entries(), "smoothing": sm,
+                **smoothing.design_entries(), "smoothing": smoothing,
                 "bounds": bounds, "check": check, "theta": theorem_theta(blocks["plant"])},
         description=f"cart-pendulum, Theorem 1, case {case} (d = {dist}), rho = {rho:g}")
 
@@ -356,9 +352,8 @@ _GT_THETA = {"theta_mean": (0.0, 2.0, 1.2), "theta_amplitude": (6.0, 2.0, 1.0),
 
 @scenario_factory
 def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = True, *,
-                          strict: bool = False, gamma: float = 0.2, delta1: float = 2.0,
-                          sigma1: float = 0.1, delta2: float = 2.0, sigma2: float = 0.1,
-                          smoothing_floor: float = DEFAULT_SMOOTHING_FLOOR,
+                          gamma: float = 0.2,
+                          smoothing: Smoothing = Smoothing(delta1=2.0, delta2=2.0),
                           poles: ArrayLike | None = None, K: ArrayLike | None = None,
                           W: ArrayLike | None = None,
                           theta_mean: ArrayLike = (0.0, 2.0, 1.2),
@@ -375,7 +370,7 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
     (29) with ``theta(t) = [6 sin t, 2(1 + cos t), 1.2 - sin t]`` and
     ``d = 0.5 sin 2t`` from ``[-2, 2, -2]``; ``K = [2, 2, 2]``,
     ``delta_i = 2``, ``sigma_i = 0.1``, ``gamma_a = 0.2``,
-    ``alpha_hat_a(0) = 0``; T = 60 s.  The keywords after ``strict`` change
+    ``alpha_hat_a(0) = 0``; T = 60 s.  The keywords after ``validate`` change
     one design value or one physical quantity from the paper's (the
     defaults); studies (:mod:`adaptive_hinf.sweep`) vary them by name.
 
@@ -389,13 +384,13 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         Default True: refuse (``ValueError`` naming the failed check) a P for which
         ``P = P^T > 0, A^T P + P A < 0`` fails.  With ``False`` the scenario
         is built anyway, with a warning, so that its behaviour can be shown.
-    strict : bool, optional
-        The paper's control law exactly, without the smoothing floor (see
-        :func:`cart_pendulum_scenario`).
     gamma : float, optional
         Adaptation gain ``gamma_a`` of (20), default 0.2.
-    delta1, sigma1, delta2, sigma2, smoothing_floor : float, optional
-        Smoothing terms, default ``delta_i = 2``, ``sigma_i = 0.1``.
+    smoothing : Smoothing, optional
+        The smoothing terms (:class:`~adaptive_hinf.Smoothing`); default
+        ``Smoothing(delta1=2.0, delta2=2.0)``: the paper's ``delta_i = 2``,
+        ``sigma_i = 0.1``, the floor 1e-3 (``strict=True``: the paper's law
+        exactly).  Its fields may also be given by name (``delta1=1.0``).
     poles, K : optional
         Eigenvalues of ``A = Lambda - B K^T`` or K itself; default
         ``K = [2, 2, 2]``.  A K for which A is not Hurwitz is refused.
@@ -447,7 +442,6 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
     'genesio_tesi'
     """
     gamma = check_positive(gamma, "gamma")
-    sm = Smoothing(delta1, sigma1, delta2, sigma2, smoothing_floor, strict)
     if not isinstance(validate, (bool, np.bool_)):
         raise ValueError(f"validate must be True or False, got {validate!r}")
     K = _gain(3, poles, K, np.array([2.0, 2.0, 2.0]))
@@ -498,7 +492,7 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         "plant": plant,
         "reference": genesio_tesi_drive(a=6.0, b=2.92, c=1.2),
         "disturbance": sinusoid_disturbance(dA, dw),
-        "controller": adaptive_controller(bounds, K, Pm, smoothing=sm, validate=False),
+        "controller": adaptive_controller(bounds, K, Pm, smoothing=smoothing, validate=False),
         "adaptation": adaptation_law(gamma),
     }
     system = closed_loop(**blocks)
@@ -511,7 +505,7 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
         error_components=(0, 1, 2), blocks=blocks,
         design={"K": K, "P": Pm,
                 "W": Wm if label == "lyapunov" else None,
-                "gamma": gamma, **sm.design_entries(), "smoothing": sm,
+                "gamma": gamma, **smoothing.design_entries(), "smoothing": smoothing,
                 "bounds": bounds, "check": check, "theta": theorem_theta(blocks["plant"])},
         description=f"Genesio-Tesi synchronisation, Theorem 2, P = {label}")
 

@@ -31,7 +31,8 @@ from .controllers import TrackingController
 from .simulate import simulate, tracking_metrics
 
 __all__ = ["Scenario", "ScenarioTable", "SMALL_S_RATIO", "initial_reference",
-           "initial_sliding_variable", "scenario_factory"]
+           "initial_sliding_variable", "scenario_factory", "factory_keywords",
+           "keyword_value"]
 
 #: ``|s(0)|`` below ``SMALL_S_RATIO * delta1`` (with a nonzero initial error) is
 #: a design hint: the robust terms act on ``s`` in their smoothed, linear
@@ -506,6 +507,118 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _records(signature: inspect.Signature) -> dict[str, Any]:
+    """The parameters of a factory that take a record (a dataclass instance as
+    default), with their defaults."""
+    return {name: p.default for name, p in signature.parameters.items()
+            if dataclasses.is_dataclass(p.default) and not isinstance(p.default, type)}
+
+
+def _aliases(signature: inspect.Signature, records: dict) -> dict[str, tuple[str, str]]:
+    """Every keyword naming a record's field: ``'param.field'``, and ``field``
+    alone where no parameter and no other record has that name."""
+    count: dict[str, int] = {}
+    for record in records.values():
+        for f in dataclasses.fields(record):
+            count[f.name] = count.get(f.name, 0) + 1
+    out = {}
+    for param, record in records.items():
+        for f in dataclasses.fields(record):
+            out[f"{param}.{f.name}"] = (param, f.name)
+            if count[f.name] == 1 and f.name not in signature.parameters:
+                out[f.name] = (param, f.name)
+    return out
+
+
+def _as_record(value: Any, default: Any, param: str) -> Any:
+    if isinstance(value, type(default)):
+        return value
+    if isinstance(value, dict):
+        return dataclasses.replace(default, **value)
+    raise ValueError(f"{param} must be a {type(default).__name__} (or a dict of its "
+                     f"fields), got {type(value).__name__}")
+
+
+def factory_keywords(factory: Callable[..., Scenario]) -> dict[str, Any]:
+    """Every keyword a scenario factory takes, with its default value.
+
+    The factory's parameters, and for a factory made with
+    :func:`scenario_factory` whose parameters take records (such as
+    :class:`~adaptive_hinf.Smoothing`), each record's fields: by name alone
+    (``'delta1'``) where that is unambiguous, and as ``'smoothing.delta1'``.
+    The sweeps check the names they vary against these.
+
+    Parameters
+    ----------
+    factory : callable
+        A scenario factory.
+
+    Returns
+    -------
+    dict
+        ``{keyword: default}`` (``inspect.Parameter.empty`` for a parameter
+        without one).
+
+    See Also
+    --------
+    scenario_factory : makes a factory whose records' fields are keywords.
+    keyword_value : the value a keyword has in a call.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> kw = ah.scenario.factory_keywords(ah.gallery.van_der_pol_task)
+    >>> kw["design"].Q, kw["Q"], kw["smoothing.delta1"]
+    (100.0, 100.0, 0.5)
+    """
+    signature = inspect.signature(factory)
+    out = {name: p.default for name, p in signature.parameters.items()}
+    for alias, (param, name) in getattr(factory, "record_keywords", {}).items():
+        out[alias] = getattr(out[param], name)
+    return out
+
+
+def keyword_value(factory: Callable[..., Scenario], kwargs: dict, name: str) -> Any:
+    """The value keyword ``name`` has in the call ``factory(**kwargs)``.
+
+    Parameters
+    ----------
+    factory : callable
+        A scenario factory.
+    kwargs : dict
+        The call's keywords (a recipe's, for one).
+    name : str
+        One of :func:`factory_keywords`.
+
+    Returns
+    -------
+    object
+        The value given, the field of the record given, or the default
+        (None for a name the factory does not take).
+
+    See Also
+    --------
+    factory_keywords : the keywords a factory takes.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> s = ah.gallery.van_der_pol_task(rho=0.3)
+    >>> ah.scenario.keyword_value(ah.gallery.van_der_pol_task, s.recipe[1], "rho")
+    0.3
+    """
+    if name in kwargs:
+        return kwargs[name]
+    aliases = getattr(factory, "record_keywords", {})
+    if name in aliases:
+        param, field_name = aliases[name]
+        if param in kwargs:
+            return getattr(_as_record(kwargs[param], factory_keywords(factory)[param], param),
+                           field_name)
+    value = factory_keywords(factory).get(name)
+    return None if value is inspect.Parameter.empty else value
+
+
 def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario]:
     """Make a function a scenario factory: its scenarios' recipe is the call.
 
@@ -515,7 +628,15 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
     (arrays as lists, numpy numbers as Python's), so that
     :meth:`Scenario.rebuild`, the sweeps and a worker process build the same
     scenario again.  The factory must be a module-level function (the recipe
-    names it), and its arguments plain values.
+    names it), and its arguments plain values or records.
+
+    A keyword-only parameter whose default is a record (a frozen dataclass
+    such as :class:`~adaptive_hinf.Smoothing`) takes the record, a dict of
+    some of its fields (the others from the default), or its fields one by
+    one as keywords: ``'smoothing.delta1'``, or ``'delta1'`` alone where no
+    other parameter or record has that name.  A field given so changes the
+    record given, or the default; the record checks it.  Studies vary the
+    fields by these names.
 
     Parameters
     ----------
@@ -526,11 +647,14 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
     Returns
     -------
     callable
-        The factory, with the same name, signature and docstring.
+        The factory, with the same name, signature and docstring; its
+        attribute ``record_keywords`` maps each field keyword to
+        ``(parameter, field)``.
 
     See Also
     --------
     Scenario.rebuild : builds the scenario again from its recipe.
+    factory_keywords : every keyword such a factory takes.
     adaptive_hinf.sweep.grid : studies that rebuild a scenario with changes.
 
     Examples
@@ -538,19 +662,43 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
     The toolbox's factories are made with it:
 
     >>> import adaptive_hinf as ah
-    >>> s = ah.gallery.van_der_pol_task(rho=0.3)
-    >>> s.recipe[0], s.recipe[1]["rho"], s.recipe[1]["gamma"]
-    ('adaptive_hinf.gallery:van_der_pol_task', 0.3, 1.0)
+    >>> s = ah.gallery.van_der_pol_task(rho=0.3, delta1=0.2)
+    >>> s.recipe[0]
+    'adaptive_hinf.gallery:van_der_pol_task'
+    >>> s.recipe[1]["design"].rho, s.recipe[1]["smoothing"].delta1
+    (0.3, 0.2)
+    >>> s.rebuild(**{"smoothing.delta1": 0.4}).design["delta"]
+    (0.4, 0.5)
     """
     signature = inspect.signature(factory)
     path = f"{factory.__module__}:{factory.__qualname__}"
+    records = _records(signature)
+    for param in records:
+        if signature.parameters[param].kind is not inspect.Parameter.KEYWORD_ONLY:
+            raise ValueError(f"{path}: the record parameter {param!r} must be keyword-only")
+    aliases = _aliases(signature, records)
+
+    def resolve(kwargs: dict) -> dict:
+        out = {k: v for k, v in kwargs.items() if k not in aliases}
+        changes: dict[str, dict] = {}
+        for key, value in kwargs.items():
+            if key in aliases:
+                param, name = aliases[key]
+                changes.setdefault(param, {})[name] = value
+        for param, default in records.items():
+            if param in out or param in changes:
+                record = _as_record(out.get(param, default), default, param)
+                out[param] = dataclasses.replace(record, **changes.get(param, {}))
+        return out
 
     @functools.wraps(factory)
     def build(*args: Any, **kwargs: Any) -> Scenario:
+        kwargs = resolve(kwargs)
         scenario = factory(*args, **kwargs)
         bound = signature.bind(*args, **kwargs)
         bound.apply_defaults()
         scenario.recipe = (path, _plain(dict(bound.arguments)))
         return scenario
 
+    build.record_keywords = aliases    # type: ignore[attr-defined]
     return build

@@ -651,6 +651,23 @@ def test_smoothing_refuses_bad_input(arg, strict):
     refused(lambda: ah.Smoothing(strict=strict), "strict")
 
 
+@FAST
+@given(which=st.sampled_from(["rho", "r", "gamma", "Q", "poles"]), data=st.data())
+def test_hinf_design_refuses_bad_input(which, data):
+    if which == "Q":
+        v = data.draw(st.one_of(NONPOSITIVE, st.just([1.0, -1.0]), st.just([[1.0, 2.0],
+                                [0.0, 1.0]]), st.just(-np.eye(2)), NOT_ARRAYS))
+    elif which == "poles":
+        v = data.draw(st.one_of(st.just((-1.0, 0.0)), st.just((1.0,)), st.just(()),
+                                st.just([-1.0, NAN]), NOT_ARRAYS))
+    else:
+        v = data.draw(NONPOSITIVE)
+    refused(lambda: ah.design.HinfDesign(**{which: v}), which)
+    if which == "poles":
+        refused(lambda: ah.design.check_poles(v), "poles")
+        refused(lambda: ah.design.check_poles([-1.0, -2.0], n=3), "poles")
+
+
 @FEW
 @given(fn=st.sampled_from([ah.hinf_controller, ah.adaptive_controller]),
        which=st.sampled_from(["delta1", "sigma2", "smoothing_floor", "strict"]),

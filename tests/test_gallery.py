@@ -333,7 +333,7 @@ def test_recipe_rebuilds_the_task_in_another_process_shape():
     assert factory == "adaptive_hinf.gallery:duffing_holmes_task"
     kwargs2 = pickle.loads(pickle.dumps(kwargs))
     s2 = s.rebuild()
-    assert s2.design["r"] == pytest.approx(0.09) and kwargs2["delta1"] == 0.2
+    assert s2.design["r"] == pytest.approx(0.09) and kwargs2["smoothing"].delta1 == 0.2
     np.testing.assert_array_equal(s2.simulate(T=1.0).states, s.simulate(T=1.0).states)
     s3 = s.rebuild(poles=[-1 + 1j, -1 - 1j], r=0.05)
     np.testing.assert_allclose(s3.design["K"], [2.0, 2.0])

@@ -1,5 +1,6 @@
 """The smoothing record and the recipe recorded from a factory's call."""
 
+import dataclasses
 import inspect
 import pickle
 
@@ -45,21 +46,46 @@ def test_smoothing_values_are_plain_floats_and_it_pickles():
 ])
 def test_scenarios_hold_the_smoothing_they_were_given(build):
     s = build()
-    sm = s.design["smoothing"]
-    kw = s.recipe[1]
-    assert sm == ah.Smoothing(*(kw[k] for k in ("delta1", "sigma1", "delta2", "sigma2",
-                                                  "smoothing_floor", "strict")))
-    assert s.design["delta"] == (kw["delta1"], kw["delta2"])
+    sm = s.recipe[1]["smoothing"]              # the record the call built
+    assert s.design["smoothing"] == sm and isinstance(sm, ah.Smoothing)
+    assert s.design["delta"] == (sm.delta1, sm.delta2)
     ctrl = s.blocks["controller"]
-    assert ctrl.params["controller.delta1"] == kw["delta1"]
-    assert ctrl.params["controller.smoothing_floor"] == (0.0 if kw["strict"]
-                                                         else kw["smoothing_floor"])
+    assert ctrl.params["controller.delta1"] == sm.delta1
+    assert ctrl.params["controller.sigma2"] == sm.sigma2
+    assert ctrl.params["controller.smoothing_floor"] == (0.0 if sm.strict
+                                                         else sm.smoothing_floor)
+
+
+def test_a_field_given_by_name_changes_only_that_field():
+    s = ah.paper.cart_pendulum_scenario(case=2, rho=0.3, delta1=0.4)
+    assert s.recipe[1]["smoothing"] == ah.Smoothing(delta1=0.4)     # the paper's others
+    g = ah.gallery.scenario("van_der_pol", delta2=0.4, strict=True, rho=0.3)
+    default = inspect.signature(ah.gallery.van_der_pol_task).parameters
+    assert g.recipe[1]["smoothing"] == dataclasses.replace(
+        default["smoothing"].default, delta2=0.4, strict=True)
+    assert g.recipe[1]["design"] == dataclasses.replace(default["design"].default, rho=0.3)
+    # dotted names, and a field changing the record given rather than the default
+    h = g.rebuild(**{"smoothing.delta1": 0.7}, sigma1=0.0)
+    assert h.recipe[1]["smoothing"] == dataclasses.replace(
+        g.recipe[1]["smoothing"], delta1=0.7, sigma1=0.0)
+    assert h.design["r"] == pytest.approx(0.09)
+
+
+def test_records_refuse_bad_fields_naming_them():
+    with pytest.raises(ValueError, match="delta1"):
+        ah.gallery.scenario("duffing_holmes", delta1=-1.0)
+    with pytest.raises(ValueError, match="rho"):
+        ah.gallery.scenario("duffing_holmes", **{"design.rho": 0.0})
+    with pytest.raises(ValueError, match="smoothing must be a Smoothing"):
+        ah.paper.cart_pendulum_scenario(smoothing=0.5)
+    with pytest.raises(TypeError):
+        ah.paper.cart_pendulum_scenario(no_such_keyword=1.0)
 
 
 @pytest.mark.parametrize("factory, changed", [
     (ah.paper.cart_pendulum_scenario, {"rho": 0.3, "initial_state": np.array([0.1, 0.0])}),
     (ah.paper.genesio_tesi_scenario, {"W": 2 * np.eye(3), "gamma": np.float64(0.3)}),
-    (ah.gallery.flexible_joint_task, {"Q": np.array([27.0, 9.0, 3.0, 2.0])}),
+    (ah.gallery.flexible_joint_task, {"x0": np.array([0.2, 0.0, 0.2, 0.0])}),
     (ah.comparison.comparison_scenario, {"plant": "genesio_tesi", "controller": "theorem2"}),
 ])
 def test_recipe_is_the_call_with_its_defaults(factory, changed):

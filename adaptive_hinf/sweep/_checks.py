@@ -14,7 +14,7 @@ from .. import _compiled
 from .._checks import check_integer
 from ..config import INTEGRATORS
 from ..paper import scenario as named_scenario
-from ..scenario import Scenario
+from ..scenario import Scenario, factory_keywords
 from ._runs import load_factory
 
 
@@ -36,10 +36,6 @@ def as_scenario(scenario: Scenario | str) -> Scenario:
 OWN_LOOP = ""
 
 
-def signature(factory: str) -> inspect.Signature:
-    return inspect.signature(load_factory(factory))
-
-
 def check_names(names, factory: str, what: str, scenario: Scenario | None = None) -> None:
     if factory == OWN_LOOP and scenario is not None:
         known = scenario.parameter_names()
@@ -48,17 +44,20 @@ def check_names(names, factory: str, what: str, scenario: Scenario | None = None
                 raise ValueError(f"unknown name {name!r} in {what}: scenario "
                                  f"{scenario.name!r} (built from blocks) varies {known}")
         return
-    params = signature(factory).parameters
+    fn = load_factory(factory)
+    params = inspect.signature(fn).parameters
     var_kw = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    keywords = factory_keywords(fn)
     for name in names:
         if not isinstance(name, str):
             raise ValueError(f"{what} keys must be keyword names of {factory}, got {name!r}")
-        if var_kw:
+        if var_kw or (name in keywords and name not in params):   # a record's field
             continue
         if name not in params or params[name].kind in (params[name].POSITIONAL_ONLY,
                                                        params[name].VAR_POSITIONAL):
             known = [p for p, v in params.items() if v.kind in (
                 v.POSITIONAL_OR_KEYWORD, v.KEYWORD_ONLY)]
+            known += [k for k in keywords if k not in params and "." not in k]
             raise ValueError(f"unknown name {name!r} in {what}: {factory} takes {known}")
 
 

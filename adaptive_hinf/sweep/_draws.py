@@ -8,9 +8,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..scenario import Scenario
-from ._checks import OWN_LOOP, check_names, signature
+from ..scenario import Scenario, keyword_value
+from ._checks import OWN_LOOP, check_names
 from ._families import DEFAULT_PERTURBATIONS
+from ._runs import load_factory
 
 
 def nominal_value(factory: str, base: dict, name: str, scenario: Scenario | None = None):
@@ -20,8 +21,7 @@ def nominal_value(factory: str, base: dict, name: str, scenario: Scenario | None
         if name == "initial_state":
             return scenario.initial_state[:scenario.blocks["plant"].nstates].tolist()
         return scenario.params.get(name, scenario.system.params.get(name))
-    p = signature(factory).parameters.get(name)
-    return None if p is None or p.default is p.empty else p.default
+    return keyword_value(load_factory(factory), base, name)
 
 
 def perturbation_table(factory: str, base: dict, perturb,

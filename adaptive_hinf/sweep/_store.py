@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -28,6 +29,9 @@ FORMAT = "adaptive_hinf.sweep/1"
 # --- plain data: JSON round trip, comparison -----------------------------------------
 
 def encode(value):
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        # a record (a factory's design values): its fields
+        return {f.name: encode(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, complex):
         return {"__complex__": [value.real, value.imag]}
     if isinstance(value, (list, tuple)):
