@@ -226,7 +226,10 @@ class Scenario:
         **changes
             Keyword arguments of the recipe's factory (e.g. ``rho``,
             ``gamma``, ``initial_state`` for
-            :func:`~adaptive_hinf.paper.cart_pendulum_scenario`), replacing those of the recipe.
+            :func:`~adaptive_hinf.paper.cart_pendulum_scenario`), replacing those of the recipe;
+            a field of one of its records by name (``delta1``, or
+            ``'smoothing.delta1'``) changes that field of the recipe's record
+            (:func:`scenario_factory`).
 
         Returns
         -------
