@@ -8,6 +8,8 @@ H-infinity controller of Theorem 1, the adaptive controller of Theorem 2,
 their adaptation laws, gain design, and the paper's two examples.
 """
 
+import inspect as _inspect
+
 # adaptive_hinf.comparison registers its scenario family with adaptive_hinf.sweep when
 # it is imported (here)
 from . import (
@@ -23,6 +25,7 @@ from . import (
     interactive,
     observers,
     paper,
+    plants,
     plotting,
     scenario,
     sweep,
@@ -32,40 +35,11 @@ from ._symbolic import state_symbols
 from ._version import __version__
 from .actuators import noisy_sensor, rate_limiter, saturation, sinusoidal_noise
 from .adaptation import adaptation_law
-
-# The plant library and its bounds (the gallery's tasks are in adaptive_hinf.gallery).
 from .bounds import UncertaintyBounds
 from .closed_loop import closed_loop, initial_state
 from .controllers import TrackingController, adaptive_controller, hinf_controller
 from .models import FAMILIES, Parameter, PlantFamily, TimeLaw, register_family, sinusoid_law
-from .plants import (
-    ControlAffinePlant,
-    TransformedPlant,
-    cart_pendulum,
-    cart_pendulum_bounds,
-    chaotic_gyro,
-    chaotic_gyro_bounds,
-    control_affine_plant,
-    duffing_holmes,
-    duffing_holmes_bounds,
-    flexible_joint,
-    flexible_joint_bounds,
-    flexible_joint_theta,
-    genesio_tesi,
-    genesio_tesi_bounds,
-    magnetic_levitation,
-    magnetic_levitation_bounds,
-    magnetic_levitation_coefficient,
-    mass_spring_damper,
-    mass_spring_damper_bounds,
-    mass_spring_damper_load,
-    paper_cart_mass,
-    paper_genesio_tesi_theta,
-    paper_pole_mass,
-    van_der_pol,
-    van_der_pol_bounds,
-    van_der_pol_mu,
-)
+from .plants import *  # noqa: F403  (the top-level names of the plant library: below)
 from .references import drive_reference, function_reference, genesio_tesi_drive, sinusoid_reference
 from .sampled import (
     sampled_adaptation_law,
@@ -86,10 +60,7 @@ from .simulate import simulate, tracking_error, tracking_metrics
 __all__ = [
     "__version__", "citation", "certificates", "config", "design", "paper", "scenario",
     "plotting", "sweep", "export", "assistant", "interactive",
-    "SimulationError", "DesignHintWarning", "gallery",
-    "control_affine_plant", "cart_pendulum", "genesio_tesi", "ControlAffinePlant",
-    "paper_cart_mass", "paper_pole_mass", "paper_genesio_tesi_theta",
-    "UncertaintyBounds", "cart_pendulum_bounds", "genesio_tesi_bounds",
+    "SimulationError", "DesignHintWarning", "gallery", "UncertaintyBounds",
     "sinusoid_reference", "function_reference", "drive_reference", "genesio_tesi_drive",
     "sinusoid_disturbance", "function_disturbance", "zero_disturbance",
     "hinf_controller", "adaptive_controller", "TrackingController",
@@ -98,19 +69,25 @@ __all__ = [
     "sampled_adaptation_law", "sampled_plant", "sampled_observer",
     "simulate", "tracking_error", "tracking_metrics",
     "observers", "rate_limiter",
-    # the plant library
-    "TransformedPlant", "mass_spring_damper", "mass_spring_damper_load", "van_der_pol",
-    "van_der_pol_mu", "duffing_holmes", "magnetic_levitation",
-    "magnetic_levitation_coefficient", "flexible_joint", "flexible_joint_theta",
-    "chaotic_gyro", "mass_spring_damper_bounds", "van_der_pol_bounds",
-    "duffing_holmes_bounds", "magnetic_levitation_bounds", "flexible_joint_bounds",
-    "chaotic_gyro_bounds",
     # baselines, their comparison and non-periodic disturbances
     "baselines", "comparison", "random_disturbance", "chirp_disturbance",
     # one model, written once
     "PlantFamily", "Parameter", "TimeLaw", "sinusoid_law", "FAMILIES", "register_family",
     "state_symbols",
 ]
+
+# The plant library (plants.py, the gallery's tasks are in adaptive_hinf.gallery): each
+# class and function of its __all__ is a top-level name too (ah.ControlAffinePlant,
+# ah.van_der_pol, ah.van_der_pol_bounds, ah.van_der_pol_mu), so that a new plant needs no
+# edit here; its data (the families, the laws: ah.plants.VAN_DER_POL) and gyro_h, a
+# term of the gyro's model, are reached through ah.plants only.
+for _name in plants.__all__:
+    _obj = getattr(plants, _name)
+    if _name != "gyro_h" and (_inspect.isclass(_obj) or _inspect.isfunction(_obj)):
+        __all__.append(_name)
+    else:
+        del globals()[_name]
+del _name, _obj
 
 _CITATION = """\
 @article{koofgar_robust_adaptive,

@@ -575,6 +575,13 @@ class PlantFamily:
         The factory of the family's default bounds (``bounds(**kwargs) ->
         UncertaintyBounds``), the bounds that ``theta`` refers to; default
         None (:meth:`default_bounds` then refuses).
+    source : str, optional
+        Where the model is from (its references), in reST; default ``''``.
+        The table of the plant library (``docs/gallery_plants.md``) shows it.
+    form : str, optional
+        How the physical model is written in the form (1) (``'as is'``, or
+        the change of coordinates), and what in it varies, in reST; default
+        ``''``.  The table of the plant library shows it.
 
     Raises
     ------
@@ -583,8 +590,9 @@ class PlantFamily:
         ``parameters`` not all :class:`Parameter` objects or their names not
         distinct; a line of ``body`` assigns no single name, or ``body`` does
         not assign both ``f`` and ``g``; ``state_units`` does not name
-        ``order`` units; or a stop's condition is not arithmetic on ``X[i]``
-        and ``t``, or its message not callable.
+        ``order`` units; a stop's condition is not arithmetic on ``X[i]``
+        and ``t``, or its message not callable; or ``source`` or ``form`` is
+        not a string.
 
     See Also
     --------
@@ -618,6 +626,8 @@ class PlantFamily:
     design_set: Callable | None = None
     description: str = ""
     bounds: Callable | None = None
+    source: str = ""
+    form: str = ""
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.isidentifier():
@@ -647,6 +657,10 @@ class PlantFamily:
             raise ValueError(f"state_units must name {n} units, got {units}")
         object.__setattr__(self, "state_units", units)
         object.__setattr__(self, "stops", tuple(self.stops))
+        for field in ("source", "form"):
+            if not isinstance(getattr(self, field), str):
+                raise ValueError(f"family {self.name!r}: {field} must be a string, got "
+                                 f"{getattr(self, field)!r}")
         for cond, message in self.stops:
             _names(cond, f"family {self.name!r} stop condition")
             if not callable(message):

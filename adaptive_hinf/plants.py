@@ -1017,7 +1017,9 @@ MASS_SPRING_DAMPER = register_family(PlantFamily(
         g = inv""",
     theta=_inverse_mass_theta, state_units=("m", "m/s"), input_unit="N",
     reference_amplitude=0.2, bounds=mass_spring_damper_bounds,
-    description="mass-spring-damper with a hardening spring and a changing load"))
+    description="mass-spring-damper with a hardening spring and a changing load",
+    source="Khalil, Sect. 1.2.3, hardening spring",
+    form="as is; the mass ``m(t)`` picks up a load"))
 
 
 def mass_spring_damper(*, mass: TimeLaw | Callable[[float], float] | float =
@@ -1194,7 +1196,8 @@ VAN_DER_POL = register_family(PlantFamily(
         g = gain""",
     theta=_mu_theta, state_units=("V", "V/s"), input_unit="V/s^2",
     reference_amplitude=1.5, description="van der Pol oscillator, drifting damping",
-    bounds=van_der_pol_bounds))
+    bounds=van_der_pol_bounds, source="van der Pol (1926)",
+    form="as is; the damping ``mu(t)`` drifts"))
 
 
 def van_der_pol(*, mu: TimeLaw | Callable[[float], float] | float = VAN_DER_POL_MU,
@@ -1321,7 +1324,8 @@ DUFFING_HOLMES = register_family(PlantFamily(
         f = -p1 * x1 - p2 * X[1] - x1 * x1 * x1 + q * cos(omega * t)
         g = 1.0""",
     theta=_duffing_theta, reference_amplitude=1.0, bounds=duffing_holmes_bounds,
-    description="forced Duffing-Holmes oscillator (chaotic)"))
+    description="forced Duffing-Holmes oscillator (chaotic)",
+    source="Holmes (1979), Chang and Yan [5]", form="as is; chaotic, the forcing in f"))
 
 
 def duffing_holmes(*, p1: float = -1.0, p2: float = 0.25, q: float = 0.3,
@@ -1570,7 +1574,9 @@ MAGNETIC_LEVITATION = register_family(PlantFamily(
     theta=_levitation_theta, stops=(("not X[0] < 0.0", _ball_at_coil),),
     state_units=("m", "m/s"), input_unit="A^2", reference_amplitude=0.005,
     bounds=magnetic_levitation_bounds,
-    description="magnetic levitation, current input (elevation coordinates)"))
+    description="magnetic levitation, current input (elevation coordinates)",
+    source="Yang and Tateishi [29], Khalil Ex. 1.18 and 12.8",
+    form="elevation ``-y``, input ``i^2`` about the holding current; ``L0(t)`` drifts"))
 
 
 def magnetic_levitation(*, mass: float = 0.1, friction: float = 0.001,
@@ -1994,7 +2000,12 @@ FLEXIBLE_JOINT = register_family(PlantFamily(
         g = c / motor_inertia""",
     theta=_flexible_theta, state_units=("rad", "rad/s", "rad/s^2", "rad/s^3"),
     input_unit="N m", reference_amplitude=0.5, bounds=flexible_joint_bounds,
-    description="single-link arm with an elastic joint and a changing payload"))
+    description="single-link arm with an elastic joint and a changing payload",
+    source="Spong (1987)",
+    form="n = 4 in the link angle and its first three derivatives; "
+         ":meth:`to_physical <adaptive_hinf.TransformedPlant.to_physical>`, "
+         ":meth:`from_physical <adaptive_hinf.TransformedPlant.from_physical>` "
+         "(:class:`~adaptive_hinf.TransformedPlant`)"))
 
 
 class _FlexibleJointTheta:
@@ -2277,7 +2288,8 @@ GYRO = register_family(PlantFamily(
     theta=_gyro_theta, stops=(("not fabs(X[0]) < pi", _gyro_beyond_pi),),
     state_units=("rad", "rad/s"), input_unit="rad/s^2", reference_amplitude=3.66,
     bounds=chaotic_gyro_bounds,
-    description="symmetric gyro with linear-plus-cubic damping (chaotic)"))
+    description="symmetric gyro with linear-plus-cubic damping (chaotic)",
+    source="Chen (2002), Yau [27]", form="as is; chaotic"))
 
 
 def gyro_h(x: float) -> float:
