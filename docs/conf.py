@@ -19,6 +19,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(HERE / "_ext"))
+
+from toolbox_lists import expand  # noqa: E402
 
 import adaptive_hinf  # noqa: E402
 
@@ -36,6 +39,9 @@ extensions = [
     "sphinx-mathjax-offline",
     "numpydoc",
     "myst_nb",
+    # the lists of names generated from the modules (the plant library, the gallery's
+    # tasks): docs/_ext/toolbox_lists.py
+    "toolbox_lists",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
@@ -280,7 +286,8 @@ def _prepare_notebooks() -> None:
 def _api_pages(index: Path) -> list[tuple[str, str, str | None, list[tuple[str, list[str]]]]]:
     """The pages of the API reference's toctree (``docs/api/index.rst``), each as
     (document, title, module it documents, its autosummary tables), a table as (the
-    current module, the names it lists)."""
+    current module, the names it lists); the tables a page generates
+    (``.. toolbox-names::``) included."""
     text = index.read_text(encoding="utf-8")
     block = text[text.index(".. toctree::"):].splitlines()[1:]
     docs = []
@@ -291,7 +298,7 @@ def _api_pages(index: Path) -> list[tuple[str, str, str | None, list[tuple[str, 
             docs.append(line.strip())      # (an entry "/page" is a page outside the API's)
     result = []
     for doc in docs:
-        lines = (index.parent / f"{doc}.rst").read_text(encoding="utf-8").splitlines()
+        lines = expand((index.parent / f"{doc}.rst").read_text(encoding="utf-8")).splitlines()
         title = next(a.strip() for a, b in zip(lines, lines[1:], strict=False)
                      if a.strip() and re.fullmatch(r"=+", b.strip()))
         automodule = current = None

@@ -195,7 +195,10 @@ def compare(table: Table, metrics: dict, text: str | None = None) -> list[Cell]:
     command's ``metrics`` (its metrics.json), with the tolerance each is held to."""
     rows = readme_rows(table, text)
     fresh = fresh_metrics(table, metrics)
-    assert list(rows) == list(fresh), (table.name, list(rows), list(fresh))
+    assert list(rows) == list(fresh), (
+        f"{table.path.name}: the {table.name} table's rows {list(rows)} are not the "
+        f"command's {list(fresh)} (a task added or removed: run "
+        "`python tests/readme_tables.py --write`)")
     ensemble = ensemble_metrics(table, rows)
     cells = []
     for name, printed in rows.items():

@@ -74,6 +74,36 @@ def test_every_public_name_has_a_page_and_a_docstring(site):
     assert not undocumented, f"public names without a docstring: {undocumented}"
 
 
+def test_the_generated_lists_of_plants_are_on_their_pages(site):
+    """The lists that docs/_ext/toolbox_lists.py generates from plants.py and
+    gallery.py (``.. toolbox-names::``, ``.. plant-table::``) are rendered: each name a
+    link to its page, on the page the list belongs to; a row of the plant library's
+    table for each task of the gallery, its plant and bounds linked."""
+    import html
+    import sys
+
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import toolbox_lists
+
+    page_of = {"paper-plants": "plants", "library-plants": "plants",
+               "plant-functions": "plants", "families": "plants", "plant-laws": "plants",
+               "plant-bounds": "bounds", "gallery-tasks": "gallery"}
+    assert set(page_of) == set(toolbox_lists.LISTS)
+    for which, page in page_of.items():
+        text = (site / "api" / f"{page}.html").read_text(encoding="utf-8")
+        for module, names in toolbox_lists.names(which):
+            for n in names:
+                assert f'href="generated/{module}.{n}.html"' in text, (page, n)
+    text = (site / "gallery_plants.html").read_text(encoding="utf-8")
+    body = text[text.index("<table"):text.index("</table>")]
+    rows = toolbox_lists.plant_rows()
+    assert body.count("<tr") == 1 + len(rows)
+    for system, source, _, _ in rows:
+        for target in system.replace("~", "").split("`")[1::4]:
+            assert f'href="api/generated/{target}.html' in body, target
+        assert html.escape(source, quote=False) in body, source
+
+
 def test_every_notebook_is_in_the_gallery_with_a_thumbnail(site):
     gallery = (site / "examples" / "index.html").read_text(encoding="utf-8")
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
