@@ -163,7 +163,7 @@ HEADER = ("system (plant / bounds)", "model from", "form (1)", "task")
 
 def plant_table() -> str:
     """:func:`plant_rows` as a reST list-table."""
-    lines = [".. list-table::", "   :header-rows: 1", ""]
+    lines = [".. list-table::", "   :header-rows: 1", "   :widths: 36 17 21 26", ""]
     for row in (HEADER, *plant_rows()):
         lines += [f"   * - {row[0]}"] + [f"     - {cell}" for cell in row[1:]]
     return "\n".join(lines) + "\n"
