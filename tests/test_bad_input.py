@@ -1314,7 +1314,8 @@ def test_every_gallery_callable_is_exercised():
 @given(x=st.one_of(NONFINITE, NOT_A_NUMBER, st.sampled_from([np.pi, -np.pi, 4.0, -10.0])))
 def test_gyro_h_refuses_bad_angles(x):
     """h(x) = (1 - cos x)^2 / sin^3 x of the gyro: finite x in (-pi, pi) only."""
-    refused(lambda: ah.plants.gyro_h(x), "x")
+    refused(lambda: ah.gyro_h(x), "x")
+    assert ah.gyro_h is ah.plants.gyro_h
 
 # --- sweeps: adaptive_hinf.sweep, its plots, the factories' keywords ----------------------
 

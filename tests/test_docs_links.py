@@ -24,6 +24,7 @@ import inspect
 import json
 import pkgutil
 import re
+import sys
 from collections.abc import Iterator
 from functools import cache
 from pathlib import Path
@@ -38,6 +39,9 @@ DOCS = ROOT / "docs"
 NOTEBOOKS = ROOT / "notebooks"
 PAGES = sorted(DOCS.glob("*.md"))
 NOTEBOOK_FILES = sorted(NOTEBOOKS.glob("*.ipynb"))
+sys.path.insert(0, str(DOCS / "_ext"))
+
+import toolbox_lists  # noqa: E402
 
 #: the Python roles of MyST, whose content is a link to an object
 PY_ROLES = ("func", "class", "mod", "data", "meth", "attr", "exc", "obj")
@@ -195,11 +199,12 @@ def names_a_toolbox_object(span: str) -> str | None:
 def documented() -> frozenset[str]:
     """The dotted names with a page of their own, from ``docs/api/*.rst``: the modules
     of ``automodule`` (unless ``:no-index:``), the entries of every ``autosummary`` under
-    its ``currentmodule``, and ``.. data::`` entries."""
+    its ``currentmodule`` (the generated ones, ``.. toolbox-names::``, written out by
+    ``docs/_ext/toolbox_lists.py``), and ``.. data::`` entries."""
     names = set()
     for rst in sorted((DOCS / "api").glob("*.rst")):
         current, in_summary = "", False
-        lines = rst.read_text(encoding="utf-8").splitlines() + [""]
+        lines = toolbox_lists.expand(rst.read_text(encoding="utf-8")).splitlines() + [""]
         for line, following in zip(lines, lines[1:], strict=False):
             if m := re.match(r"\.\. (currentmodule|automodule|data)::\s*(\S+)", line):
                 kind, name = m.groups()
