@@ -387,7 +387,7 @@ def magnetic_levitation_task(
         smoothing: Smoothing = Smoothing(delta1=0.05, sigma1=0.3, delta2=0.05, sigma2=0.3),
         T: float = 20.0, x0: Sequence[float] = (-0.055, 0.0),
 ) -> Scenario:
-    """Theorem 1: the levitated ball follows ``y = 5 + 5 sin t`` mm under the
+    """Theorem 1: the levitated ball holds a gap ``50 + 5 sin t`` mm under the
     coil, the current as input, while the coil warms.
 
     Plant :func:`~adaptive_hinf.magnetic_levitation` (m = 0.1 kg,
