@@ -593,10 +593,9 @@ class Smoothing:
 
     Parameters
     ----------
-    delta1, delta2 : float, optional
-        Amplitudes ``delta_i`` of the smoothing terms, > 0; default 0.5.
-    sigma1, sigma2 : float, optional
-        Decay rates ``sigma_i`` (1/s), >= 0; default 0.1.
+    delta1, sigma1, delta2, sigma2 : float, optional
+        The amplitudes ``delta_i``, > 0 (default 0.5), and decay rates
+        ``sigma_i`` (1/s), >= 0 (default 0.1), of the smoothing terms.
     smoothing_floor : float, optional
         Floor in [0, 1] under ``e^{-sigma_i t}``; default 1e-3 (see
         :func:`adaptive_hinf.hinf_controller`).
@@ -644,12 +643,34 @@ class Smoothing:
 
     @property
     def terms(self) -> tuple[float, float, float, float]:
-        """``(delta1, sigma1, delta2, sigma2)``, the order of the block's parameters."""
+        """``(delta1, sigma1, delta2, sigma2)``, the order of the block's parameters.
+
+        See Also
+        --------
+        Smoothing.floor : the floor the law uses.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ah.Smoothing(delta2=0.3).terms
+        (0.5, 0.1, 0.3, 0.1)
+        """
         return (self.delta1, self.sigma1, self.delta2, self.sigma2)
 
     @property
     def floor(self) -> float:
-        """The floor the law uses: ``smoothing_floor``, or 0 when ``strict``."""
+        """The floor the law uses: ``smoothing_floor``, or 0 when ``strict``.
+
+        See Also
+        --------
+        Smoothing.terms : the smoothing terms.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ah.Smoothing(smoothing_floor=0.01).floor, ah.Smoothing(strict=True).floor
+        (0.01, 0.0)
+        """
         return 0.0 if self.strict else self.smoothing_floor
 
     def design_entries(self) -> dict:
@@ -660,6 +681,16 @@ class Smoothing:
         dict
             ``'delta'`` ``(delta1, delta2)``, ``'sigma'`` ``(sigma1, sigma2)``,
             ``'smoothing_floor'`` and ``'strict'``.
+
+        See Also
+        --------
+        adaptive_hinf.scenario.Scenario : whose ``design`` holds them.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ah.Smoothing(delta1=2.0, delta2=2.0).design_entries()["delta"]
+        (2.0, 2.0)
         """
         return {"delta": (self.delta1, self.delta2), "sigma": (self.sigma1, self.sigma2),
                 "smoothing_floor": self.smoothing_floor, "strict": self.strict}

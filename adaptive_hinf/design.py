@@ -1401,6 +1401,17 @@ class HinfDesign:
 
     @property
     def r_value(self) -> float:
-        """The H-infinity gain used: ``r``, or ``rho^2`` when ``r`` is None."""
+        """The H-infinity gain used: ``r``, or ``rho^2`` when ``r`` is None.
+
+        See Also
+        --------
+        solve_riccati_inequality : the P of (6) for ``rho`` and this ``r``.
+
+        Examples
+        --------
+        >>> import adaptive_hinf as ah
+        >>> ah.design.HinfDesign(rho=0.3).r_value, ah.design.HinfDesign(r=0.5).r_value
+        (0.09, 0.5)
+        """
         return self.rho * self.rho if self.r is None else self.r
 

@@ -2165,7 +2165,7 @@ def chaotic_gyro(*, alpha2: TimeLaw | Callable[[float], float] | float = 100.0,
     See Also
     --------
     adaptive_hinf.chaotic_gyro_bounds : Its bounds, the nominal coefficients known.
-    adaptive_hinf.plants.gyro_h : The singular term of its model.
+    adaptive_hinf.gyro_h : The singular term of its model.
     adaptive_hinf.plants.GYRO : Its family.
     adaptive_hinf.gallery.chaotic_gyro_task : A tracking task on it.
 
@@ -2238,7 +2238,7 @@ def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float =
     See Also
     --------
     adaptive_hinf.chaotic_gyro : The plant these bounds describe.
-    adaptive_hinf.plants.gyro_h : The singular term ``h(x1)`` of the regressor.
+    adaptive_hinf.gyro_h : The singular term ``h(x1)`` of the regressor.
     adaptive_hinf.gallery.chaotic_gyro_task : A task that closes the loop with them.
     adaptive_hinf.bounds.audit : Checks the bounds against the plant.
 

@@ -626,7 +626,7 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
     """Make a function a scenario factory: its scenarios' recipe is the call.
 
     The returned function calls ``factory`` and sets the scenario's
-    :attr:`~Scenario.recipe` to ``('module:name', arguments)``, the arguments
+    ``recipe`` (:class:`Scenario`) to ``('module:name', arguments)``, the arguments
     the call bound to ``factory``'s parameters with the defaults filled in
     (arrays as lists, numpy numbers as Python's), so that
     :meth:`Scenario.rebuild`, the sweeps and a worker process build the same
