@@ -655,8 +655,11 @@ def test_smoothing_refuses_bad_input(arg, strict):
 @given(which=st.sampled_from(["rho", "r", "gamma", "Q", "poles"]), data=st.data())
 def test_hinf_design_refuses_bad_input(which, data):
     if which == "Q":
-        v = data.draw(st.one_of(NONPOSITIVE, st.just([1.0, -1.0]), st.just([[1.0, 2.0],
-                                [0.0, 1.0]]), st.just(-np.eye(2)), NOT_ARRAYS))
+        # (a list of positive numbers is a valid Q: diagonal weights)
+        v = data.draw(st.one_of(NONFINITE, NUMERIC_STRING, st.floats(max_value=0.0),
+                                st.integers(-10, 0), st.sampled_from([None, "abc", 1j, {}]),
+                                st.just([1.0, -1.0]), st.just([[1.0, 2.0], [0.0, 1.0]]),
+                                st.just(-np.eye(2)), NOT_ARRAYS))
     elif which == "poles":
         v = data.draw(st.one_of(st.just((-1.0, 0.0)), st.just((1.0,)), st.just(()),
                                 st.just([-1.0, NAN]), NOT_ARRAYS))
