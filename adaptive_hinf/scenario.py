@@ -537,6 +537,11 @@ def _as_record(value: Any, default: Any, param: str) -> Any:
     if isinstance(value, type(default)):
         return value
     if isinstance(value, dict):
+        names = [f.name for f in dataclasses.fields(default)]
+        unknown = [k for k in value if k not in names]
+        if unknown:
+            raise TypeError(f"{param}: {type(default).__name__} has no field "
+                            f"{', '.join(map(repr, unknown))}; its fields are {names}")
         return dataclasses.replace(default, **value)
     raise ValueError(f"{param} must be a {type(default).__name__} (or a dict of its "
                      f"fields), got {type(value).__name__}")

@@ -80,6 +80,11 @@ def test_records_refuse_bad_fields_naming_them():
         ah.paper.cart_pendulum_scenario(smoothing=0.5)
     with pytest.raises(TypeError):
         ah.paper.cart_pendulum_scenario(no_such_keyword=1.0)
+    with pytest.raises(TypeError, match="smoothing: Smoothing has no field 'delta9'"):
+        ah.paper.cart_pendulum_scenario(smoothing={"delta9": 1.0})
+    # a dict of some fields: the others from the default
+    s = ah.paper.genesio_tesi_scenario(smoothing={"sigma1": 0.3})
+    assert s.recipe[1]["smoothing"] == ah.Smoothing(delta1=2.0, sigma1=0.3, delta2=2.0)
 
 
 @pytest.mark.parametrize("factory, changed", [
