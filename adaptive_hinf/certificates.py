@@ -903,7 +903,7 @@ def _form(E: np.ndarray, M: np.ndarray, Y: np.ndarray | None = None) -> np.ndarr
 
 def _ptol(*terms) -> np.ndarray:
     """The round-off tolerance: ``1e-9 (1 + sum |term|)``."""
-    return _ROUNDOFF * (1.0 + sum(np.abs(x) for x in terms))
+    return np.asarray(_ROUNDOFF * (1.0 + sum(np.abs(x) for x in terms)))
 
 
 @dataclass

@@ -183,7 +183,33 @@ def theorem_theta(plant: ControlAffinePlant) -> Callable[[float], np.ndarray] | 
     return getattr(plant, "theta", None)
 
 
-@scenario_factory
+def _cart_physical(*, cart_mass_mean: float, cart_mass_amplitude: float,
+                   cart_mass_frequency: float, pole_mass_scale: float,
+                   disturbance_amplitude: float, disturbance_frequency: float,
+                   initial_state: ArrayLike) -> dict:
+    """The physical keywords of :func:`cart_pendulum_scenario`, checked; each
+    reaches the loop only as a coefficient of a block or the plant's
+    initial state (its ``loop_constants``)."""
+    mc0 = check_positive(cart_mass_mean, "cart_mass_mean")
+    mca = check_finite(cart_mass_amplitude, "cart_mass_amplitude")
+    mcw = check_positive(cart_mass_frequency, "cart_mass_frequency", allow_zero=True)
+    if abs(mca) >= mc0:
+        raise ValueError(f"cart_mass_amplitude = {mca!r} must be smaller than "
+                         f"cart_mass_mean = {mc0!r}: the cart mass "
+                         "m_c(t) = mean + amplitude sin(frequency t) would reach 0")
+    mps = check_positive(pole_mass_scale, "pole_mass_scale", allow_zero=True)
+    dA = check_finite(disturbance_amplitude, "disturbance_amplitude")
+    dw = check_positive(disturbance_frequency, "disturbance_frequency")
+    x0 = _plain_vector(initial_state, 2, "initial_state")
+    if not abs(x0[0]) < np.pi / 2:
+        raise ValueError(f"initial_state: the angle x1(0) = {x0[0]!r} must satisfy "
+                         "|x1(0)| < pi/2 (the model (26) and b(X) need cos x1 > 0)")
+    return {"cart_mass_mean": mc0, "cart_mass_amplitude": mca, "cart_mass_frequency": mcw,
+            "pole_mass_scale": mps, "disturbance_amplitude": dA,
+            "disturbance_frequency": dw, "initial_state": x0}
+
+
+@scenario_factory(loop_constants=_cart_physical)
 def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None = None,
                            gamma: float = 0.5, smoothing: Smoothing = Smoothing(),
                            poles: ArrayLike | None = None,
@@ -291,20 +317,11 @@ def cart_pendulum_scenario(case: int = 1, rho: float = 1.0, *, r: float | None =
     gamma = check_positive(gamma, "gamma")
     K = _gain(2, poles, K, np.array([2.0, 2.0]))
     m_max = check_positive(m_max, "m_max")
-    mc0 = check_positive(cart_mass_mean, "cart_mass_mean")
-    mca = check_finite(cart_mass_amplitude, "cart_mass_amplitude")
-    mcw = check_positive(cart_mass_frequency, "cart_mass_frequency", allow_zero=True)
-    if abs(mca) >= mc0:
-        raise ValueError(f"cart_mass_amplitude = {mca!r} must be smaller than "
-                         f"cart_mass_mean = {mc0!r}: the cart mass "
-                         "m_c(t) = mean + amplitude sin(frequency t) would reach 0")
-    mps = check_positive(pole_mass_scale, "pole_mass_scale", allow_zero=True)
-    dA = check_finite(disturbance_amplitude, "disturbance_amplitude")
-    dw = check_positive(disturbance_frequency, "disturbance_frequency")
-    x0 = _plain_vector(initial_state, 2, "initial_state")
-    if not abs(x0[0]) < np.pi / 2:
-        raise ValueError(f"initial_state: the angle x1(0) = {x0[0]!r} must satisfy "
-                         "|x1(0)| < pi/2 (the model (26) and b(X) need cos x1 > 0)")
+    mc0, mca, mcw, mps, dA, dw, x0 = _cart_physical(
+        cart_mass_mean=cart_mass_mean, cart_mass_amplitude=cart_mass_amplitude,
+        cart_mass_frequency=cart_mass_frequency, pole_mass_scale=pole_mass_scale,
+        disturbance_amplitude=disturbance_amplitude,
+        disturbance_frequency=disturbance_frequency, initial_state=initial_state).values()
     Q = 2.0 * np.eye(2)
     A = closed_loop_matrix(K)
     _, B = companion(2)
@@ -350,7 +367,27 @@ _GT_THETA = {"theta_mean": (0.0, 2.0, 1.2), "theta_amplitude": (6.0, 2.0, 1.0),
              "theta_frequency": (1.0, 1.0, 1.0), "theta_phase": (0.0, np.pi / 2, np.pi)}
 
 
-@scenario_factory
+def _gt_physical(*, theta_mean: ArrayLike, theta_amplitude: ArrayLike,
+                 theta_frequency: ArrayLike, theta_phase: ArrayLike,
+                 disturbance_amplitude: float, disturbance_frequency: float,
+                 initial_state: ArrayLike, drive_initial_state: ArrayLike) -> dict:
+    """The physical keywords of :func:`genesio_tesi_scenario`, checked; each
+    reaches the loop only as a coefficient of a block or an initial state
+    (its ``loop_constants``)."""
+    out: dict = {nm: _plain_vector(v, 3, nm) for nm, v in (
+        ("theta_mean", theta_mean), ("theta_amplitude", theta_amplitude),
+        ("theta_frequency", theta_frequency), ("theta_phase", theta_phase))}
+    if any(w < 0 for w in out["theta_frequency"]):
+        raise ValueError(f"theta_frequency must be >= 0, got {out['theta_frequency']}")
+    out["disturbance_amplitude"] = check_finite(disturbance_amplitude, "disturbance_amplitude")
+    out["disturbance_frequency"] = check_positive(disturbance_frequency,
+                                                  "disturbance_frequency")
+    out["initial_state"] = _plain_vector(initial_state, 3, "initial_state")
+    out["drive_initial_state"] = _plain_vector(drive_initial_state, 3, "drive_initial_state")
+    return out
+
+
+@scenario_factory(loop_constants=_gt_physical)
 def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = True, *,
                           gamma: float = 0.2,
                           smoothing: Smoothing = Smoothing(delta1=2.0, delta2=2.0),
@@ -445,15 +482,13 @@ def genesio_tesi_scenario(P: str | np.ndarray = "lyapunov", validate: bool = Tru
     if not isinstance(validate, (bool, np.bool_)):
         raise ValueError(f"validate must be True or False, got {validate!r}")
     K = _gain(3, poles, K, np.array([2.0, 2.0, 2.0]))
-    theta = {nm: _plain_vector(v, 3, nm) for nm, v in (
-        ("theta_mean", theta_mean), ("theta_amplitude", theta_amplitude),
-        ("theta_frequency", theta_frequency), ("theta_phase", theta_phase))}
-    if any(w < 0 for w in theta["theta_frequency"]):
-        raise ValueError(f"theta_frequency must be >= 0, got {theta['theta_frequency']}")
-    dA = check_finite(disturbance_amplitude, "disturbance_amplitude")
-    dw = check_positive(disturbance_frequency, "disturbance_frequency")
-    y0 = _plain_vector(initial_state, 3, "initial_state")
-    xd0 = _plain_vector(drive_initial_state, 3, "drive_initial_state")
+    theta = _gt_physical(theta_mean=theta_mean, theta_amplitude=theta_amplitude,
+                         theta_frequency=theta_frequency, theta_phase=theta_phase,
+                         disturbance_amplitude=disturbance_amplitude,
+                         disturbance_frequency=disturbance_frequency,
+                         initial_state=initial_state, drive_initial_state=drive_initial_state)
+    dA, dw = theta.pop("disturbance_amplitude"), theta.pop("disturbance_frequency")
+    y0, xd0 = theta.pop("initial_state"), theta.pop("drive_initial_state")
     A = closed_loop_matrix(K)
     if isinstance(P, str):
         if P == "lyapunov":

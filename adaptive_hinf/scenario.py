@@ -32,7 +32,7 @@ from .simulate import simulate, tracking_metrics
 
 __all__ = ["Scenario", "ScenarioTable", "SMALL_S_RATIO", "initial_reference",
            "initial_sliding_variable", "scenario_factory", "factory_keywords",
-           "keyword_value"]
+           "keyword_value", "loop_keywords"]
 
 #: ``|s(0)|`` below ``SMALL_S_RATIO * delta1`` (with a nonzero initial error) is
 #: a design hint: the robust terms act on ``s`` in their smoothed, linear
@@ -627,7 +627,8 @@ def keyword_value(factory: Callable[..., Scenario], kwargs: dict, name: str) -> 
     return None if value is inspect.Parameter.empty else value
 
 
-def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario]:
+def scenario_factory(factory: Callable[..., Scenario] | None = None, /, *,
+                     loop_constants: Callable[..., dict] | None = None) -> Any:
     """Make a function a scenario factory: its scenarios' recipe is the call.
 
     The returned function calls ``factory`` and sets the scenario's
@@ -650,14 +651,36 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
     ----------
     factory : callable
         A module-level function of plain arguments returning a
-        :class:`Scenario`.
+        :class:`Scenario`.  Used as ``@scenario_factory`` or, with
+        ``loop_constants``, as ``@scenario_factory(loop_constants=...)``.
+    loop_constants : callable, optional
+        ``loop_constants(**values) -> dict``: the check of the factory's
+        keywords that reach the loop only as numbers, its blocks' constants
+        (a law's coefficients, a disturbance's amplitude) or its initial
+        state, never through a design computed from them.  Its parameters
+        are those keywords; it raises the factory's own error for a bad
+        value and returns ``{keyword: checked value}``, and the factory
+        calls it and passes the values it returns to the blocks unchanged.
+        Studies varying only these keywords (``engine='ensemble'`` of
+        :mod:`adaptive_hinf.sweep`) then write each run's values into one
+        compiled loop instead of calling the factory for every run (the
+        places found by building the loop at two values of each keyword,
+        and checked against a build of a whole run).
 
     Returns
     -------
     callable
         The factory, with the same name, signature and docstring; its
         attribute ``record_keywords`` maps each field keyword to
-        ``(parameter, field)``.
+        ``(parameter, field)``, ``loop_constants`` is the check given (or
+        None).
+
+    Raises
+    ------
+    ValueError
+        If a record parameter is not keyword-only, or ``loop_constants`` is
+        not callable or names a parameter that is not a plain keyword of
+        ``factory``.
 
     See Also
     --------
@@ -677,7 +700,16 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
     (0.3, 0.2)
     >>> s.rebuild(**{"smoothing.delta1": 0.4}).design["delta"]
     (0.4, 0.5)
+    >>> sorted(ah.scenario.loop_keywords(ah.paper.cart_pendulum_scenario))[:2]
+    ['cart_mass_amplitude', 'cart_mass_frequency']
     """
+    if factory is None:
+        return functools.partial(_make_factory, loop_constants=loop_constants)
+    return _make_factory(factory, loop_constants=loop_constants)
+
+
+def _make_factory(factory: Callable[..., Scenario], *,
+                  loop_constants: Callable[..., dict] | None) -> Callable[..., Scenario]:
     signature = inspect.signature(factory)
     path = f"{factory.__module__}:{factory.__qualname__}"
     records = _records(signature)
@@ -685,6 +717,16 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
         if signature.parameters[param].kind is not inspect.Parameter.KEYWORD_ONLY:
             raise ValueError(f"{path}: the record parameter {param!r} must be keyword-only")
     aliases = _aliases(signature, records)
+    if loop_constants is not None:
+        if not callable(loop_constants):
+            raise ValueError(f"{path}: loop_constants must be a function of keywords "
+                             f"returning a dict, got {loop_constants!r}")
+        plain_keywords = set(signature.parameters) - set(records)
+        wrong = [p for p in inspect.signature(loop_constants).parameters
+                 if p not in plain_keywords]
+        if wrong:
+            raise ValueError(f"{path}: loop_constants takes {wrong}, which are not plain "
+                             "keywords of the factory")
 
     def resolve(kwargs: dict) -> dict:
         out = {k: v for k, v in kwargs.items() if k not in aliases}
@@ -709,4 +751,31 @@ def scenario_factory(factory: Callable[..., Scenario]) -> Callable[..., Scenario
         return scenario
 
     build.record_keywords = aliases    # type: ignore[attr-defined]
+    build.loop_constants = loop_constants    # type: ignore[attr-defined]
     return build
+
+
+def loop_keywords(factory: Callable) -> tuple[str, ...]:
+    """The keywords of a scenario factory that reach its loop only as numbers.
+
+    Those its ``loop_constants`` check takes (:func:`scenario_factory`);
+    none for a factory without one.
+
+    Parameters
+    ----------
+    factory : callable
+        A function made by :func:`scenario_factory`.
+
+    Returns
+    -------
+    tuple of str
+        The keywords, in the check's order.
+
+    Examples
+    --------
+    >>> import adaptive_hinf as ah
+    >>> ah.scenario.loop_keywords(ah.paper.genesio_tesi_scenario)[-1]
+    'drive_initial_state'
+    """
+    check = getattr(factory, "loop_constants", None)
+    return () if check is None else tuple(inspect.signature(check).parameters)

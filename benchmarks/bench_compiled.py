@@ -28,7 +28,8 @@ per-run times and their ratio, and the peak memory (tracemalloc, this
 process) of the ensemble sweep.
 
     python benchmarks/bench_compiled.py [--repeat 7] [--repeat-long 3]
-        [--mc-runs 1000] [--mc-pool 48] [--no-ensemble] [--only NAME ...]
+        [--mc-runs 1000] [--mc-pool 48] [--no-single] [--no-long] [--no-ensemble]
+        [--only NAME ...]
 """
 
 from __future__ import annotations
@@ -168,12 +169,14 @@ def main():
     ap.add_argument("--mc-pool", type=int, default=48)
     ap.add_argument("--no-ensemble", action="store_true")
     ap.add_argument("--no-long", action="store_true")
+    ap.add_argument("--no-single", action="store_true")
     ap.add_argument("--only", nargs="*", default=[])
     args = ap.parse_args()
     if not numba_available():
         raise SystemExit("numba is not installed: pip install 'adaptive_hinf[fast]'")
     warnings.simplefilter("ignore")
-    single_runs(args.repeat, args.only)
+    if not args.no_single:
+        single_runs(args.repeat, args.only)
     if not args.no_long:
         long_horizons(args.repeat_long)
     if not args.no_ensemble:

@@ -57,26 +57,40 @@ def run(task: Task) -> dict:
     return rec
 
 
-def begin(task: Task) -> tuple[dict, Any]:
-    """A run's record before its simulation, and its scenario (None when the
-    factory refuses the values: the record says why)."""
+def new_record() -> dict:
+    """A run's record before anything is known of it."""
     rec = {"feasible": True, "success": False, "message": "", "outside_design_set": False,
            "design_set_violation": "", "warnings": ""}
     rec.update({m: math.nan for m in METRICS})
     rec["error"] = None
+    return rec
+
+
+def refused(rec: dict, exc: BaseException) -> dict:
+    """``rec`` of a run whose values the factory refuses, saying why."""
+    rec.update(feasible=False, message=f"{type(exc).__name__}: {exc}")
+    return rec
+
+
+def begin(task: Task) -> tuple[dict, Any]:
+    """A run's record before its simulation, and its scenario (None when the
+    factory refuses the values: the record says why)."""
+    rec = new_record()
     try:
         with warnings.catch_warnings():    # the design's hints: said of the base scenario
             warnings.simplefilter("ignore", DesignHintWarning)
             scenario = (task.scenario.varied(**task.kwargs) if task.scenario is not None
                         else load_factory(task.factory)(**task.kwargs))
     except Exception as exc:   # noqa: BLE001 - an infeasible design, recorded
-        rec.update(feasible=False, message=f"{type(exc).__name__}: {exc}")
-        return rec, None
+        return refused(rec, exc), None
     return rec, scenario
 
 
-def conclude(task: Task, rec: dict, scenario, T: float, response, failure) -> None:
-    """Fill in a run's record from its response (or the exception that ended it)."""
+def conclude(task: Task, rec: dict, scenario, T: float, response, failure,
+             kwargs: dict | None = None) -> None:
+    """Fill in a run's record from its response (or the exception that ended it);
+    ``kwargs``: the run's keyword values when ``scenario`` is another run's
+    (default its recipe's)."""
     ncomp = len(scenario.error_components)
     if failure is None:
         try:
@@ -93,7 +107,7 @@ def conclude(task: Task, rec: dict, scenario, T: float, response, failure) -> No
         rec["error"] = [[math.nan] * ERROR_SAMPLES for _ in range(ncomp)]
     if task.check is not None:
         try:
-            why = task.check(scenario.recipe[1], T, response)
+            why = task.check(scenario.recipe[1] if kwargs is None else kwargs, T, response)
         except Exception as exc:   # noqa: BLE001
             why = f"could not be checked ({type(exc).__name__}: {exc})"
         rec.update(outside_design_set=bool(why), design_set_violation=why)

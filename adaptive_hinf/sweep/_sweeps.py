@@ -360,7 +360,7 @@ def _sweep(header, scenario, factory, base, names, runs, T, executor, workers, p
 
     try:
         if engine == "ensemble":
-            run_ensemble(tasks, emit)
+            run_ensemble(tasks, emit, names)
         elif executor is None and workers is None:
             for task in tasks:
                 emit(task, run(task))
