@@ -771,11 +771,18 @@ def loop_keywords(factory: Callable) -> tuple[str, ...]:
     tuple of str
         The keywords, in the check's order.
 
+    Raises
+    ------
+    ValueError
+        If ``factory`` is not callable.
+
     Examples
     --------
     >>> import adaptive_hinf as ah
     >>> ah.scenario.loop_keywords(ah.paper.genesio_tesi_scenario)[-1]
     'drive_initial_state'
     """
+    if not callable(factory):
+        raise ValueError(f"factory must be a scenario factory (a function), got {factory!r}")
     check = getattr(factory, "loop_constants", None)
     return () if check is None else tuple(inspect.signature(check).parameters)

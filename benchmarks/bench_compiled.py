@@ -23,12 +23,14 @@ of ``--repeat-long`` runs).
 Section 3 (skip with ``--no-ensemble``): Monte-Carlo sweeps of the
 cart-pendulum (Case 1, rho = 1, T = 20 s, the default perturbation table):
 ``sweep.monte_carlo(..., workers=2)`` as before (``engine='pool'``) on
-``--mc-pool`` runs, against ``engine='ensemble'`` on ``--mc-runs`` runs,
-per-run times and their ratio, and the peak memory (tracemalloc, this
-process) of the ensemble sweep.
+``--mc-pool`` runs, against ``engine='ensemble'`` on ``--mc-runs`` runs (each
+run's values written into one compiled loop, and every run built by its
+factory), per-run times and their ratios, the part of the compiled
+integration, and the peak memory (tracemalloc, this process) of the ensemble
+sweep.
 
     python benchmarks/bench_compiled.py [--repeat 7] [--repeat-long 3]
-        [--mc-runs 1000] [--mc-pool 48] [--no-single] [--no-long] [--no-ensemble]
+        [--mc-runs 1000] [--mc-pool 1000] [--no-single] [--no-long] [--no-ensemble]
         [--only NAME ...]
 """
 
@@ -139,26 +141,42 @@ def long_horizons(repeat):
 
 def ensemble(runs, pool_runs):
     print("\n3. Monte-Carlo of cart_pendulum_case1_rho1 (T = 20 s, default perturbations)")
+    from adaptive_hinf.sweep import _ensemble
+
     s = ah.paper.SCENARIOS["cart_pendulum_case1_rho1"]()
     ah.sweep.monte_carlo(s, 4, seed=0, progress=False, engine="ensemble")   # compile
     dt_pool, pool = timed(lambda: ah.sweep.monte_carlo(s, pool_runs, seed=0, workers=2,
                                                       progress=False, engine="pool"))
+
+    def ens():
+        return ah.sweep.monte_carlo(s, runs, seed=0, progress=False, engine="ensemble")
+
     tracemalloc.start()
-    dt_ens, ens = timed(lambda: ah.sweep.monte_carlo(s, runs, seed=0, progress=False,
-                                                    engine="ensemble"))
+    dt_ens, res = timed(ens)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    dt_ens2, _ = timed(lambda: ah.sweep.monte_carlo(s, runs, seed=0, progress=False,
-                                                   engine="ensemble"))
-    per_pool = dt_pool / pool_runs
-    per_ens = min(dt_ens, dt_ens2) / runs
-    print(f"pool (workers=2), {pool_runs} runs: {dt_pool:.2f} s, {per_pool * 1e3:.1f} ms/run")
-    print(f"ensemble, {runs} runs: {min(dt_ens, dt_ens2):.2f} s (best of 2), "
-          f"{per_ens * 1e3:.2f} ms/run; ratio {per_pool / per_ens:.1f}; peak traced memory "
-          f"{peak / 2**20:.0f} MiB")
-    same = [i for i in range(pool_runs)
-            if ens.records[i]["success"] == pool.records[i]["success"]]
-    print(f"records with the same outcome in both: {len(same)} of {pool_runs}")
+    dt_ens = min(dt_ens, timed(ens)[0])
+    derive = _ensemble.derive
+    _ensemble.derive = lambda tasks, names: None       # every run built by the factory
+    try:
+        dt_built = min(timed(ens)[0], timed(ens)[0])
+    finally:
+        _ensemble.derive = derive
+    per_pool, per_ens, per_built = dt_pool / pool_runs, dt_ens / runs, dt_built / runs
+    integration = float(np.mean([r["wall_time_s"] for r in res.records]))
+    evals = float(np.mean([r["rhs_evaluations"] for r in res.records]))
+    print(f"pool (workers=2), {pool_runs} runs: {dt_pool:.2f} s, {per_pool * 1e3:.2f} ms/run")
+    print(f"ensemble, {runs} runs, each run's values written into one compiled loop: "
+          f"{dt_ens:.2f} s (best of 2), {per_ens * 1e3:.2f} ms/run; ratio "
+          f"{per_pool / per_ens:.1f}; peak traced memory {peak / 2**20:.0f} MiB")
+    print(f"ensemble, {runs} runs, every run built by its factory: {dt_built:.2f} s (best "
+          f"of 2), {per_built * 1e3:.2f} ms/run; ratio {per_pool / per_built:.1f}")
+    print(f"of which the compiled integration over all cores: {integration * 1e3:.2f} ms/run "
+          f"({evals:.0f} evaluations a run on average): ratio {per_pool / integration:.1f} "
+          "if nothing else took time")
+    same = [i for i in range(min(pool_runs, runs))
+            if res.records[i]["success"] == pool.records[i]["success"]]
+    print(f"records with the same outcome in both: {len(same)} of {min(pool_runs, runs)}")
 
 
 def main():
@@ -166,7 +184,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--repeat-long", type=int, default=3)
     ap.add_argument("--mc-runs", type=int, default=1000)
-    ap.add_argument("--mc-pool", type=int, default=48)
+    ap.add_argument("--mc-pool", type=int, default=1000)
     ap.add_argument("--no-ensemble", action="store_true")
     ap.add_argument("--no-long", action="store_true")
     ap.add_argument("--no-single", action="store_true")

@@ -164,4 +164,6 @@ def test_loop_constants_must_name_the_factorys_plain_keywords():
     with pytest.raises(ValueError, match="loop_constants must be a function"):
         scenario_factory(loop_constants=3)(factory)
     assert loop_keywords(scenario_factory(factory)) == ()
+    with pytest.raises(ValueError, match="factory must be a scenario factory"):
+        loop_keywords("adaptive_hinf.paper:cart_pendulum_scenario")
     assert loop_keywords(ah.paper.cart_pendulum_scenario)[-1] == "initial_state"
