@@ -208,13 +208,15 @@ class CompiledLoop:
         """One run on the compiled BDF (:func:`adaptive_hinf._stiff.solve`):
         the states at ``ts`` (shape ``(ts.size, nx)``), the ``info`` record and
         the state at the time reached.  Call :meth:`prepare_integrator` first."""
-        from ._stiff import INFO_SIZE, solve
+        from ._stiff import INFO_SIZE, solve, work_size
 
         xs = np.full((ts.size, self.nx), np.nan)
         info = np.zeros(INFO_SIZE)
-        y = solve(self.module._deriv_fn, np.ascontiguousarray(ts, dtype=float),
-                  np.ascontiguousarray(x0, dtype=float), k, float(rtol), float(atol),
-                  float(max_step), xs, info)
+        y = np.empty(self.nx)
+        solve(self.module._deriv_fn, np.ascontiguousarray(ts, dtype=float),
+              np.ascontiguousarray(x0, dtype=float), k, float(rtol), float(atol),
+              float(max_step), xs, info, y, np.empty(work_size(self.nx)),
+              np.empty(self.nx, dtype=np.int64))
         return xs, info, y
 
     def integrate_many(self, ts: np.ndarray, x0s: np.ndarray, ks: np.ndarray, rtol: float,

@@ -42,6 +42,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import float64, int64, njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 MAX_ORDER = 5
 #: NDF coefficients of Klopfenstein and Shampine (order 0 unused; order 5 is BDF5)
@@ -67,6 +69,36 @@ INFO_SIZE = 7
 DERIV_SIGNATURE = types.void(float64, float64[::1], float64[::1], float64[::1])
 _DERIV = types.FunctionType(DERIV_SIGNATURE)
 _VECTOR, _MATRIX = float64[::1], float64[:, ::1]
+
+
+@intrinsic
+def _borrowed(typingctx, arr):
+    """``arr`` without its owner: the same data and shape, no reference
+    counting.  Each use of an owned array in compiled code counts its
+    references with atomic operations (half the time of a run here, and
+    contended between the cores of an ensemble); the owners (the caller's
+    arrays) outlive every call of :func:`solve`."""
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        src = context.make_array(signature.args[0])(context, builder, args[0])
+        out = context.make_array(signature.return_type)(context, builder)
+        out.meminfo = cgutils.get_null_value(out.meminfo.type)
+        out.parent = cgutils.get_null_value(out.parent.type)
+        out.nitems = src.nitems
+        out.itemsize = src.itemsize
+        out.data = src.data
+        out.shape = src.shape
+        out.strides = src.strides
+        return out._getvalue()
+
+    return arr(arr), codegen
+
+
+def work_size(n: int) -> int:
+    """The length of :func:`solve`'s float scratch for ``n`` states."""
+    return 26 * n + 2 * n * n + 2 * (MAX_ORDER + 1) ** 2 + (MAX_ORDER + 1) ** 3
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -202,36 +234,57 @@ def _newton_matrix(jac, c, lu, piv):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _stopped(info, t, y):
+def _stopped(info, t):
     """A stop recorded in ``k`` by the right-hand side: status 1 at ``t``."""
     info[0] = 1.0
     info[5] = t
-    return y
 
 
-@njit(_VECTOR(_DERIV, _VECTOR, _VECTOR, _VECTOR, float64, float64, float64, _MATRIX, _VECTOR),
+@njit(types.void(_DERIV, _VECTOR, _VECTOR, _VECTOR, float64, float64, float64, _MATRIX,
+                 _VECTOR, _VECTOR, _VECTOR, int64[::1]),
       cache=True, error_model="numpy")
-def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
+def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
     """Integrate from ``ts[0]`` (state ``x0``) to ``ts[-1]``, writing the state
     at every ``ts[i]`` into ``xs[i]``; ``info`` receives the status and counts
-    (see the module docstring).  Returns the state at the time reached
+    (see the module docstring), ``end`` the state at the time reached
     (``info[5]``): ``ts[-1]``, or where a failure stopped the run (``xs``
     then holds the samples up to there; a stop's own time and state are in
-    ``k``)."""
+    ``k``).  ``work`` (:func:`work_size` floats) and ``iwork`` (n integers)
+    are scratch.  Every array is used through :func:`_borrowed`."""
+    ts, x0, k, xs, info = _borrowed(ts), _borrowed(x0), _borrowed(k), _borrowed(xs), \
+        _borrowed(info)
+    w, piv = _borrowed(work), _borrowed(iwork)
     n = x0.size
     nt = ts.size
     t0 = ts[0]
     t_end = ts[nt - 1]
     for i in range(INFO_SIZE):
         info[i] = 0.0
-    y = x0.copy()
+    y = _borrowed(end)
     for c in range(n):
+        y[c] = x0[c]
         xs[0, c] = y[c]
-    f = np.empty(n)
+    f, scale, y1, f1 = w[0:n], w[n:2 * n], w[2 * n:3 * n], w[3 * n:4 * n]
+    work, fwork, y_pred, psi = w[4 * n:5 * n], w[5 * n:6 * n], w[6 * n:7 * n], w[7 * n:8 * n]
+    dsum, dy, ynew, err = w[8 * n:9 * n], w[9 * n:10 * n], w[10 * n:11 * n], w[11 * n:12 * n]
+    q_max = MAX_ORDER + 3
+    p1 = MAX_ORDER + 1
+    d = w[12 * n:20 * n].reshape((q_max, n))
+    tmp = w[20 * n:26 * n].reshape((p1, n))
+    at = 26 * n
+    jac = w[at:at + n * n].reshape((n, n))
+    lu = w[at + n * n:at + 2 * n * n].reshape((n, n))
+    at += 2 * n * n
+    r = w[at:at + p1 * p1].reshape((p1, p1))
+    ru = w[at + p1 * p1:at + 2 * p1 * p1].reshape((p1, p1))
+    at += 2 * p1 * p1
+    u = w[at:at + p1 * p1 * p1].reshape((p1, p1, p1))
+    for i in range(at, at + p1 * p1 * p1):
+        w[i] = 0.0
     deriv(t0, y, k, f)
     if k[2] != 0.0:
-        return _stopped(info, t0, y)
-    scale = np.empty(n)
+        _stopped(info, t0)
+        return
     for c in range(n):
         scale[c] = atol + rtol * abs(y[c])
     # initial step (Hairer, Norsett and Wanner, Sect. II.4), for an order-1 method
@@ -242,13 +295,12 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
     else:
         h0 = 0.01 * d0 / d1
     h0 = min(h0, t_end - t0)
-    y1 = np.empty(n)
-    f1 = np.empty(n)
     for c in range(n):
         y1[c] = y[c] + h0 * f[c]
     deriv(t0 + h0, y1, k, f1)
     if k[2] != 0.0:
-        return _stopped(info, t0, y)
+        _stopped(info, t0)
+        return
     for c in range(n):
         f1[c] = f1[c] - f[c]
     d2 = _rms(f1, scale) / h0
@@ -258,29 +310,16 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
         h1 = (0.01 / max(d1, d2)) ** 0.5
     h = min(100.0 * h0, h1, max_step, t_end - t0)
 
-    q_max = MAX_ORDER + 3
-    d = np.zeros((q_max, n))
+    for i in range(q_max):
+        for c in range(n):
+            d[i, c] = 0.0
     for c in range(n):
         d[0, c] = y[c]
         d[1, c] = f[c] * h
-    r = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
-    u = np.zeros((MAX_ORDER + 1, MAX_ORDER + 1, MAX_ORDER + 1))
     _unit_tables(u)
-    ru = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
-    tmp = np.empty((MAX_ORDER + 1, n))
-    jac = np.empty((n, n))
-    lu = np.empty((n, n))
-    piv = np.empty(n, int64)
-    work = np.empty(n)
-    fwork = np.empty(n)
-    y_pred = np.empty(n)
-    psi = np.empty(n)
-    dsum = np.empty(n)
-    dy = np.empty(n)
-    ynew = np.empty(n)
-    err = np.empty(n)
     if not _jacobian(deriv, t0, y, f, k, jac, work, fwork):
-        return _stopped(info, t0, y)
+        _stopped(info, t0)
+        return
     info[2] += 1.0
     jac_current = True
     lu_valid = False
@@ -301,7 +340,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
                 info[0] = 2.0
                 info[5] = t
                 info[6] = h
-                return y
+                return
             t_new = t + h
             if t_new > t_end:
                 t_new = t_end
@@ -339,7 +378,8 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
                     n_iter = it + 1
                     deriv(t_new, ynew, k, fwork)
                     if k[2] != 0.0:
-                        return _stopped(info, t, y)
+                        _stopped(info, t)
+                        return
                     for c in range(n):
                         dy[c] = c_newton * fwork[c] - psi[c] - dsum[c]
                     _lu_solve(lu, piv, dy)
@@ -362,7 +402,8 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
                     deriv(t_new, y_pred, k, f)
                     if k[2] != 0.0 or not _jacobian(deriv, t_new, y_pred, f, k, jac, work,
                                                     fwork):
-                        return _stopped(info, t, y)
+                        _stopped(info, t)
+                        return
                     info[2] += 1.0
                     jac_current = True
                     lu_valid = False
@@ -460,14 +501,12 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info):
     info[0] = 0.0
     info[5] = t
     info[6] = h
-    return y
 
 
-def _solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends):
+def _solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends, works, iworks):
     for r in prange(x0s.shape[0]):
-        y = solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r])
-        for c in range(y.size):
-            ends[r, c] = y[c]
+        solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r], ends[r],
+              works[r], iworks[r])
 
 
 _MANY: list = []
@@ -480,6 +519,10 @@ def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends) -> Non
     numba's cache) on the first call, so that single runs do not wait for it."""
     if not _MANY:
         _MANY.append(njit(types.void(_DERIV, _VECTOR, _MATRIX, _MATRIX, float64, float64,
-                                     float64, float64[:, :, ::1], _MATRIX, _MATRIX),
+                                     float64, float64[:, :, ::1], _MATRIX, _MATRIX, _MATRIX,
+                                     int64[:, ::1]),
                           cache=True, parallel=True)(_solve_many))
-    _MANY[0](deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends)
+    runs, n = x0s.shape
+    works = np.empty((runs, work_size(n)))
+    iworks = np.empty((runs, n), dtype=np.int64)
+    _MANY[0](deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends, works, iworks)
