@@ -776,6 +776,11 @@ def loop_keywords(factory: Callable) -> tuple[str, ...]:
     ValueError
         If ``factory`` is not callable.
 
+    See Also
+    --------
+    scenario_factory : declares them (``loop_constants=``).
+    factory_keywords : every keyword a factory takes.
+
     Examples
     --------
     >>> import adaptive_hinf as ah

@@ -260,11 +260,14 @@ def _same_run(slow, fast):
     """The compiled and the Python right-hand side run the same LSODA: they agree to
     the bit where the arithmetic is the same; where numba evaluates an operation
     differently (a power, a library's sine) the last-bit difference can change
-    LSODA's steps, and the runs then differ by the order of its tolerance
-    (ODEINT_RTOL = 2e-7) times the growth over the run: 50 ODEINT_RTOL of each
-    state's scale (measured at most 2.5e-7 on the loops below, over 2 s)."""
+    LSODA's steps, and the runs then differ by as much as their own errors.  Those
+    were measured (``odeint`` at rtol 1e-11 as the reference, over 2 s): at most
+    5.2e-5 of a state's scale, the actuator lag's state of the output-feedback loops,
+    which the saturation makes chatter (1e-6 and less elsewhere); a processor whose
+    last bits differ moved the two runs 1.8e-5 apart there.  So 500 ODEINT_RTOL
+    (1e-4) of each state's scale, twice that error."""
     scale = np.max(np.abs(slow.states), axis=1, keepdims=True) + 1e-12
-    assert np.max(np.abs(fast.states - slow.states) / scale) <= 50 * ODEINT_RTOL
+    assert np.max(np.abs(fast.states - slow.states) / scale) <= 500 * ODEINT_RTOL
 
 
 # --- every loop the toolbox builds compiles ------------------------------------------
