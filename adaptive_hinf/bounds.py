@@ -232,8 +232,10 @@ def template_bounds(name: str, n_params: int, body: str, *, description: str = "
     squared_norm : {'sum', 'dot'}, optional
         How ``||phi||^2`` is summed: ``'sum'`` term by term, left to right;
         ``'dot'`` with :func:`numpy.dot` (which may fuse multiplications and
-        additions, so it rounds differently; kept where a result computed that
-        way is to be reproduced).  Default ``'sum'``.
+        additions, so it rounds differently, as the BLAS of the machine does,
+        and makes a vector at every evaluation of compiled code; for
+        reproducing a result computed that way).  Default ``'sum'``, which
+        every plant of the library uses.
 
     Returns
     -------

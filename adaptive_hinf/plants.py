@@ -1310,7 +1310,7 @@ def duffing_holmes_bounds(*, cubic: float = 1.0) -> UncertaintyBounds:
         phi0 = -x1
         phi1 = -X[1]
         phi2 = 1.0
-        b = 1.0""", squared_norm="dot",
+        b = 1.0""",
         description=f"Duffing-Holmes: L = {k3} |x1|^3, theta = [p1, p2, q cos(omega t)]")
 
 
@@ -1548,7 +1548,7 @@ def magnetic_levitation_bounds(*, mass: float = 0.1, length: float = 0.05,
     return template_bounds("magnetic_levitation", 2 if comp else 1, f"""
         den = {a!r} - X[0]
         b = {ca!r} / (den * den) if den > 0 else 0.0
-        {regressor}""", squared_norm="dot" if comp else "sum", description=
+        {regressor}""", description=
                    f"magnetic levitation: m = {m} kg, a = {a} m, L0 >= {L0} H, "
                    + (f"gravity compensated with Lc = {compensation} H" if comp
                       else "input i^2"))
@@ -1973,7 +1973,7 @@ def flexible_joint_bounds(*, link_inertia: float = 0.01, link_moment: float = 0.
         phi5 = z4
         L = fabs({t0!r} * phi0 + {t1!r} * phi1 + {t2!r} * phi2 + {t3!r} * phi3
                  + {t4!r} * z3 + {t5!r} * z4)
-        b = {b0!r}""", squared_norm="dot",
+        b = {b0!r}""",
         description=f"flexible joint: nominal payload {M0} kg, at most {Mx} kg")
 
 
@@ -2266,7 +2266,7 @@ def chaotic_gyro_bounds(*, alpha2: float = 100.0, beta: float = 1.0, c1: float =
         phi1 = s
         phi2 = x2
         phi3 = x23
-        b = 1.0""", squared_norm="dot",
+        b = 1.0""",
         description=f"chaotic gyro: nominal alpha2 = {a2}, beta = {be}, c1 = {k1}, "
                     f"c2 = {k2}, |F| <= {Fm}")
 
