@@ -96,6 +96,7 @@ def _borrowed(typingctx, arr):
     return arr(arr), codegen
 
 
+@njit(cache=True)
 def work_size(n: int) -> int:
     """The length of :func:`solve`'s float scratch for ``n`` states."""
     return 26 * n + 2 * n * n + 2 * (MAX_ORDER + 1) ** 2 + (MAX_ORDER + 1) ** 3
@@ -256,6 +257,9 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
     w, piv = _borrowed(work), _borrowed(iwork)
     n = x0.size
     nt = ts.size
+    if (work.size < work_size(n) or iwork.size < n or end.size < n or xs.shape[0] != nt
+            or xs.shape[1] != n or k.size < 4 + n or info.size < INFO_SIZE or nt < 1):
+        raise ValueError("solve: an array of the wrong size (the views are not checked)")
     t0 = ts[0]
     t_end = ts[nt - 1]
     for i in range(INFO_SIZE):

@@ -659,7 +659,8 @@ def scenario_factory(factory: Callable[..., Scenario] | None = None, /, *,
         (a law's coefficients, a disturbance's amplitude) or its initial
         state, never through a design computed from them.  Its parameters
         are those keywords; it raises the factory's own error for a bad
-        value and returns ``{keyword: checked value}``, and the factory
+        value (and gives the warnings the factory would give for a value)
+        and returns ``{keyword: checked value}``, and the factory
         calls it and passes the values it returns to the blocks unchanged.
         Studies varying only these keywords (``engine='ensemble'`` of
         :mod:`adaptive_hinf.sweep`) then write each run's values into one
