@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import __version__
 from . import comparison as cmp
+from .config import INTEGRATORS
 from .paper import SCENARIOS, scenario
 
 _FIELDS = ("T", "max_abs_error_last_5s", "rms_error", "alpha_hat_final", "max_abs_u",
@@ -174,11 +175,12 @@ def _gallery_figures(responses: dict, out: Path) -> list[Path]:
 
 def sweep(scenario_name: str, n: int, seed: int, out: str | os.PathLike, *,
           workers: int | None = None, T: float | None = None, resume: bool = False,
-          plots: bool = True, progress: bool = True):
+          plots: bool = True, progress: bool = True, integrator: str | None = None):
     """Monte-Carlo sweep of one scenario (:func:`adaptive_hinf.sweep.monte_carlo`
     with the default perturbations): writes ``out/sweep.jsonl`` (the records as
     they finish; ``resume=True`` continues it), ``out/sweep.csv`` and the
     figures ``out/sweep_error_envelope.png`` and ``out/sweep_histograms.png``.
+    ``integrator='compiled'`` without ``workers`` runs it as an ensemble.
 
     Returns the :class:`~adaptive_hinf.sweep.SweepResult`.
     """
@@ -187,7 +189,8 @@ def sweep(scenario_name: str, n: int, seed: int, out: str | os.PathLike, *,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     res = _sweep.monte_carlo(scenario_name, n, seed, workers=workers, T=T,
-                             out=out / "sweep.jsonl", resume=resume, progress=progress)
+                             out=out / "sweep.jsonl", resume=resume, progress=progress,
+                             integrator=integrator)
     csv = res.to_csv(out / "sweep.csv")
     summ = res.summary((0.05, 0.5, 0.95))
     c = summ["counts"]
@@ -305,6 +308,11 @@ def main(argv=None) -> int:
                      help="worker processes (default: run in this process)")
     swp.add_argument("--T", type=float, default=None, help="horizon [s] (default the "
                      "scenario's)")
+    swp.add_argument("--integrator", default=None,
+                     choices=[i for i in INTEGRATORS if i != "auto"],
+                     help="every run's integrator (default simulate's); 'compiled' "
+                     "without --workers runs the sweep as one compiled ensemble (the "
+                     "fast extra)")
     swp.add_argument("--out", required=True,
                      help="directory for sweep.jsonl, sweep.csv and the figures")
     swp.add_argument("--resume", action="store_true",
@@ -345,7 +353,7 @@ def main(argv=None) -> int:
         try:
             sweep(args.scenario, args.n, args.seed, args.out, workers=args.workers, T=args.T,
                   resume=args.resume, plots=not args.no_plots,
-                  progress=not args.no_progress)
+                  progress=not args.no_progress, integrator=args.integrator)
         except ValueError as exc:
             parser.error(str(exc))
     return 0

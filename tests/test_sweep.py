@@ -351,6 +351,27 @@ def test_command_line_sweep_writes_csv_and_figures(tmp_path, capsys):
               "--out", str(tmp_path), "--no-progress", "--no-plots"])
 
 
+def test_command_line_sweep_runs_a_compiled_ensemble(tmp_path, capsys):
+    """--integrator compiled: the ensemble's records, those of the same call."""
+    pytest.importorskip("numba", reason="the fast extra (numba) is not installed")
+    from adaptive_hinf.__main__ import main
+
+    assert main(["sweep", "--scenario", CART, "-n", "3", "--seed", "2", "--T", "1",
+                 "--integrator", "compiled", "--out", str(tmp_path), "--no-progress",
+                 "--no-plots"]) == 0
+    assert "3 runs, 3 succeeded" in capsys.readouterr().out
+    same = sweep.monte_carlo(CART, 3, seed=2, T=1.0, progress=False, integrator="compiled")
+    header = json.loads((tmp_path / "sweep.jsonl").read_text().splitlines()[0])
+    assert header["integrator"] == "compiled"
+    rows = (tmp_path / "sweep.csv").read_text().splitlines()
+    csv_rms = [float(dict(zip(rows[0].split(","), r.split(","), strict=True))["rms_error"])
+               for r in rows[1:]]
+    assert csv_rms == [r["rms_error"] for r in same.records]
+    with pytest.raises(SystemExit):
+        main(["sweep", "--scenario", CART, "-n", "3", "--seed", "2", "--integrator", "auto",
+              "--out", str(tmp_path / "other"), "--no-progress", "--no-plots"])
+
+
 def test_resume_refuses_records_drawn_otherwise(tmp_path):
     path = tmp_path / "mc.jsonl"
     sweep.monte_carlo(CART, 2, seed=3, T=0.5, progress=False, out=path)
