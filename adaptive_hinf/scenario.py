@@ -666,7 +666,9 @@ def scenario_factory(factory: Callable[..., Scenario] | None = None, /, *,
         :mod:`adaptive_hinf.sweep`) then write each run's values into one
         compiled loop instead of calling the factory for every run (the
         places found by building the loop at two values of each keyword,
-        and checked against a build of a whole run).
+        and checked against a build of a whole run; a value for which the
+        factory writes a law in a simpler form runs in the form of the
+        others).
 
     Returns
     -------

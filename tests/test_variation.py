@@ -167,3 +167,17 @@ def test_loop_constants_must_name_the_factorys_plain_keywords():
     with pytest.raises(ValueError, match="factory must be a scenario factory"):
         loop_keywords("adaptive_hinf.paper:cart_pendulum_scenario")
     assert loop_keywords(ah.paper.cart_pendulum_scenario)[-1] == "initial_state"
+
+
+def test_a_keyword_whose_value_changes_the_code_is_built_by_the_factory():
+    """At the paper's phases the laws are written as sin t, cos t and -sin t, at
+    other phases with a phase coefficient: another compiled module, so a grid
+    starting at the paper's phases builds every run (records as the pool's)."""
+    phases = [(0.0, np.pi / 2, np.pi), (0.3, 1.0, 2.0), (0.5, 1.2, 2.2)]
+    tasks = _tasks("genesio_tesi", [{"theta_phase": list(p)} for p in phases])
+    assert _variation.derive(tasks, ["theta_phase"]) is None
+    values = {"theta_phase": phases}
+    grid = sweep.grid("genesio_tesi", values, T=1.0, progress=False, engine="ensemble")
+    pool = sweep.grid("genesio_tesi", values, T=1.0, progress=False, integrator="compiled",
+                      engine="pool")
+    assert _records(grid) == _records(pool)

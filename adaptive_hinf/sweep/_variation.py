@@ -12,7 +12,9 @@ where a run's value goes.  The two loops must share their compiled module; a
 place holding anything else (a value computed from the keyword), a warning
 while building, or a third run built by the factory whose constants differ
 from the ones written, and the study builds every run with the factory as
-before."""
+before.  A run at a value for which the factory writes the same function in
+another form (``sinusoid_law`` at a phase of pi/2: ``cos t`` for
+``sin(t + phase)``) gets the reference's form, rounded as it rounds."""
 
 from __future__ import annotations
 
@@ -76,8 +78,10 @@ def _build(factory: Callable, check: Callable, keywords: Sequence[str], kwargs: 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         warnings.simplefilter("ignore", DesignHintWarning)   # said of the base scenario
+        values = _build_values(check, keywords, kwargs)
+        if values is None:
+            return None
         try:
-            values = check(**{name: kwargs[name] for name in keywords})
             scenario = factory(**kwargs)
             loop = compiled_loop(scenario.system, scenario.params or None, True)[0]
         except Exception:   # noqa: BLE001 - a refused run is not a reference
