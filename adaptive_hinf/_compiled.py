@@ -50,6 +50,10 @@ derivative; ``k[K_TIME]`` its time and ``k[K_HEADER:K_HEADER + nx]`` its state).
 an error the compiled rhs returns NaN (at once on every later call), LSODA
 gives up, and :meth:`CompiledLoop.raise_error` evaluates the Python fused rhs
 at the recorded (t, x) to raise the very message the Python path raises.
+After the constants, ``k`` holds ``deriv``'s cache of its terms of time alone
+(:func:`_time_only`; :attr:`CompiledLoop.cache` slots, NaN until the first
+call), which the integrator's many evaluations at one time read instead of
+computing them again.
 
 numba compiles a function for the argument types of its first call, so a
 function it cannot type (a call of a Python-only library) fails only then:
@@ -87,6 +91,7 @@ scalar code); a function numba cannot compile.
 
 from __future__ import annotations
 
+import ast
 import builtins
 import dataclasses
 import functools
@@ -99,6 +104,7 @@ import os
 import re
 import sys
 import tempfile
+import textwrap
 import time
 import types
 import weakref
@@ -163,6 +169,9 @@ class CompiledLoop:
     module: Any = None
     plan: tuple = ()
     structure: tuple = ()
+    #: the slots of ``deriv``'s cache of its time-only terms after the constants
+    #: (the time they hold first, NaN until the first call: see :func:`_time_only`)
+    cache: int = 0
 
     def with_constants(self, constants: list[dict]) -> CompiledLoop | None:
         """This loop with the blocks' constants ``constants`` (one dict per
@@ -184,8 +193,7 @@ class CompiledLoop:
                 return None
             values.extend(arr.tolist())
         return dataclasses.replace(
-            self, constants=np.concatenate([np.zeros(K_HEADER + self.nx), np.array(values)]),
-            compile_time_s=0.0)
+            self, constants=_constants(self.nx, values, self.cache), compile_time_s=0.0)
 
     def prepare_integrator(self) -> float:
         """Compile the loop's ``deriv`` for :mod:`adaptive_hinf._stiff` and
@@ -693,6 +701,89 @@ def structure(system, params: dict | None = None, *, update: bool = False
     return tuple(shape), constants
 
 
+def _constants(nx: int, values, cache: int) -> np.ndarray:
+    """A loop's ``k``: the header, the constants, the cache's slots (NaN: empty)."""
+    return np.concatenate([np.zeros(K_HEADER + nx), np.array(values, dtype=float),
+                           np.full(cache, np.nan)])
+
+
+#: what a time-only term may call and read besides t, k and other such terms
+_TIME_CALLS = frozenset(MATH_FUNCTIONS) - {"floor", "ceil"}     # those give integers
+_TIME_NAMES = frozenset(MATH_CONSTANTS) | {"t", "k"}
+
+
+def _time_only(source: str, at: int) -> tuple[list[str], str]:
+    """``deriv``'s body (``source``, statements at four spaces) with its terms
+    of time alone cached in ``k[at:]``.
+
+    The integrator evaluates the loop at one time again and again (the
+    Newton iterations of a step, the columns of a Jacobian), and the
+    reference's, the disturbance's and the laws' terms (sines, exponentials)
+    do not change with the state.  A statement is such a term when it
+    assigns, once in the body, a name to arithmetic of ``t``, numbers,
+    scalar constants ``k[i]``, the math functions and other such terms (no
+    comparison, no condition, no other call), and reads ``t`` through them.
+    They are computed when ``t`` is not the time in ``k[at]`` and kept in
+    ``k[at + 1:]``, else read from there; the same operations in the same
+    order, so the same numbers to the bit.  Returns the names kept (those
+    the rest of the body reads) and the body."""
+    tree = ast.parse(textwrap.dedent(source))
+    lines = textwrap.dedent(source).split("\n")
+    counts: dict[str, int] = {}
+    for node in ast.walk(tree):
+        for target in getattr(node, "targets", ()):
+            for name in ast.walk(target):
+                if isinstance(name, ast.Name):
+                    counts[name.id] = counts.get(name.id, 0) + 1
+    timed: list[str] = []
+    hoisted, rest = [], []
+    for stmt in tree.body:
+        text = "\n".join(lines[stmt.lineno - 1:stmt.end_lineno])
+        if (isinstance(stmt, ast.Assign) and len(stmt.targets) == 1
+                and isinstance(stmt.targets[0], ast.Name)
+                and counts[stmt.targets[0].id] == 1 and _of_time(stmt.value, set(timed))):
+            timed.append(stmt.targets[0].id)
+            hoisted.append(text)
+        else:
+            rest.append(text)
+    read = {n.id for stmt in rest for n in ast.walk(ast.parse(stmt)) if isinstance(n, ast.Name)}
+    kept = [v for v in timed if v in read]     # the others serve only the cached terms
+    if not kept:
+        return [], _indent("\n".join(hoisted + rest))
+    cache = (f"if k[{at}] != t:\n" + _indent("\n".join(hoisted)) + "\n"
+             + f"    k[{at}] = t\n"
+             + "".join(f"    k[{at + 1 + i}] = {v}\n" for i, v in enumerate(kept))
+             + "else:\n"
+             + "".join(f"    {v} = k[{at + 1 + i}]\n" for i, v in enumerate(kept)))
+    return kept, _indent(cache + "\n".join(rest))
+
+
+def _of_time(expr: ast.expr, timed: set[str]) -> bool:
+    """Whether ``expr`` is a term of time alone (see :func:`_time_only`)."""
+    reads_t = False
+    for node in ast.walk(expr):
+        if isinstance(node, (ast.Compare, ast.BoolOp, ast.IfExp, ast.Lambda, ast.Attribute,
+                             ast.Starred, ast.NamedExpr)):
+            return False
+        if isinstance(node, ast.Call):
+            if not (isinstance(node.func, ast.Name) and node.func.id in _TIME_CALLS
+                    and not node.keywords):
+                return False
+        elif isinstance(node, ast.Subscript):
+            if not (isinstance(node.value, ast.Name) and node.value.id == "k"
+                    and isinstance(node.slice, ast.Constant)
+                    and isinstance(node.slice.value, int)):
+                return False
+        elif isinstance(node, ast.Name):
+            if node.id in timed or node.id == "t":
+                reads_t = True
+            elif node.id not in _TIME_NAMES and node.id not in _TIME_CALLS:
+                return False
+        elif isinstance(node, ast.Constant) and not isinstance(node.value, (int, float)):
+            return False
+    return reads_t
+
+
 def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
     """Compile ``fused`` (from :func:`~adaptive_hinf._fused.fuse`), or say why not."""
     if not numba_available():
@@ -725,8 +816,10 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
                 f"    _dx = np.empty({nx})\n"
                 + "".join(f"    _dx[{j}] = {d}\n" for j, d in enumerate(dx))
                 + "    return _dx\n")
-    body_deriv = (f"{x_unpack}\n{body(deriv_code.x_lines)}\n{body(deriv_code.out_lines)}\n"
-                  f"{body(deriv_code.upd_lines)}\n"
+    cached, deriv_lines = _time_only(
+        f"{x_unpack}\n{body(deriv_code.x_lines)}\n{body(deriv_code.out_lines)}\n"
+        f"{body(deriv_code.upd_lines)}\n", K_HEADER + nx + len(writer.values))
+    body_deriv = (f"{deriv_lines}\n"
                   f"    _chk = {' + '.join(dx) if dx else '0.0'}\n"
                   "    if _chk - _chk != 0.0:\n"
                   "        _stop(3, t, x, k)\n"
@@ -788,9 +881,9 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
     if getattr(module, "_failure", None):
         return None, module._failure
     loop = CompiledLoop(module.rhs, module.outputs_all,
-                        np.concatenate([np.zeros(K_HEADER + nx), np.array(writer.values)]),
+                        _constants(nx, writer.values, len(cached) + 1 if cached else 0),
                         nx, Path(module.__file__), cache, module=module,
-                        plan=tuple(writer.plan))
+                        plan=tuple(writer.plan), cache=len(cached) + 1 if cached else 0)
     if not getattr(module, "_warmed", False):
         # compile (or load numba's cache) now, for the types odeint and simulate
         # pass, so that a function numba cannot type is found before the run and

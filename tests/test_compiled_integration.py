@@ -267,3 +267,62 @@ def test_engine_and_integrator_are_checked_by_name():
     with pytest.raises(ValueError, match="integrates with the compiled BDF"):
         sweep.grid(CART, {"gamma": [1.0]}, T=1.0, progress=False, engine="ensemble",
                    integrator="odeint")
+
+
+# --- the cache of the terms of time alone ---------------------------------------------------
+
+def test_terms_of_time_alone_are_cached_and_nothing_else():
+    """Which statements of a body _time_only caches: arithmetic of t, scalar
+    constants and the math functions, assigned once, and the terms made of
+    them; not a state's term, a slice, a comparison, a name assigned twice,
+    an integer-valued floor, nor a term only the cached ones read."""
+    from adaptive_hinf._compiled import _time_only
+
+    body = textwrap.indent(textwrap.dedent("""
+        a = sin(k[5] * t)
+        b = a * k[6] + exp(-t)
+        c = (b
+             + 2.0 * t)
+        inner = cos(t)
+        d = inner * 2.0
+        e = x[0] * a
+        f = x[0:2]
+        g = t if t > 1.0 else 0.0
+        h = t
+        h = h + 1.0
+        m = floor(t)
+        lit = 0.5
+        n = lit * t
+        _dx[0] = b + c + d + e + g + h + m + n
+    """), "    ")
+    kept, text = _time_only(body, 40)
+    assert kept == ["a", "b", "c", "d"]      # inner: read only by d, inside the cache
+    cached, rest = text.split("    else:\n")
+    for name in ("e", "f", "g", "h", "m", "n"):
+        assert f"\n    {name} = " in rest, name
+    assert "k[40] = t" in cached and "if k[40] != t:" in cached
+    compile(f"def deriv(t, x, k, _dx):\n{text}\n", "<test>", "exec")   # valid code
+
+
+@pytest.mark.parametrize("name, make", _loops(), ids=[n for n, _ in _loops()])
+def test_the_cached_derivative_is_the_uncached_one_to_the_bit(name, make):
+    """The compiled deriv (its time-only terms cached in k) against the
+    compiled rhs (nothing cached) at a new time, the same time with another
+    state, and a time met before: the same numbers."""
+    from adaptive_hinf._stiff import DERIV_SIGNATURE
+    from adaptive_hinf.simulate import compiled_loop
+
+    s = make()
+    loop = compiled_loop(s.system, s.params or None, True)[0]
+    loop.prepare_integrator()
+    loop.module.deriv.compile(DERIV_SIGNATURE.args)
+    k = loop.fresh_constants(1e9)
+    rng = np.random.default_rng(7)
+    x0 = np.asarray(s.initial_state, dtype=float)
+    points = [(0.3, x0), (0.3, x0 + 0.01 * rng.normal(size=x0.size)), (1.7, x0), (0.3, x0)]
+    for t, x in points:
+        dx = np.empty(x.size)
+        loop.module.deriv(t, x, k, dx)
+        np.testing.assert_array_equal(dx, loop.rhs(t, x, loop.fresh_constants(1e9)))
+    if loop.cache:
+        assert k[-loop.cache] == 0.3        # the last time computed
