@@ -99,7 +99,19 @@ def _borrowed(typingctx, arr):
 @njit(cache=True)
 def work_size(n: int) -> int:
     """The length of :func:`solve`'s float scratch for ``n`` states."""
-    return 26 * n + 2 * n * n + 2 * (MAX_ORDER + 1) ** 2 + (MAX_ORDER + 1) ** 3
+    return 27 * n + 2 * n * n + 2 * (MAX_ORDER + 1) ** 2 + (MAX_ORDER + 1) ** 3
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _mean_square(v, inverse):
+    """The mean of ``(v * inverse)^2``: the square of the scaled RMS norm (the
+    Newton iteration and the error test compare squares, with no square root
+    and one reciprocal of the scale per step)."""
+    s = 0.0
+    for i in range(v.size):
+        q = v[i] * inverse[i]
+        s += q * q
+    return s / v.size
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -285,6 +297,8 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
     u = w[at:at + p1 * p1 * p1].reshape((p1, p1, p1))
     for i in range(at, at + p1 * p1 * p1):
         w[i] = 0.0
+    at += p1 * p1 * p1
+    inv = w[at:at + n]               # 1 / scale
     deriv(t0, y, k, f)
     if k[2] != 0.0:
         _stopped(info, t0)
@@ -330,11 +344,11 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
     order = 1
     n_equal = 0
     n_iter = 0
-    error_norm = 0.0
-    crate = 1.0
+    error_sq = 0.0                   # the squares of the error's and the corrections'
+    crate_sq = 1.0                   # norms, and of the convergence rate
     safety = _SAFETY
     t = t0
-    newton_tol = _NEWTON_TOL
+    newton_tol_sq = _NEWTON_TOL * _NEWTON_TOL
     i_out = 1
     while i_out < nt:
         # one step of size h from t, retried with smaller steps until accepted
@@ -362,7 +376,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
                 for i in range(1, order + 1):
                     s += _GAMMA[i] * d[i, c]
                 psi[c] = s / _ALPHA[order]
-                scale[c] = atol + rtol * abs(y_pred[c])
+                inv[c] = 1.0 / (atol + rtol * abs(y_pred[c]))
             converged = False
             while True:
                 if not lu_valid:
@@ -370,12 +384,12 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
                     if not _newton_matrix(jac, c_newton, lu, piv):
                         break              # singular: treated as non-convergence
                     lu_valid = True
-                    crate = 1.0
+                    crate_sq = 1.0
                 # simplified Newton iteration on the corrector
                 for c in range(n):
                     ynew[c] = y_pred[c]
                     dsum[c] = 0.0
-                dy_norm_old = -1.0
+                dy_sq_old = -1.0
                 converged = False
                 n_iter = 0
                 for it in range(_NEWTON_MAXITER):
@@ -387,19 +401,19 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
                     for c in range(n):
                         dy[c] = c_newton * fwork[c] - psi[c] - dsum[c]
                     _lu_solve(lu, piv, dy)
-                    dy_norm = _rms(dy, scale)
-                    if dy_norm_old > 0.0:
-                        rate = dy_norm / dy_norm_old
-                        if rate >= 1.0:
+                    dy_sq = _mean_square(dy, inv)
+                    if dy_sq_old > 0.0:
+                        rate_sq = dy_sq / dy_sq_old
+                        if rate_sq >= 1.0:
                             break
-                        crate = max(_CRDOWN * crate, rate)
+                        crate_sq = max(_CRDOWN * _CRDOWN * crate_sq, rate_sq)
                     for c in range(n):
                         ynew[c] += dy[c]
                         dsum[c] += dy[c]
-                    if dy_norm * min(1.0, crate) < newton_tol:
+                    if dy_sq * min(1.0, crate_sq) < newton_tol_sq:
                         converged = True
                         break
-                    dy_norm_old = dy_norm
+                    dy_sq_old = dy_sq
                 if converged:
                     break
                 if not jac_current:
@@ -415,14 +429,14 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
                 break
             if converged:
                 for c in range(n):
-                    scale[c] = atol + rtol * abs(ynew[c])
+                    inv[c] = 1.0 / (atol + rtol * abs(ynew[c]))
                     err[c] = _ERROR_CONST[order] * dsum[c]
-                error_norm = _rms(err, scale)
+                error_sq = _mean_square(err, inv)
                 # fewer Newton iterations allow a bolder step
                 safety = _SAFETY * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
-                accepted = error_norm <= 1.0
+                accepted = error_sq <= 1.0
                 if not accepted:
-                    factor = max(_MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
+                    factor = max(_MIN_FACTOR, safety * error_sq ** (-0.5 / (order + 1)))
             else:
                 factor = 0.5
             if not accepted:      # the same step again, smaller
@@ -480,7 +494,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
         else:
             e_p = np.inf
         f_m = e_m ** (-1.0 / order) if e_m > 0.0 else np.inf
-        f_c = error_norm ** (-1.0 / (order + 1)) if error_norm > 0.0 else np.inf
+        f_c = error_sq ** (-0.5 / (order + 1)) if error_sq > 0.0 else np.inf
         f_p = e_p ** (-1.0 / (order + 2)) if e_p > 0.0 else np.inf
         if e_m == np.inf:
             f_m = 0.0
