@@ -51,7 +51,7 @@ an error the compiled rhs returns NaN (at once on every later call), LSODA
 gives up, and :meth:`CompiledLoop.raise_error` evaluates the Python fused rhs
 at the recorded (t, x) to raise the very message the Python path raises.
 After the constants, ``k`` holds ``deriv``'s cache of its terms of time alone
-(:func:`_time_only`; :attr:`CompiledLoop.cache` slots, NaN until the first
+(:func:`_time_only`; :attr:`CompiledLoop.time_slots` slots, NaN until the first
 call), which the integrator's many evaluations at one time read instead of
 computing them again.
 
@@ -169,9 +169,9 @@ class CompiledLoop:
     module: Any = None
     plan: tuple = ()
     structure: tuple = ()
-    #: the slots of ``deriv``'s cache of its time-only terms after the constants
-    #: (the time they hold first, NaN until the first call: see :func:`_time_only`)
-    cache: int = 0
+    #: the number of slots of ``deriv``'s cache of its terms of time alone, after
+    #: the constants (the time first, NaN until the first call: :func:`_time_only`)
+    time_slots: int = 0
 
     def with_constants(self, constants: list[dict]) -> CompiledLoop | None:
         """This loop with the blocks' constants ``constants`` (one dict per
@@ -193,7 +193,7 @@ class CompiledLoop:
                 return None
             values.extend(arr.tolist())
         return dataclasses.replace(
-            self, constants=_constants(self.nx, values, self.cache), compile_time_s=0.0)
+            self, constants=_constants(self.nx, values, self.time_slots), compile_time_s=0.0)
 
     def prepare_integrator(self) -> float:
         """Compile the loop's ``deriv`` for :mod:`adaptive_hinf._stiff` and
@@ -816,7 +816,7 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
                 f"    _dx = np.empty({nx})\n"
                 + "".join(f"    _dx[{j}] = {d}\n" for j, d in enumerate(dx))
                 + "    return _dx\n")
-    cached, deriv_lines = _time_only(
+    kept, deriv_lines = _time_only(
         f"{x_unpack}\n{body(deriv_code.x_lines)}\n{body(deriv_code.out_lines)}\n"
         f"{body(deriv_code.upd_lines)}\n", K_HEADER + nx + len(writer.values))
     body_deriv = (f"{deriv_lines}\n"
@@ -880,10 +880,10 @@ def compile_loop(fused) -> tuple[CompiledLoop | None, str | None]:
         _MODULES[key] = module
     if getattr(module, "_failure", None):
         return None, module._failure
-    loop = CompiledLoop(module.rhs, module.outputs_all,
-                        _constants(nx, writer.values, len(cached) + 1 if cached else 0),
+    slots = len(kept) + 1 if kept else 0
+    loop = CompiledLoop(module.rhs, module.outputs_all, _constants(nx, writer.values, slots),
                         nx, Path(module.__file__), cache, module=module,
-                        plan=tuple(writer.plan), cache=len(cached) + 1 if cached else 0)
+                        plan=tuple(writer.plan), time_slots=slots)
     if not getattr(module, "_warmed", False):
         # compile (or load numba's cache) now, for the types odeint and simulate
         # pass, so that a function numba cannot type is found before the run and

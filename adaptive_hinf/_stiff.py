@@ -256,20 +256,21 @@ def _stopped(info, t):
 @njit(types.void(_DERIV, _VECTOR, _VECTOR, _VECTOR, float64, float64, float64, _MATRIX,
                  _VECTOR, _VECTOR, _VECTOR, int64[::1]),
       cache=True, error_model="numpy")
-def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
+def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, scratch, iscratch):
     """Integrate from ``ts[0]`` (state ``x0``) to ``ts[-1]``, writing the state
     at every ``ts[i]`` into ``xs[i]``; ``info`` receives the status and counts
     (see the module docstring), ``end`` the state at the time reached
     (``info[5]``): ``ts[-1]``, or where a failure stopped the run (``xs``
     then holds the samples up to there; a stop's own time and state are in
-    ``k``).  ``work`` (:func:`work_size` floats) and ``iwork`` (n integers)
-    are scratch.  Every array is used through :func:`_borrowed`."""
+    ``k``).  ``scratch`` (:func:`work_size` floats) and ``iscratch`` (n
+    integers) hold the working arrays.  Every array is used through
+    :func:`_borrowed`."""
     ts, x0, k, xs, info = _borrowed(ts), _borrowed(x0), _borrowed(k), _borrowed(xs), \
         _borrowed(info)
-    w, piv = _borrowed(work), _borrowed(iwork)
+    w, piv = _borrowed(scratch), _borrowed(iscratch)
     n = x0.size
     nt = ts.size
-    if (work.size < work_size(n) or iwork.size < n or end.size < n or xs.shape[0] != nt
+    if (scratch.size < work_size(n) or iscratch.size < n or end.size < n or xs.shape[0] != nt
             or xs.shape[1] != n or k.size < 4 + n or info.size < INFO_SIZE or nt < 1):
         raise ValueError("solve: an array of the wrong size (the views are not checked)")
     t0 = ts[0]
@@ -521,10 +522,11 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, work, iwork):
     info[6] = h
 
 
-def _solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends, works, iworks):
+def _solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends, scratch,
+                iscratch):
     for r in prange(x0s.shape[0]):
         solve(deriv, ts, x0s[r], ks[r], rtol, atol, max_step, xs[r], infos[r], ends[r],
-              works[r], iworks[r])
+              scratch[r], iscratch[r])
 
 
 _MANY: list = []
@@ -541,6 +543,6 @@ def solve_many(deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends) -> Non
                                      int64[:, ::1]),
                           cache=True, parallel=True)(_solve_many))
     runs, n = x0s.shape
-    works = np.empty((runs, work_size(n)))
-    iworks = np.empty((runs, n), dtype=np.int64)
-    _MANY[0](deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends, works, iworks)
+    scratch = np.empty((runs, work_size(n)))
+    iscratch = np.empty((runs, n), dtype=np.int64)
+    _MANY[0](deriv, ts, x0s, ks, rtol, atol, max_step, xs, infos, ends, scratch, iscratch)

@@ -324,5 +324,5 @@ def test_the_cached_derivative_is_the_uncached_one_to_the_bit(name, make):
         dx = np.empty(x.size)
         loop.module.deriv(t, x, k, dx)
         np.testing.assert_array_equal(dx, loop.rhs(t, x, loop.fresh_constants(1e9)))
-    if loop.cache:
-        assert k[-loop.cache] == 0.3        # the last time computed
+    if loop.time_slots:
+        assert k[-loop.time_slots] == 0.3   # the last time computed
