@@ -30,8 +30,8 @@ from .._errors import K_BUDGET, DesignHintWarning
 from ..simulate import compiled_loop
 from ._runs import Task, load_factory
 
-#: how many of a study's first runs are tried as the reference, as the other
-#: value of a keyword, and as the whole run checked against the factory
+#: how many of a study's first runs are tried as the reference and as the whole
+#: run checked against the factory, and how many builds may find a keyword's places
 _TRIES = 8
 
 
@@ -135,26 +135,8 @@ def derive(tasks: list[Task], names: Sequence[str]) -> Variation | None:
     x_ref = np.asarray(scenario.initial_state, dtype=float)
     places = []
     for name in names:
-        v0 = _flat(ref_values[name])
-        place = None
-        for t in head:
-            probe_kwargs = {**ref_kwargs, name: t.kwargs[name]}
-            values = _build_values(check, keywords, probe_kwargs)
-            if values is None or np.any(_flat(values[name]) == v0):
-                continue
-            probe = _build(factory, check, keywords, probe_kwargs)
-            if probe is None:
-                continue
-            s1, loop1, _ = probe
-            v1 = _flat(values[name])
-            if loop1.module is not loop.module or loop1.constants.shape != loop.constants.shape:
-                return None
-            k_place = _matched(loop.constants, loop1.constants, v0, v1)
-            x_place = _matched(x_ref, np.asarray(s1.initial_state, dtype=float), v0, v1)
-            if k_place is None or x_place is None:
-                return None
-            place = _Place(name, *k_place, *x_place)
-            break
+        place = _place(name, tasks, ref_kwargs, ref_values, factory, check, keywords, loop,
+                       x_ref)
         if place is None:
             return None
         places.append(place)
@@ -174,6 +156,60 @@ def derive(tasks: list[Task], names: Sequence[str]) -> Variation | None:
             return None
         return variation
     return None
+
+
+def _place(name: str, tasks: list[Task], ref_kwargs: dict, ref_values: dict,
+           factory: Callable, check: Callable, keywords: Sequence[str], loop,
+           x_ref: np.ndarray) -> _Place | None:
+    """Where the keyword ``name`` goes: the reference built again with ``name``
+    at other runs' values until every component some run changes has been
+    changed once (a component no run changes needs no place); None if that
+    takes more than ``_TRIES`` builds or a place holds anything else."""
+    v0 = _flat(ref_values[name])
+    raw0 = _flat(ref_kwargs[name])
+    needed: set[int] = set()
+    for t in tasks:
+        raw = _flat(t.kwargs[name])
+        if raw.shape != raw0.shape:
+            return None
+        needed.update(np.flatnonzero(raw != raw0).tolist())
+    found: tuple[dict[int, int], dict[int, int]] = ({}, {})
+    covered: set[int] = set()
+    builds = 0
+    for t in tasks:
+        if needed <= covered:
+            break
+        probe_kwargs = {**ref_kwargs, name: t.kwargs[name]}
+        values = _build_values(check, keywords, probe_kwargs)
+        if values is None:
+            continue
+        v1 = _flat(values[name])
+        differs = set(np.flatnonzero(v1 != v0).tolist())
+        if not differs - covered:
+            continue
+        if builds == _TRIES:
+            return None
+        builds += 1
+        probe = _build(factory, check, keywords, probe_kwargs)
+        if probe is None:
+            continue
+        s1, loop1, _ = probe
+        if loop1.module is not loop.module or loop1.constants.shape != loop.constants.shape:
+            return None
+        for into, a0, a1 in ((found[0], loop.constants, loop1.constants),
+                             (found[1], x_ref, np.asarray(s1.initial_state, dtype=float))):
+            matched = _matched(a0, a1, v0, v1)
+            if matched is None:
+                return None
+            for p, j in zip(*matched, strict=True):
+                if into.setdefault(int(p), int(j)) != j:
+                    return None
+        covered |= differs
+    if not needed <= covered:
+        return None
+    k_at, x_at = (np.array(list(d), dtype=np.int64) for d in found)
+    k_from, x_from = (np.array(list(d.values()), dtype=np.int64) for d in found)
+    return _Place(name, k_at, k_from, x_at, x_from)
 
 
 def _build_values(check: Callable, keywords: Sequence[str], kwargs: dict) -> dict | None:
