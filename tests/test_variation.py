@@ -209,4 +209,5 @@ def test_components_changed_by_different_runs_are_placed_by_several_builds(monke
                                           for v in values["initial_state"]]),
                             ["initial_state"])
     place = {p.name: p for p in var.places}["initial_state"]
-    assert sorted(zip(place.x_at.tolist(), place.x_from.tolist())) == [(0, 0), (1, 1)]
+    assert sorted(zip(place.x_at.tolist(), place.x_from.tolist(), strict=True)) == \
+        [(0, 0), (1, 1)]
