@@ -27,7 +27,11 @@ cart-pendulum (Case 1, rho = 1, T = 20 s, the default perturbation table):
 run's values written into one compiled loop, and every run built by its
 factory), per-run times and their ratios, the part of the compiled
 integration, and the peak memory (tracemalloc, this process) of the ensemble
-sweep.
+sweep.  Then the floor that no integrator making as many evaluations could
+beat: the ensemble's runs integrated again (the runs that reached the horizon)
+side by side with the loop's right-hand side alone, called as many times as
+each run's integration called it and at as many new times (one per step
+tried), over all cores, with nothing else between the calls.
 
     python benchmarks/bench_compiled.py [--repeat 7] [--repeat-long 3]
         [--mc-runs 1000] [--mc-pool 1000] [--no-single] [--no-long] [--no-ensemble]
@@ -47,7 +51,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import adaptive_hinf as ah
-from adaptive_hinf._compiled import numba_available
+from adaptive_hinf._compiled import CompiledLoop, numba_available
+from adaptive_hinf._errors import K_BUDGET, K_COUNT
 from adaptive_hinf._fused import fuse
 
 SIM = sys.modules["adaptive_hinf.simulate"]
@@ -156,6 +161,7 @@ def ensemble(runs, pool_runs):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     dt_ens = min(dt_ens, timed(ens)[0])
+    floor = evaluations_floor(s, runs)
     derive = _ensemble.derive
     _ensemble.derive = lambda tasks, names: None       # every run built by the factory
     try:
@@ -177,6 +183,69 @@ def ensemble(runs, pool_runs):
     same = [i for i in range(min(pool_runs, runs))
             if res.records[i]["success"] == pool.records[i]["success"]]
     print(f"records with the same outcome in both: {len(same)} of {min(pool_runs, runs)}")
+    n_ok, t_int, t_rhs = floor
+    print(f"the {n_ok} runs that reached the horizon integrated again: {t_int * 1e3:.2f} "
+          f"ms/run; the right-hand side alone, as many evaluations at as many new times, "
+          f"over all cores: {t_rhs * 1e3:.2f} ms/run ({t_rhs / t_int:.0%} of the "
+          f"integration): ratio {per_pool / t_rhs:.1f} at most, with no solver and no Python")
+
+
+def _evaluations_kernel():
+    from numba import njit, prange
+
+    @njit(parallel=True)
+    def evaluate(deriv, ts, xs, ks, counts, tries):
+        nt, n = xs.shape[1], xs.shape[2]
+        for r in prange(xs.shape[0]):
+            e, a = counts[r], max(tries[r], 1)
+            dx = np.empty(n)
+            x = np.empty(n)
+            for j in range(e):
+                m = j * a // e                   # the step tried this evaluation belongs to
+                i = m * (nt - 1) // a
+                for c in range(n):
+                    x[c] = xs[r, i, c]
+                deriv(ts[0] + (ts[nt - 1] - ts[0]) * m / a, x, ks[r], dx)
+
+    return evaluate
+
+
+def evaluations_floor(s, runs):
+    """The ensemble's runs (captured from one sweep) integrated again, and the
+    right-hand side alone as often: (runs compared, seconds a run for each)."""
+    captured = []
+    integrate_many = CompiledLoop.integrate_many
+
+    def capture(self, ts, x0s, ks, rtol, atol, max_step=np.inf):
+        captured.append((self, ts.copy(), x0s.copy(), ks.copy(), rtol, atol))
+        return integrate_many(self, ts, x0s, ks, rtol, atol, max_step)
+
+    CompiledLoop.integrate_many = capture
+    try:
+        ah.sweep.monte_carlo(s, runs, seed=0, progress=False, engine="ensemble")
+    finally:
+        CompiledLoop.integrate_many = integrate_many
+    evaluate = _evaluations_kernel()
+    n_ok, t_int, t_rhs = 0, 0.0, 0.0
+    for loop, ts, x0s, ks, rtol, atol in captured:
+        k_run = ks.copy()
+        start = time.perf_counter()
+        xs, infos, _ = loop.integrate_many(ts, x0s, k_run, rtol, atol)
+        dt = time.perf_counter() - start
+        ok = infos[:, 0] == 0.0
+        counts = (k_run[ok, K_COUNT] - ks[ok, K_COUNT]).astype(np.int64)
+        tries = (infos[ok, 1] + infos[ok, 4]).astype(np.int64)
+        k_rhs = ks[ok].copy()
+        k_rhs[:, K_BUDGET] = np.inf
+        args = (loop.module._deriv_fn, ts, np.ascontiguousarray(xs[ok]), k_rhs, counts, tries)
+        evaluate(*args)                          # compile (not timed)
+        start = time.perf_counter()
+        evaluate(*args)
+        dt_rhs = time.perf_counter() - start
+        n_ok += int(ok.sum())
+        t_int += dt * ok.mean()                  # the share of the runs compared
+        t_rhs += dt_rhs
+    return n_ok, t_int / max(n_ok, 1), t_rhs / max(n_ok, 1)
 
 
 def main():
