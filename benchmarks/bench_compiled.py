@@ -31,7 +31,9 @@ sweep.  Then the floor that no integrator making as many evaluations could
 beat: the ensemble's runs integrated again (the runs that reached the horizon)
 side by side with the loop's right-hand side alone, called as many times as
 each run's integration called it and at as many new times (one per step
-tried), over all cores, with nothing else between the calls.
+tried), over all cores, with nothing else between the calls; and the same
+integration on one core, beside the part of an ensemble run spent in Python
+(on one core, however many the machine has).
 
     python benchmarks/bench_compiled.py [--repeat 7] [--repeat-long 3]
         [--mc-runs 1000] [--mc-pool 1000] [--no-single] [--no-long] [--no-ensemble]
@@ -183,11 +185,15 @@ def ensemble(runs, pool_runs):
     same = [i for i in range(min(pool_runs, runs))
             if res.records[i]["success"] == pool.records[i]["success"]]
     print(f"records with the same outcome in both: {len(same)} of {min(pool_runs, runs)}")
-    n_ok, t_int, t_rhs = floor
+    n_ok, t_int, t_rhs, t_one, cores = floor
     print(f"the {n_ok} runs that reached the horizon integrated again: {t_int * 1e3:.2f} "
           f"ms/run; the right-hand side alone, as many evaluations at as many new times, "
           f"over all cores: {t_rhs * 1e3:.2f} ms/run ({t_rhs / t_int:.0%} of the "
           f"integration): ratio {per_pool / t_rhs:.1f} at most, with no solver and no Python")
+    print(f"the same integration on one core: {t_one * 1e3:.2f} ms/run ({t_one / t_int:.2f} "
+          f"times the {cores} cores' time); the rest of an ensemble run, "
+          f"in Python on one core however many there are: {(per_ens - integration) * 1e3:.2f} "
+          "ms/run")
 
 
 def _evaluations_kernel():
@@ -211,8 +217,11 @@ def _evaluations_kernel():
 
 
 def evaluations_floor(s, runs):
-    """The ensemble's runs (captured from one sweep) integrated again, and the
-    right-hand side alone as often: (runs compared, seconds a run for each)."""
+    """The ensemble's runs (captured from one sweep) integrated again, the
+    right-hand side alone as often, and the integration on one core: (runs
+    compared, seconds a run for each, the cores)."""
+    import numba
+
     captured = []
     integrate_many = CompiledLoop.integrate_many
 
@@ -226,7 +235,7 @@ def evaluations_floor(s, runs):
     finally:
         CompiledLoop.integrate_many = integrate_many
     evaluate = _evaluations_kernel()
-    n_ok, t_int, t_rhs = 0, 0.0, 0.0
+    n_ok, t_int, t_rhs, t_one = 0, 0.0, 0.0, 0.0
     for loop, ts, x0s, ks, rtol, atol in captured:
         k_run = ks.copy()
         start = time.perf_counter()
@@ -242,10 +251,20 @@ def evaluations_floor(s, runs):
         start = time.perf_counter()
         evaluate(*args)
         dt_rhs = time.perf_counter() - start
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            start = time.perf_counter()
+            loop.integrate_many(ts, x0s, ks.copy(), rtol, atol)
+            dt_one = time.perf_counter() - start
+        finally:
+            numba.set_num_threads(threads)
         n_ok += int(ok.sum())
         t_int += dt * ok.mean()                  # the share of the runs compared
         t_rhs += dt_rhs
-    return n_ok, t_int / max(n_ok, 1), t_rhs / max(n_ok, 1)
+        t_one += dt_one * ok.mean()
+    runs_ok = max(n_ok, 1)
+    return n_ok, t_int / runs_ok, t_rhs / runs_ok, t_one / runs_ok, numba.get_num_threads()
 
 
 def main():
