@@ -186,10 +186,11 @@ def ensemble(runs, pool_runs):
             if res.records[i]["success"] == pool.records[i]["success"]]
     print(f"records with the same outcome in both: {len(same)} of {min(pool_runs, runs)}")
     n_ok, t_int, t_rhs, t_one, cores = floor
-    print(f"the {n_ok} runs that reached the horizon integrated again: {t_int * 1e3:.2f} "
-          f"ms/run; the right-hand side alone, as many evaluations at as many new times, "
-          f"over all cores: {t_rhs * 1e3:.2f} ms/run ({t_rhs / t_int:.0%} of the "
-          f"integration): ratio {per_pool / t_rhs:.1f} at most, with no solver and no Python")
+    print(f"the {n_ok} runs that reached the horizon integrated again (best of 3): "
+          f"{t_int * 1e3:.2f} ms/run; the right-hand side alone, as many evaluations at "
+          f"as many new times, over all cores: {t_rhs * 1e3:.2f} ms/run "
+          f"({t_rhs / t_int:.0%} of the integration): ratio {per_pool / t_rhs:.1f} at "
+          "most, with no solver and no Python")
     print(f"the same integration on one core: {t_one * 1e3:.2f} ms/run ({t_one / t_int:.2f} "
           f"times the {cores} cores' time); the rest of an ensemble run, "
           f"in Python on one core however many there are: {(per_ens - integration) * 1e3:.2f} "
@@ -218,8 +219,9 @@ def _evaluations_kernel():
 
 def evaluations_floor(s, runs):
     """The ensemble's runs (captured from one sweep) integrated again, the
-    right-hand side alone as often, and the integration on one core: (runs
-    compared, seconds a run for each, the cores)."""
+    right-hand side alone as often, and the integration on one core, the best
+    of 3 interleaved calls of each: (runs compared, seconds a run for each,
+    the cores)."""
     import numba
 
     captured = []
@@ -235,12 +237,19 @@ def evaluations_floor(s, runs):
     finally:
         CompiledLoop.integrate_many = integrate_many
     evaluate = _evaluations_kernel()
+    threads = numba.get_num_threads()
+
+    def on_one_core(loop, ts, x0s, ks, rtol, atol):
+        numba.set_num_threads(1)
+        try:
+            loop.integrate_many(ts, x0s, ks.copy(), rtol, atol)
+        finally:
+            numba.set_num_threads(threads)
+
     n_ok, t_int, t_rhs, t_one = 0, 0.0, 0.0, 0.0
     for loop, ts, x0s, ks, rtol, atol in captured:
         k_run = ks.copy()
-        start = time.perf_counter()
         xs, infos, _ = loop.integrate_many(ts, x0s, k_run, rtol, atol)
-        dt = time.perf_counter() - start
         ok = infos[:, 0] == 0.0
         counts = (k_run[ok, K_COUNT] - ks[ok, K_COUNT]).astype(np.int64)
         tries = (infos[ok, 1] + infos[ok, 4]).astype(np.int64)
@@ -248,23 +257,21 @@ def evaluations_floor(s, runs):
         k_rhs[:, K_BUDGET] = np.inf
         args = (loop.module._deriv_fn, ts, np.ascontiguousarray(xs[ok]), k_rhs, counts, tries)
         evaluate(*args)                          # compile (not timed)
-        start = time.perf_counter()
-        evaluate(*args)
-        dt_rhs = time.perf_counter() - start
-        threads = numba.get_num_threads()
-        numba.set_num_threads(1)
-        try:
-            start = time.perf_counter()
-            loop.integrate_many(ts, x0s, ks.copy(), rtol, atol)
-            dt_one = time.perf_counter() - start
-        finally:
-            numba.set_num_threads(threads)
+        best = [np.inf] * 3                      # all cores, the rhs alone, one core
+        for _ in range(3):                       # interleaved, the best of 3 of each
+            for i, (fn, fn_args) in enumerate((
+                    (loop.integrate_many, (ts, x0s, ks.copy(), rtol, atol)),
+                    (evaluate, args),
+                    (on_one_core, (loop, ts, x0s, ks, rtol, atol)))):
+                start = time.perf_counter()
+                fn(*fn_args)
+                best[i] = min(best[i], time.perf_counter() - start)
         n_ok += int(ok.sum())
-        t_int += dt * ok.mean()                  # the share of the runs compared
-        t_rhs += dt_rhs
-        t_one += dt_one * ok.mean()
+        t_int += best[0] * ok.mean()             # the share of the runs compared
+        t_rhs += best[1]
+        t_one += best[2] * ok.mean()
     runs_ok = max(n_ok, 1)
-    return n_ok, t_int / runs_ok, t_rhs / runs_ok, t_one / runs_ok, numba.get_num_threads()
+    return n_ok, t_int / runs_ok, t_rhs / runs_ok, t_one / runs_ok, threads
 
 
 def main():
