@@ -183,17 +183,22 @@ def test_a_keyword_whose_value_changes_the_code_is_built_by_the_factory():
     assert _records(grid) == _records(pool)
 
 
-def test_a_component_no_run_changes_needs_no_place(monkeypatch):
-    """A grid of initial angles at zero rate: the rate's component never
-    changes, so its places are not needed; the records as the factory's."""
-    values = {"initial_state": [(0.05, 0.0), (0.2, 0.0), (-0.3, 0.0)]}
+def _initial_state_place(monkeypatch, states):
+    """The place of ``initial_state`` for a grid of ``states``, after checking
+    the grid's records against the factory's."""
+    values = {"initial_state": states}
     grid, built = _both(monkeypatch, lambda: sweep.grid(
         CART, values, T=1.0, progress=False, engine="ensemble"))
     assert _records(grid) == _records(built)
-    var = _variation.derive(_tasks(CART, [{"initial_state": list(v)}
-                                          for v in values["initial_state"]]),
+    var = _variation.derive(_tasks(CART, [{"initial_state": list(v)} for v in states]),
                             ["initial_state"])
-    place = {p.name: p for p in var.places}["initial_state"]
+    return {p.name: p for p in var.places}["initial_state"]
+
+
+def test_a_component_no_run_changes_needs_no_place(monkeypatch):
+    """A grid of initial angles at zero rate: the rate's component never
+    changes, so its places are not needed; the records as the factory's."""
+    place = _initial_state_place(monkeypatch, [(0.05, 0.0), (0.2, 0.0), (-0.3, 0.0)])
     np.testing.assert_array_equal(place.x_at, [0])
     np.testing.assert_array_equal(place.x_from, [0])
 
@@ -201,13 +206,6 @@ def test_a_component_no_run_changes_needs_no_place(monkeypatch):
 def test_components_changed_by_different_runs_are_placed_by_several_builds(monkeypatch):
     """The angle changes in one run, the rate in another: two builds place
     both."""
-    values = {"initial_state": [(0.05, 0.0), (0.2, 0.0), (0.05, 0.4)]}
-    grid, built = _both(monkeypatch, lambda: sweep.grid(
-        CART, values, T=1.0, progress=False, engine="ensemble"))
-    assert _records(grid) == _records(built)
-    var = _variation.derive(_tasks(CART, [{"initial_state": list(v)}
-                                          for v in values["initial_state"]]),
-                            ["initial_state"])
-    place = {p.name: p for p in var.places}["initial_state"]
+    place = _initial_state_place(monkeypatch, [(0.05, 0.0), (0.2, 0.0), (0.05, 0.4)])
     assert sorted(zip(place.x_at.tolist(), place.x_from.tolist(), strict=True)) == \
         [(0, 0), (1, 1)]
