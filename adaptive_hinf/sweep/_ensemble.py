@@ -15,7 +15,7 @@ from ..simulate import (
     compiled_loop,
     compiled_response,
 )
-from ._runs import Task, begin, conclude, new_record, refused, run
+from ._runs import Task, begin, conclude, new_record, refused, run, said
 from ._variation import Variation, derive
 
 #: stops of the right-hand side whose message the run's own loop must give
@@ -49,7 +49,7 @@ def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
                 records[task.index] = run(task)
                 continue
             if isinstance(entry, dict):         # refused by the factory
-                entry["warnings"] = _said(caught)
+                entry["warnings"] = said(caught)
                 records[task.index] = entry
                 continue
             rec, scenario, T, loop, k, x0 = entry
@@ -59,10 +59,6 @@ def run_ensemble(tasks: list[Task], emit: Callable[[Task, dict], None],
             _integrate(runs, records, variation)
         for task in batch:
             emit(task, records[task.index])
-
-
-def _said(caught) -> str:
-    return "; ".join(dict.fromkeys(str(w.message) for w in caught))
 
 
 def _built(task: Task):
@@ -122,5 +118,5 @@ def _integrate(runs: list, records: dict, variation: Variation | None) -> None:
             except Exception as exc:   # noqa: BLE001 - a failed run is recorded
                 failure = exc
             conclude(task, rec, scenario, T, response, failure, kwargs)
-        rec["warnings"] = _said(caught + list(later))
+        rec["warnings"] = said(caught + list(later))
         records[task.index] = rec

@@ -53,8 +53,13 @@ def run(task: Task) -> dict:
             except Exception as exc:   # noqa: BLE001 - a failed run is recorded
                 failure = exc
             conclude(task, rec, scenario, T, response, failure)
-    rec["warnings"] = "; ".join(dict.fromkeys(str(w.message) for w in caught))
+    rec["warnings"] = said(caught)
     return rec
+
+
+def said(caught) -> str:
+    """The messages of the warnings ``caught``, each once, in order."""
+    return "; ".join(dict.fromkeys(str(w.message) for w in caught))
 
 
 def new_record() -> dict:

@@ -18,7 +18,6 @@ another form (``sinusoid_law`` at a phase of pi/2: ``cos t`` for
 
 from __future__ import annotations
 
-import inspect
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from .._errors import K_BUDGET, DesignHintWarning
+from ..scenario import loop_keywords
 from ..simulate import compiled_loop
 from ._runs import Task, load_factory
 
@@ -120,12 +120,10 @@ def derive(tasks: list[Task], names: Sequence[str]) -> Variation | None:
     if not tasks or not names or any(t.scenario is not None for t in tasks):
         return None
     factory = load_factory(tasks[0].factory)
-    check = getattr(factory, "loop_constants", None)
-    if check is None:
+    keywords = loop_keywords(factory)
+    if not keywords or not set(names) <= set(keywords):
         return None
-    keywords = tuple(inspect.signature(check).parameters)
-    if not set(names) <= set(keywords):
-        return None
+    check = factory.loop_constants  # type: ignore[attr-defined]
     head = tasks[:_TRIES]
     ref = next(((t.kwargs, built) for t in head
                 if (built := _build(factory, check, keywords, t.kwargs)) is not None), None)
