@@ -28,9 +28,10 @@ meet an output time.
 
 Every function takes the loop's derivative as its first argument,
 ``deriv(t, x, k, dx)``: it writes the derivative into ``dx``, counts itself in
-``k[0]``, and on a stop (its budget ``k[1]`` used up, a block's declared
-stop, a non-finite derivative) writes the code into ``k[2]`` and returns;
-every caller checks ``k[2]`` after each call.  :func:`solve` integrates one
+``k[K_COUNT]``, and on a stop (its budget ``k[K_BUDGET]`` used up, a block's
+declared stop, a non-finite derivative) writes the code into ``k[K_ERROR]``
+and returns; every caller checks ``k[K_ERROR]`` after each call (the indices
+of :mod:`adaptive_hinf._errors`).  :func:`solve` integrates one
 run, :func:`solve_many` a batch of runs over the machine's cores.
 
 Status codes (``info[0]``): 0 the horizon reached, 1 a stop recorded in
@@ -44,6 +45,8 @@ import numpy as np
 from numba import float64, int64, njit, prange, types
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+from ._errors import K_ERROR
 
 MAX_ORDER = 5
 #: NDF coefficients of Klopfenstein and Shampine (order 0 unused; order 5 is BDF5)
@@ -228,7 +231,7 @@ def _jacobian(deriv, t, y, f0, k, jac, work, fwork):
         work[j] = yj + h
         h = work[j] - yj
         deriv(t, work, k, fwork)
-        if k[2] != 0.0:
+        if k[K_ERROR] != 0.0:
             return False
         for i in range(n):
             jac[i, j] = (fwork[i] - f0[i]) / h
@@ -301,7 +304,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, scratch, iscrat
     at += p1 * p1 * p1
     inv = w[at:at + n]               # 1 / scale
     deriv(t0, y, k, f)
-    if k[2] != 0.0:
+    if k[K_ERROR] != 0.0:
         _stopped(info, t0)
         return
     for c in range(n):
@@ -317,7 +320,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, scratch, iscrat
     for c in range(n):
         y1[c] = y[c] + h0 * f[c]
     deriv(t0 + h0, y1, k, f1)
-    if k[2] != 0.0:
+    if k[K_ERROR] != 0.0:
         _stopped(info, t0)
         return
     for c in range(n):
@@ -396,7 +399,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, scratch, iscrat
                 for it in range(_NEWTON_MAXITER):
                     n_iter = it + 1
                     deriv(t_new, ynew, k, fwork)
-                    if k[2] != 0.0:
+                    if k[K_ERROR] != 0.0:
                         _stopped(info, t)
                         return
                     for c in range(n):
@@ -419,7 +422,7 @@ def solve(deriv, ts, x0, k, rtol, atol, max_step, xs, info, end, scratch, iscrat
                     break
                 if not jac_current:
                     deriv(t_new, y_pred, k, f)
-                    if k[2] != 0.0 or not _jacobian(deriv, t_new, y_pred, f, k, jac, work,
+                    if k[K_ERROR] != 0.0 or not _jacobian(deriv, t_new, y_pred, f, k, jac, work,
                                                     fwork):
                         _stopped(info, t)
                         return
