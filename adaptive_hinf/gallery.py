@@ -128,6 +128,21 @@ def _x0(x0, n: int, what: str = "x0") -> list:
     return [float(v) for v in arr]
 
 
+def _plant_state(*, x0: Sequence[float]) -> dict:
+    """The initial state of a 2-state task, checked: it reaches the loop only
+    as the plant's initial state (the task's ``loop_constants``)."""
+    return {"x0": _x0(x0, 2)}
+
+
+def _gyro_constants(*, gamma: float, x0: Sequence[float],
+                    drive_x0: Sequence[float]) -> dict:
+    """The chaotic gyro's adaptation gain and the two gyros' initial states,
+    checked: each reaches the loop only as the adaptation law's gain or an
+    initial state (the task's ``loop_constants``)."""
+    return {"gamma": check_positive(gamma, "gamma"), "x0": _x0(x0, 2),
+            "drive_x0": _x0(drive_x0, 2, "drive_x0")}
+
+
 def _theorem1(name, values: HinfDesign, smoothing: Smoothing, T, x0, *, n, plant, bounds,
               reference, disturbance, theta, box, description, extra=None, physical=None):
     """The task from its checked records: design K, P; check (6); wire the loop;
@@ -169,7 +184,7 @@ def _theorem1(name, values: HinfDesign, smoothing: Smoothing, T, x0, *, n, plant
 
 # --- mass-spring-damper ------------------------------------------------------------
 
-@scenario_factory
+@scenario_factory(loop_constants=_plant_state)
 def mass_spring_damper_task(
         *, design: HinfDesign = HinfDesign(Q=10.0, gamma=2.0),
         smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
@@ -243,7 +258,7 @@ def mass_spring_damper_task(
 
 # --- van der Pol ----------------------------------------------------------------
 
-@scenario_factory
+@scenario_factory(loop_constants=_plant_state)
 def van_der_pol_task(
         *, design: HinfDesign = HinfDesign(Q=100.0),
         smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
@@ -312,7 +327,7 @@ def van_der_pol_task(
 
 # --- Duffing-Holmes ---------------------------------------------------------------
 
-@scenario_factory
+@scenario_factory(loop_constants=_plant_state)
 def duffing_holmes_task(
         *, design: HinfDesign = HinfDesign(Q=10.0),
         smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
@@ -381,7 +396,7 @@ def duffing_holmes_task(
 
 # --- magnetic levitation ------------------------------------------------------------
 
-@scenario_factory
+@scenario_factory(loop_constants=_plant_state)
 def magnetic_levitation_task(
         *, design: HinfDesign = HinfDesign(Q=10000.0, poles=(-4.0, -5.0)),
         smoothing: Smoothing = Smoothing(delta1=0.05, sigma1=0.3, delta2=0.05, sigma2=0.3),
@@ -541,7 +556,7 @@ _GYRO_ALPHA2 = TimeLaw("100.0 * (1.0 + 0.05 * sin(0.5 * t))")
 _GYRO_C1 = TimeLaw("0.5 * (1.0 + 0.2 * cos(t))")
 
 
-@scenario_factory
+@scenario_factory(loop_constants=_gyro_constants)
 def chaotic_gyro_task(
         *, gamma: float = 0.5, poles: Sequence = (-2.0, -3.0),
         smoothing: Smoothing = Smoothing(sigma1=0.2, sigma2=0.2),
@@ -605,10 +620,9 @@ def chaotic_gyro_task(
     >>> s.design["check"].holds, s.error_components
     (True, (0, 1))
     """
-    gamma = check_positive(gamma, "gamma")
+    checked = _gyro_constants(gamma=gamma, x0=x0, drive_x0=drive_x0)
+    gamma, X0, D0 = checked["gamma"], checked["x0"], checked["drive_x0"]
     pl = list(check_poles(poles, 2))
-    X0 = _x0(x0, 2)
-    D0 = _x0(drive_x0, 2, "drive_x0")
     T = check_positive(T, "T")
     K = hurwitz_gain(2, pl)
     A = closed_loop_matrix(K)

@@ -65,6 +65,37 @@ def test_monte_carlo_records_are_those_of_the_runs_built_by_the_factory(monkeypa
     np.testing.assert_array_equal(fast.errors, built.errors)
 
 
+#: a Monte-Carlo table of each gallery task's loop constants: the initial
+#: states (both components) and, for the gyro, the adaptation gain
+_GALLERY_DRAWS = {
+    "mass_spring_damper": {"x0": sweep.Uniform([-0.2, -0.5], [0.2, 0.5])},
+    "van_der_pol": {"x0": sweep.Uniform([-2.0, -2.0], [2.0, 2.0])},
+    "duffing_holmes": {"x0": sweep.Uniform([-1.0, -1.0], [1.0, 1.0])},
+    "magnetic_levitation": {"x0": sweep.Uniform([-0.06, -0.05], [-0.04, 0.05])},
+    "chaotic_gyro": {"gamma": sweep.Uniform(0.2, 2.0),
+                     "x0": sweep.Uniform([-1.5, -1.5], [1.5, 1.5]),
+                     "drive_x0": sweep.Uniform([0.5, -1.5], [1.5, -0.5])},
+}
+
+
+@pytest.mark.parametrize("name", sorted(_GALLERY_DRAWS))
+def test_gallery_studies_of_loop_constants_are_those_of_the_runs_built(monkeypatch, name):
+    """The gallery's tasks declare their initial states (and the gyro its
+    adaptation gain) as loop constants: a Monte-Carlo of them writes each
+    run's values into one loop, and every record is the one of the run built
+    by the factory, to the bit.  The flexible joint's x0 is mapped to the
+    plant's coordinates first, so it declares none."""
+    s = ah.gallery.scenario(name)
+    assert set(_GALLERY_DRAWS[name]) == set(loop_keywords(load_factory(s.recipe[0])))
+    fast, built = _both(monkeypatch, lambda: sweep.monte_carlo(
+        s, 6, seed=4, T=1.0, perturb=_GALLERY_DRAWS[name], progress=False,
+        engine="ensemble"))
+    assert all(r["success"] for r in fast.records)
+    assert _records(fast) == _records(built)
+    np.testing.assert_array_equal(fast.errors, built.errors)
+    assert loop_keywords(ah.gallery.flexible_joint_task) == ()
+
+
 def test_the_variation_is_derived_for_the_paper_families():
     """Where each keyword goes: the cart's masses' coefficients and the
     disturbance in the constants, its initial state in the plant's states."""
