@@ -35,9 +35,17 @@ tried), over all cores, with nothing else between the calls; and the same
 integration on one core, beside the part of an ensemble run spent in Python
 (on one core, however many the machine has).
 
+Section 4 (skip with ``--no-gallery``): the gallery's tasks whose factories
+declare loop constants (:func:`adaptive_hinf.scenario.loop_keywords`), a
+Monte-Carlo of ``--gallery-runs`` runs on ``engine='ensemble'`` drawing their
+initial states (each component uniform within a quarter of the largest of
+the default's components around the default), each run's values written into
+one compiled loop against every run built by its factory (best of 3 each,
+interleaved).
+
     python benchmarks/bench_compiled.py [--repeat 7] [--repeat-long 3]
-        [--mc-runs 1000] [--mc-pool 1000] [--no-single] [--no-long] [--no-ensemble]
-        [--only NAME ...]
+        [--mc-runs 1000] [--mc-pool 1000] [--gallery-runs 256] [--no-single]
+        [--no-long] [--no-ensemble] [--no-gallery] [--only NAME ...]
 """
 
 from __future__ import annotations
@@ -197,6 +205,43 @@ def ensemble(runs, pool_runs):
           "ms/run")
 
 
+def gallery_ensembles(runs):
+    print(f"\n4. Monte-Carlo of the gallery's tasks with loop constants ({runs} runs, "
+          "initial states drawn, engine='ensemble'): ms/run, best of 3")
+    from adaptive_hinf.sweep import _ensemble
+
+    print(f"{'task':22s} {'keywords':28s} {'written':>8s} {'built':>8s} {'ratio':>6s}")
+    derive = _ensemble.derive
+    for name in ah.gallery.SCENARIOS:
+        s = ah.gallery.scenario(name)
+        keywords = ah.scenario.loop_keywords(ah.sweep._runs.load_factory(s.recipe[0]))
+        if not keywords:
+            continue
+        base = s.recipe[1]
+        perturb = {}
+        for key in keywords:
+            if key.endswith("x0"):
+                x0 = np.asarray(base[key], dtype=float)
+                w = 0.25 * np.abs(x0).max()
+                perturb[key] = ah.sweep.Uniform((x0 - w).tolist(), (x0 + w).tolist())
+
+        def study(s=s, perturb=perturb):
+            return ah.sweep.monte_carlo(s, runs, seed=0, perturb=perturb,
+                                        progress=False, engine="ensemble")
+        study()                                            # compile
+        written, built = [], []
+        try:
+            for _ in range(3):
+                _ensemble.derive = derive
+                written.append(timed(study)[0] / runs)
+                _ensemble.derive = lambda tasks, names: None
+                built.append(timed(study)[0] / runs)
+        finally:
+            _ensemble.derive = derive
+        print(f"{name:22s} {', '.join(perturb):28s} {min(written) * 1e3:8.2f} "
+              f"{min(built) * 1e3:8.2f} {min(built) / min(written):6.1f}")
+
+
 def _evaluations_kernel():
     from numba import njit, prange
 
@@ -280,7 +325,9 @@ def main():
     ap.add_argument("--repeat-long", type=int, default=3)
     ap.add_argument("--mc-runs", type=int, default=1000)
     ap.add_argument("--mc-pool", type=int, default=1000)
+    ap.add_argument("--gallery-runs", type=int, default=256)
     ap.add_argument("--no-ensemble", action="store_true")
+    ap.add_argument("--no-gallery", action="store_true")
     ap.add_argument("--no-long", action="store_true")
     ap.add_argument("--no-single", action="store_true")
     ap.add_argument("--only", nargs="*", default=[])
@@ -294,6 +341,8 @@ def main():
         long_horizons(args.repeat_long)
     if not args.no_ensemble:
         ensemble(args.mc_runs, args.mc_pool)
+    if not args.no_gallery:
+        gallery_ensembles(args.gallery_runs)
 
 
 if __name__ == "__main__":
