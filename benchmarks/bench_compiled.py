@@ -37,9 +37,9 @@ integration on one core, beside the part of an ensemble run spent in Python
 
 Section 4 (skip with ``--no-gallery``): the gallery's tasks whose factories
 declare loop constants (:func:`adaptive_hinf.scenario.loop_keywords`), a
-Monte-Carlo of ``--gallery-runs`` runs on ``engine='ensemble'`` drawing their
-initial states (each component uniform within a quarter of the largest of
-the default's components around the default), each run's values written into
+Monte-Carlo of ``--gallery-runs`` runs on ``engine='ensemble'`` drawing every
+loop constant (each component uniform within a quarter of the largest of the
+default's components around the default), each run's values written into
 one compiled loop against every run built by its factory (best of 3 each,
 interleaved).
 
@@ -207,7 +207,7 @@ def ensemble(runs, pool_runs):
 
 def gallery_ensembles(runs):
     print(f"\n4. Monte-Carlo of the gallery's tasks with loop constants ({runs} runs, "
-          "initial states drawn, engine='ensemble'): ms/run, best of 3")
+          "loop constants drawn, engine='ensemble'): ms/run, best of 3")
     from adaptive_hinf.sweep import _ensemble
 
     print(f"{'task':22s} {'keywords':28s} {'written':>8s} {'built':>8s} {'ratio':>6s}")
@@ -219,11 +219,10 @@ def gallery_ensembles(runs):
             continue
         base = s.recipe[1]
         perturb = {}
-        for key in keywords:
-            if key.endswith("x0"):
-                x0 = np.asarray(base[key], dtype=float)
-                w = 0.25 * np.abs(x0).max()
-                perturb[key] = ah.sweep.Uniform((x0 - w).tolist(), (x0 + w).tolist())
+        for key in keywords:           # within a quarter of the default's largest component
+            value = np.asarray(base[key], dtype=float)
+            w = 0.25 * np.abs(value).max()
+            perturb[key] = ah.sweep.Uniform((value - w).tolist(), (value + w).tolist())
 
         def study(s=s, perturb=perturb):
             return ah.sweep.monte_carlo(s, runs, seed=0, perturb=perturb,

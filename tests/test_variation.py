@@ -83,8 +83,7 @@ def test_gallery_studies_of_loop_constants_are_those_of_the_runs_built(monkeypat
     """The gallery's tasks declare their initial states (and the gyro its
     adaptation gain) as loop constants: a Monte-Carlo of them writes each
     run's values into one loop, and every record is the one of the run built
-    by the factory, to the bit.  The flexible joint's x0 is mapped to the
-    plant's coordinates first, so it declares none."""
+    by the factory, to the bit."""
     s = ah.gallery.scenario(name)
     assert set(_GALLERY_DRAWS[name]) == set(loop_keywords(load_factory(s.recipe[0])))
     fast, built = _both(monkeypatch, lambda: sweep.monte_carlo(
@@ -93,6 +92,11 @@ def test_gallery_studies_of_loop_constants_are_those_of_the_runs_built(monkeypat
     assert all(r["success"] for r in fast.records)
     assert _records(fast) == _records(built)
     np.testing.assert_array_equal(fast.errors, built.errors)
+
+
+def test_the_flexible_joint_declares_no_loop_constants():
+    """Its x0 is the physical state, mapped to the plant's coordinates by the
+    factory: not a loop constant, so its studies build every run."""
     assert loop_keywords(ah.gallery.flexible_joint_task) == ()
 
 
